@@ -1,0 +1,181 @@
+//! The paper's baseline (section 3.1): A* on a grid of 1 map unit per cell, 8-connected,
+//! Euclidean heuristic, static obstacles inflated by `radius + d_safe`, each dynamic
+//! obstacle's centre predicted at the candidate node's arrival time (path cost so far /
+//! `max_speed`), a successor rejected when the robot disk would violate `radius + d_safe`
+//! clearance from the predicted obstacle disk. Robots are planned independently.
+//!
+//! Why not `pathfinding::astar`: its successor function is given a node but not the cost
+//! at which the node was reached, and here the successors depend on that cost (it is the
+//! time at which the dynamic obstacles are predicted). A flat-array search on the grid is
+//! also several times faster than a hash-map one. The search is still a plain A*: each
+//! node is expanded once, at its lowest cost, so it ends in bounded time.
+
+use crate::PlanError;
+use crate::geom::Vec2;
+use crate::grid::{Grid, GridOptions, MOVES};
+use crate::scenario::Scenario;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// One robot's grid path: the waypoints (collinear runs merged, exact start and goal at the
+/// ends) and the arrival time the search assumed at each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimedPath {
+    pub points: Vec<Vec2>,
+    pub times: Vec<f64>,
+    /// Nodes the search expanded.
+    pub expanded: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Open {
+    f: f64,
+    h: f64,
+    seq: u64,
+    cell: usize,
+}
+
+impl PartialEq for Open {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Open {
+    /// A max-heap pops the lowest f first, then the lowest h, then the oldest entry.
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.total_cmp(&self.f).then(o.h.total_cmp(&self.h)).then(o.seq.cmp(&self.seq))
+    }
+}
+
+/// Plans every robot of `scenario` independently, in scenario order.
+pub fn plan_all(scenario: &Scenario, opts: &GridOptions) -> Result<Vec<TimedPath>, PlanError> {
+    let mut grids: Vec<(f64, Grid)> = Vec::new();
+    let mut out = Vec::with_capacity(scenario.robots.len());
+    for i in 0..scenario.robots.len() {
+        let radius = scenario.robots[i].params.radius;
+        let k = match grids.iter().position(|(r, _)| *r == radius) {
+            Some(k) => k,
+            None => {
+                grids.push((radius, Grid::new(scenario, radius, scenario.inflation(i), opts)?));
+                grids.len() - 1
+            }
+        };
+        out.push(plan_robot(scenario, i, &grids[k].1)?);
+    }
+    Ok(out)
+}
+
+/// A* for robot `i` on `grid`.
+pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid) -> Result<TimedPath, PlanError> {
+    let robot = &scenario.robots[i];
+    let speed = robot.params.max_speed;
+    let snap = |p: Vec2, which: &'static str| {
+        grid.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell { robot: robot.id.clone(), which, point: [p.x, p.y], resolution: grid.resolution })
+    };
+    let s = snap(robot.start, "start")?;
+    let goal = snap(robot.goal, "goal")?;
+    let goal_p = grid.point(goal);
+    let clear: Vec<f64> = scenario.dynamic_obstacles.iter().map(|d| robot.params.radius + d.radius + scenario.d_safe).collect();
+
+    let n = grid.cells();
+    let mut g = vec![f64::INFINITY; n];
+    let mut parent = vec![u32::MAX; n];
+    let mut closed = vec![false; n];
+    let mut heap = BinaryHeap::new();
+    let mut seq = 0u64;
+    g[s] = robot.start.dist(grid.point(s));
+    let h0 = grid.point(s).dist(goal_p);
+    heap.push(Open { f: g[s] + h0, h: h0, seq, cell: s });
+    let mut expanded = 0usize;
+    while let Some(Open { cell, .. }) = heap.pop() {
+        if closed[cell] {
+            continue;
+        }
+        closed[cell] = true;
+        expanded += 1;
+        if cell == goal {
+            break;
+        }
+        let gc = g[cell];
+        for &(di, dj, len) in &MOVES {
+            let Some(nb) = grid.neighbour(cell, di, dj) else { continue };
+            if closed[nb] || grid.is_blocked(nb) {
+                continue;
+            }
+            let gn = gc + len * grid.resolution;
+            if gn >= g[nb] {
+                continue;
+            }
+            let p = grid.point(nb);
+            let t = gn / speed;
+            let hit = scenario.dynamic_obstacles.iter().zip(&clear).any(|(d, &c)| p.dist(d.position_at(t)) < c);
+            if hit {
+                continue;
+            }
+            g[nb] = gn;
+            parent[nb] = cell as u32;
+            seq += 1;
+            let h = p.dist(goal_p);
+            heap.push(Open { f: gn + h, h, seq, cell: nb });
+        }
+    }
+    if !closed[goal] {
+        return Err(PlanError::Unreachable {
+            robot: robot.id.clone(),
+            planner: "astar",
+            detail: format!("the search expanded all {expanded} reachable grid nodes without reaching the goal"),
+        });
+    }
+
+    // Walk back, then merge collinear runs (constant speed keeps the times linear).
+    let mut cells = vec![goal];
+    while let Some(&c) = cells.last() {
+        if c == s {
+            break;
+        }
+        cells.push(parent[c] as usize);
+    }
+    cells.reverse();
+    let mut points = vec![robot.start];
+    let mut costs = vec![0.0];
+    for &c in &cells {
+        points.push(grid.point(c));
+        costs.push(g[c]);
+    }
+    points.push(robot.goal);
+    costs.push(g[goal] + goal_p.dist(robot.goal));
+    let (points, costs) = merge_collinear(points, costs);
+    Ok(TimedPath { times: costs.iter().map(|c| c / speed).collect(), points, expanded })
+}
+
+/// Drops repeated points and interior points on a straight run between their neighbours.
+fn merge_collinear(points: Vec<Vec2>, costs: Vec<f64>) -> (Vec<Vec2>, Vec<f64>) {
+    let mut p: Vec<Vec2> = Vec::with_capacity(points.len());
+    let mut c: Vec<f64> = Vec::with_capacity(points.len());
+    for (q, cost) in points.into_iter().zip(costs) {
+        if p.last() == Some(&q) {
+            continue;
+        }
+        if p.len() >= 2 {
+            let (a, b) = (p[p.len() - 2], p[p.len() - 1]);
+            let (u, w) = (b - a, q - b);
+            if u.cross(w).abs() <= 1e-12 * u.norm() * w.norm() && u.dot(w) > 0.0 {
+                p.pop();
+                c.pop();
+            }
+        }
+        p.push(q);
+        c.push(cost);
+    }
+    if p.len() == 1 {
+        p.push(p[0]);
+        c.push(c[0] + 1.0);
+    }
+    (p, c)
+}

@@ -1,0 +1,324 @@
+//! The Coati Optimization Algorithm of the paper (section 2.2, Eq. 6 to 12) over the
+//! intermediate waypoints of every robot (Eq. 1).
+//!
+//! A member of the population is a whole team: M robots × N waypoints, start and goal
+//! fixed, the N − 2 others free within the world's bounds. Each iteration:
+//! - phase 1, first ⌊P/2⌋ members: move toward the iguana, the best member (Eq. 6);
+//! - phase 1, the others: draw a ground iguana uniformly (Eq. 7) and move toward it if it
+//!   is better, away from it otherwise (Eq. 8);
+//! - phase 2, every member: a local step within bounds shrinking as lb/t, ub/t (Eq. 10, 11);
+//! - greedy selection after each phase (Eq. 9, 12).
+//!
+//! Where the paper is silent, the choice is an option (see [`CoaOptions`]). Candidates are
+//! clipped to the global bounds in both phases; the widely copied MATLAB reference clips
+//! phase-2 candidates to [lb/t, ub/t], which collapses the search toward the origin, and
+//! is not reproduced.
+//!
+//! Determinism: member `i` draws from its own ChaCha8 stream `i` of the run's seed, and
+//! members are evaluated in parallel, so the result does not depend on thread scheduling.
+
+use crate::geom::{Aabb, Vec2};
+use crate::objective::{Evaluator, Scratch};
+use crate::plan::Objective;
+use crate::scenario::Scenario;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+/// How the initial population is drawn (the paper does not say).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Init {
+    /// Uniform over the world: the textbook COA.
+    Uniform,
+    /// Evenly spaced on the start–goal segment, plus uniform noise of ±`line_noise` of the
+    /// world's size on each axis.
+    Line,
+}
+
+/// Whether r and K of Eq. 6, 8 and 11 are drawn once per dimension or once per coati
+/// and phase (the paper writes r_j-free symbols; the MATLAB reference draws per coati).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Randomness {
+    PerDimension,
+    PerCoati,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoaOptions {
+    /// Population size (paper: 30).
+    pub population: usize,
+    /// Iterations T (paper: 1000).
+    pub iterations: usize,
+    /// Waypoints per robot N, start and goal included.
+    pub waypoints: usize,
+    pub init: Init,
+    /// Noise of [`Init::Line`], as a fraction of the world's size.
+    pub line_noise: f64,
+    pub randomness: Randomness,
+    /// Paths to seed the first members with (one per robot, any number of points; they are
+    /// resampled to N waypoints). Member 0 gets them exactly, the next `warm_members - 1`
+    /// with the line noise added; the rest are drawn as `init` says.
+    pub warm_paths: Option<Vec<Vec<Vec2>>>,
+    pub warm_members: usize,
+}
+
+impl Default for CoaOptions {
+    fn default() -> Self {
+        CoaOptions {
+            population: 30,
+            iterations: 1000,
+            waypoints: 10,
+            init: Init::Line,
+            line_noise: 0.05,
+            randomness: Randomness::PerDimension,
+            warm_paths: None,
+            warm_members: 0,
+        }
+    }
+}
+
+/// The best team found, its objective, and the best value after each iteration.
+#[derive(Clone, Debug)]
+pub struct CoaResult {
+    pub team: Vec<Vec2>,
+    pub objective: Objective,
+    pub convergence: Vec<f64>,
+}
+
+struct Member {
+    x: Vec<Vec2>,
+    f: f64,
+    cand: Vec<Vec2>,
+    ground: Vec<Vec2>,
+    rng: ChaCha8Rng,
+}
+
+/// Runs COA on `scenario` with the objective of `evaluator`.
+/// Preconditions: `opts.waypoints >= 2`, `opts.population >= 1`.
+pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: u64) -> CoaResult {
+    let (m, n) = (scenario.robots.len(), opts.waypoints);
+    let world = scenario.world;
+    let fixed = |d: usize| {
+        let k = d % n;
+        k == 0 || k == n - 1
+    };
+    let warm: Vec<Vec<Vec2>> = opts.warm_paths.as_ref().map(|paths| paths.iter().map(|p| resample(p, n)).collect()).unwrap_or_default();
+
+    let mut members: Vec<Member> = (0..opts.population)
+        .map(|i| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(i as u64);
+            let mut x = Vec::with_capacity(m * n);
+            for (r, robot) in scenario.robots.iter().enumerate() {
+                for k in 0..n {
+                    let s = k as f64 / (n - 1) as f64;
+                    let p = if k == 0 {
+                        robot.start
+                    } else if k == n - 1 {
+                        robot.goal
+                    } else if i < opts.warm_members && !warm.is_empty() {
+                        let w = warm[r][k];
+                        if i == 0 { w } else { clip(w + noise(&mut rng, &world, opts.line_noise), &world) }
+                    } else {
+                        match opts.init {
+                            Init::Uniform => uniform(&mut rng, &world),
+                            Init::Line => clip(robot.start.lerp(robot.goal, s) + noise(&mut rng, &world, opts.line_noise), &world),
+                        }
+                    };
+                    x.push(p);
+                }
+            }
+            Member { cand: x.clone(), ground: x.clone(), x, f: f64::INFINITY, rng }
+        })
+        .collect();
+
+    members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
+        mem.f = evaluator.evaluate(&mem.x, sc).total;
+    });
+
+    let half = opts.population / 2;
+    let mut convergence = Vec::with_capacity(opts.iterations);
+    for t in 1..=opts.iterations {
+        let ig = members[best_index(&members)].x.clone();
+
+        // Phase 1: exploration (Eq. 6 to 9).
+        members.par_iter_mut().enumerate().for_each_init(Scratch::default, |sc, (i, mem)| {
+            let Member { x, f, cand, ground, rng } = mem;
+            let mut draw = Draw::new(opts.randomness, rng);
+            if i < half {
+                // Eq. 6: x' = x + r·(Ig − K·x).
+                for d in 0..x.len() {
+                    if fixed(d) {
+                        cand[d] = x[d];
+                        continue;
+                    }
+                    let (r, k) = (draw.r(0), draw.k());
+                    cand[d] = clip(Vec2::new(x[d].x + r.x * (ig[d].x - k.x * x[d].x), x[d].y + r.y * (ig[d].y - k.y * x[d].y)), &world);
+                }
+            } else {
+                // Eq. 7: the ground iguana, uniform per dimension.
+                for d in 0..x.len() {
+                    ground[d] = if fixed(d) { x[d] } else { uniform(draw.rng, &world) };
+                }
+                let f_ground = evaluator.evaluate(ground, sc).total;
+                // Eq. 8, as the paper prints it (K in both branches).
+                let toward = f_ground < *f;
+                for d in 0..x.len() {
+                    if fixed(d) {
+                        cand[d] = x[d];
+                        continue;
+                    }
+                    let (r, k) = (draw.r(0), draw.k());
+                    let (g, p) = (ground[d], x[d]);
+                    cand[d] = clip(
+                        if toward {
+                            Vec2::new(p.x + r.x * (g.x - k.x * p.x), p.y + r.y * (g.y - k.y * p.y))
+                        } else {
+                            Vec2::new(p.x + r.x * (p.x - k.x * g.x), p.y + r.y * (p.y - k.y * g.y))
+                        },
+                        &world,
+                    );
+                }
+            }
+            // Eq. 9: greedy selection.
+            let fc = evaluator.evaluate(cand, sc).total;
+            if fc < *f {
+                std::mem::swap(x, cand);
+                *f = fc;
+            }
+        });
+
+        // Phase 2: exploitation (Eq. 10 to 12).
+        let (lo, hi) = (world.min / t as f64, world.max / t as f64);
+        members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
+            let Member { x, f, cand, rng, .. } = mem;
+            let mut draw = Draw::new(opts.randomness, rng);
+            for d in 0..x.len() {
+                if fixed(d) {
+                    cand[d] = x[d];
+                    continue;
+                }
+                // Eq. 11: x'' = x + (1 − 2 r4)·(lb/t + r5·(ub/t − lb/t)), clipped to [lb, ub].
+                let (r4, r5) = (draw.r(0), draw.r(1));
+                let step = Vec2::new(
+                    (1.0 - 2.0 * r4.x) * (lo.x + r5.x * (hi.x - lo.x)),
+                    (1.0 - 2.0 * r4.y) * (lo.y + r5.y * (hi.y - lo.y)),
+                );
+                cand[d] = clip(x[d] + step, &world);
+            }
+            // Eq. 12: greedy selection.
+            let fc = evaluator.evaluate(cand, sc).total;
+            if fc < *f {
+                std::mem::swap(x, cand);
+                *f = fc;
+            }
+        });
+
+        convergence.push(members[best_index(&members)].f);
+    }
+
+    let best = &members[best_index(&members)];
+    let objective = evaluator.evaluate(&best.x, &mut Scratch::default());
+    CoaResult { team: best.x.clone(), objective, convergence }
+}
+
+/// Lowest objective, the lowest index among equals.
+fn best_index(members: &[Member]) -> usize {
+    let mut best = 0;
+    for (i, m) in members.iter().enumerate() {
+        if m.f < members[best].f {
+            best = i;
+        }
+    }
+    best
+}
+
+fn clip(p: Vec2, world: &Aabb) -> Vec2 {
+    Vec2::new(p.x.clamp(world.min.x, world.max.x), p.y.clamp(world.min.y, world.max.y))
+}
+
+fn uniform(rng: &mut ChaCha8Rng, world: &Aabb) -> Vec2 {
+    let (a, b): (f64, f64) = (rng.random(), rng.random());
+    Vec2::new(world.min.x + a * (world.max.x - world.min.x), world.min.y + b * (world.max.y - world.min.y))
+}
+
+fn noise(rng: &mut ChaCha8Rng, world: &Aabb, fraction: f64) -> Vec2 {
+    let (a, b): (f64, f64) = (rng.random(), rng.random());
+    let size = world.size();
+    Vec2::new((2.0 * a - 1.0) * fraction * size.x, (2.0 * b - 1.0) * fraction * size.y)
+}
+
+/// Random numbers of one member for one phase: fresh for every dimension, or drawn once
+/// per coati and phase and reused for all its dimensions.
+struct Draw<'a> {
+    rng: &'a mut ChaCha8Rng,
+    /// Per coati: the phase's two r scalars and its K.
+    once: Option<([f64; 2], f64)>,
+}
+
+impl<'a> Draw<'a> {
+    fn new(mode: Randomness, rng: &'a mut ChaCha8Rng) -> Self {
+        let once = match mode {
+            Randomness::PerDimension => None,
+            Randomness::PerCoati => {
+                let r = [rng.random(), rng.random()];
+                let k = if rng.random::<bool>() { 2.0 } else { 1.0 };
+                Some((r, k))
+            }
+        };
+        Draw { rng, once }
+    }
+
+    /// The phase's `slot`-th random number in [0, 1) (r1 or r3 is slot 0; r4 is slot 0 and
+    /// r5 slot 1), for each axis of one waypoint.
+    fn r(&mut self, slot: usize) -> Vec2 {
+        match self.once {
+            Some((r, _)) => Vec2::new(r[slot], r[slot]),
+            None => Vec2::new(self.rng.random(), self.rng.random()),
+        }
+    }
+
+    /// K ∈ {1, 2} for each axis of one waypoint.
+    fn k(&mut self) -> Vec2 {
+        match self.once {
+            Some((_, k)) => Vec2::new(k, k),
+            None => {
+                let bits: u32 = self.rng.random();
+                Vec2::new(1.0 + (bits & 1) as f64, 1.0 + ((bits >> 1) & 1) as f64)
+            }
+        }
+    }
+}
+
+/// A path with exactly `n` points, the same start and goal: extra points split the
+/// longest segments; surplus points go where removing them shortens the shape least.
+pub fn resample(path: &[Vec2], n: usize) -> Vec<Vec2> {
+    let mut p: Vec<Vec2> = path.to_vec();
+    if p.len() == 1 {
+        p.push(p[0]);
+    }
+    while p.len() > n {
+        // Remove the interior point whose removal changes the polyline least.
+        let mut best = 1;
+        let mut best_cost = f64::INFINITY;
+        for k in 1..p.len() - 1 {
+            let cost = p[k - 1].dist(p[k]) + p[k].dist(p[k + 1]) - p[k - 1].dist(p[k + 1]);
+            if cost < best_cost {
+                best_cost = cost;
+                best = k;
+            }
+        }
+        p.remove(best);
+    }
+    while p.len() < n {
+        let mut k = 0;
+        for j in 1..p.len() - 1 {
+            if p[j].dist(p[j + 1]) > p[k].dist(p[k + 1]) {
+                k = j;
+            }
+        }
+        let mid = p[k].lerp(p[k + 1], 0.5);
+        p.insert(k + 1, mid);
+    }
+    p
+}

@@ -1,0 +1,155 @@
+//! coati's planning stage: the domain types every later stage reads, and the planners.
+//!
+//! - [`Scenario`] (format v1, TOML) is the world, robots and obstacles; [`Plan`]
+//!   (`coati-plan/1`, JSON) is one path per robot, optionally timed.
+//! - [`geom`] is the exact geometry, [`timing`] the execution timing model and
+//!   [`DynamicObstacle::position_at`] the one motion model of dynamic obstacles: the
+//!   simulator and the validator call the same functions.
+//! - [`plan`](fn@plan) runs a planner: the paper's [`coa`] and grid [`astar`].
+//!
+//! Data flows in one direction: `&Scenario -> Plan`. This crate reads text through serde
+//! only; it knows nothing of files, physics, recordings or the command line.
+
+pub mod astar;
+pub mod coa;
+pub mod geom;
+pub mod grid;
+pub mod objective;
+pub mod plan;
+pub mod scenario;
+pub mod timing;
+
+pub use geom::{Aabb, Shape, Vec2};
+pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
+pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
+pub use scenario::{DynamicObstacle, InputError, Parsed, Problem, Robot, RobotParams, Scenario, StaticObstacle};
+pub use timing::Trajectory;
+
+use serde_json::json;
+use std::collections::BTreeMap;
+
+/// A planner that ran and could not produce a plan, or was asked for something impossible.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("robot {robot}: {planner} found no path to the goal: {detail}")]
+    Unreachable { robot: String, planner: &'static str, detail: String },
+    #[error(
+        "the grid would have {cells} nodes ({nx} x {ny} at {resolution} map units per cell), more than the limit of {limit}; use a coarser --grid-resolution or raise --max-cells"
+    )]
+    GridTooLarge { cells: usize, nx: usize, ny: usize, limit: usize, resolution: f64 },
+    #[error("robot {robot}: its {which} [{}, {}] has no free grid node nearby at {resolution} map units per cell; use a finer --grid-resolution", point[0], point[1])]
+    NoFreeCell { robot: String, which: &'static str, point: [f64; 2], resolution: f64 },
+    #[error("{option}: {message}")]
+    Option { option: String, message: String },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum PlannerKind {
+    Coa,
+    Astar,
+}
+
+impl PlannerKind {
+    pub const ALL: [PlannerKind; 2] = [PlannerKind::Coa, PlannerKind::Astar];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Coa => "coa",
+            PlannerKind::Astar => "astar",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<PlannerKind> {
+        PlannerKind::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// Whether the planner draws random numbers (and so is run with several seeds).
+    pub fn is_stochastic(self) -> bool {
+        matches!(self, PlannerKind::Coa)
+    }
+}
+
+/// Everything a planner run depends on besides the scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanRequest {
+    pub planner: PlannerKind,
+    pub seed: u64,
+    pub objective: ObjectiveSettings,
+    pub coa: coa::CoaOptions,
+    pub grid: grid::GridOptions,
+}
+
+impl PlanRequest {
+    pub fn new(planner: PlannerKind, seed: u64) -> Self {
+        PlanRequest {
+            planner,
+            seed,
+            objective: ObjectiveSettings::sound(DEFAULT_SOUND_MARGIN),
+            coa: coa::CoaOptions::default(),
+            grid: grid::GridOptions::default(),
+        }
+    }
+}
+
+/// Extra clearance the sound objective asks for beyond `d_safe` by default, map units:
+/// room for the controller's tracking error in physics.
+pub const DEFAULT_SOUND_MARGIN: f64 = 0.25;
+
+/// Runs the requested planner on `scenario`. The same scenario and request always give
+/// the same plan, bit for bit.
+pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
+    let mut options = BTreeMap::new();
+    let (robots, objective, convergence) = match req.planner {
+        PlannerKind::Coa => {
+            let c = &req.coa;
+            if c.waypoints < 2 {
+                return Err(PlanError::Option { option: "--waypoints".into(), message: format!("must be at least 2 (start and goal), got {}", c.waypoints) });
+            }
+            if c.population < 2 {
+                return Err(PlanError::Option { option: "--population".into(), message: format!("must be at least 2, got {}", c.population) });
+            }
+            let evaluator = Evaluator::new(scenario, c.waypoints, req.objective);
+            let result = coa::run(scenario, &evaluator, c, req.seed);
+            options.insert("objective".into(), json!(req.objective.kind.name()));
+            options.insert("waypoints".into(), json!(c.waypoints));
+            options.insert("population".into(), json!(c.population));
+            options.insert("iterations".into(), json!(c.iterations));
+            options.insert("init".into(), json!(match c.init { coa::Init::Uniform => "uniform", coa::Init::Line => "line" }));
+            options.insert("randomness".into(), json!(match c.randomness { coa::Randomness::PerDimension => "per-dimension", coa::Randomness::PerCoati => "per-coati" }));
+            if c.init == coa::Init::Line || c.warm_members > 0 {
+                options.insert("line_noise".into(), json!(c.line_noise));
+            }
+            if req.objective.kind == ObjectiveKind::Sound {
+                options.insert("margin".into(), json!(req.objective.margin));
+            }
+            let robots = scenario
+                .robots
+                .iter()
+                .enumerate()
+                .map(|(i, r)| RobotPlan { id: r.id.clone(), waypoints: result.team[i * c.waypoints..(i + 1) * c.waypoints].to_vec(), times: None })
+                .collect();
+            (robots, Some(result.objective), Some(result.convergence))
+        }
+        PlannerKind::Astar => {
+            options.insert("grid_resolution".into(), json!(req.grid.resolution));
+            let paths = astar::plan_all(scenario, &req.grid)?;
+            let robots = scenario
+                .robots
+                .iter()
+                .zip(paths)
+                .map(|(r, p)| RobotPlan { id: r.id.clone(), waypoints: p.points, times: Some(p.times) })
+                .collect();
+            (robots, None, None)
+        }
+    };
+    Ok(Plan {
+        format: PLAN_FORMAT.to_string(),
+        scenario: scenario.name.clone(),
+        planner: Some(req.planner.name().to_string()),
+        seed: Some(req.seed),
+        options,
+        robots,
+        objective,
+        convergence,
+    })
+}

@@ -1,0 +1,343 @@
+//! The two objectives COA can minimise over a team's waypoints (Eq. 2 to 5).
+//!
+//! - [`ObjectiveKind::Paper`] is Eq. 2 to 5 exactly: waypoints only, robots compared at
+//!   equal waypoint indices, no dynamic obstacles, no walls.
+//! - [`ObjectiveKind::Sound`] measures the same terms on the continuous motion the robots
+//!   will drive: every segment against every static obstacle (exact distance), the world's
+//!   walls, and robot pairs and robot–dynamic-obstacle pairs compared at equal times under
+//!   the timing model, sampled every `sample_dt` steps. Its time terms are integrals
+//!   (violation depth × duration), so their size does not depend on the sampling rate.
+//!
+//! Distances are from a robot's centre to an obstacle's surface (negative inside); the
+//! static threshold is `radius + d_safe`, the robot threshold D_min = r_i + r_j + d_safe.
+//! [`Evaluator::evaluate`] allocates nothing: all buffers live in a reusable [`Scratch`].
+
+use crate::geom::{Aabb, Shape, Vec2};
+use crate::plan::Objective;
+use crate::scenario::{RobotParams, Scenario};
+use crate::timing::{TimingModel, Trajectory};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ObjectiveKind {
+    Paper,
+    Sound,
+}
+
+impl ObjectiveKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            ObjectiveKind::Paper => "paper",
+            ObjectiveKind::Sound => "sound",
+        }
+    }
+}
+
+/// Penalty weights and the sound objective's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObjectiveSettings {
+    pub kind: ObjectiveKind,
+    /// w_obs of Eq. 3 (paper: 1000).
+    pub w_obs: f64,
+    /// w_coll of Eq. 4 (paper: 2000); the sound objective uses it for dynamic obstacles too.
+    pub w_coll: f64,
+    /// Sound only: extra clearance required on top of `d_safe`, map units, to leave room
+    /// for the controller's tracking error in physics.
+    pub margin: f64,
+    /// Sound only: sampling interval of the time terms, steps.
+    pub sample_dt: f64,
+}
+
+impl ObjectiveSettings {
+    pub fn paper() -> Self {
+        ObjectiveSettings { kind: ObjectiveKind::Paper, w_obs: 1000.0, w_coll: 2000.0, margin: 0.0, sample_dt: 0.5 }
+    }
+    pub fn sound(margin: f64) -> Self {
+        ObjectiveSettings { kind: ObjectiveKind::Sound, margin, ..Self::paper() }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Dyn {
+    start: Vec2,
+    vel: Vec2,
+    arrival: f64,
+    radius: f64,
+    bbox: Aabb,
+}
+
+impl Dyn {
+    /// Same motion as `DynamicObstacle::position_at`, without its square root per call.
+    #[inline]
+    fn at(&self, t: f64) -> Vec2 {
+        self.start + self.vel * t.min(self.arrival).max(0.0)
+    }
+}
+
+/// The objective over one scenario, prepared once and evaluated many times.
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    pub settings: ObjectiveSettings,
+    /// Robots M and waypoints per robot N: a team is M·N points, robot by robot.
+    pub robots: usize,
+    pub waypoints: usize,
+    params: Vec<RobotParams>,
+    /// Static threshold per robot: radius + d_safe (+ margin for sound).
+    static_thr: Vec<f64>,
+    /// Squared robot threshold per pair (row-major M×M) and the threshold itself.
+    pair_thr: Vec<f64>,
+    shapes: Vec<Shape>,
+    shape_boxes: Vec<Aabb>,
+    dyns: Vec<Dyn>,
+    /// Robot + dynamic obstacle threshold offset: r_i + r_d + d_safe (+ margin).
+    d_safe: f64,
+    world: Aabb,
+}
+
+/// Reusable buffers of one evaluating thread.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    traj: Trajectory,
+    speeds: Vec<f64>,
+    xs: Vec<Vec<f64>>,
+    ys: Vec<Vec<f64>>,
+    end_times: Vec<f64>,
+    boxes: Vec<Aabb>,
+}
+
+impl Evaluator {
+    pub fn new(scenario: &Scenario, waypoints: usize, settings: ObjectiveSettings) -> Evaluator {
+        let margin = if settings.kind == ObjectiveKind::Sound { settings.margin } else { 0.0 };
+        let m = scenario.robots.len();
+        let mut pair_thr = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..m {
+                pair_thr[i * m + j] = scenario.d_min(i, j) + margin;
+            }
+        }
+        let shapes: Vec<Shape> = scenario.static_obstacles.iter().map(|o| o.shape).collect();
+        let shape_boxes = shapes
+            .iter()
+            .map(|s| match *s {
+                Shape::Circle { center, radius } => Aabb::new(center - Vec2::new(radius, radius), center + Vec2::new(radius, radius)),
+                Shape::Rect { min, max } => Aabb::new(min, max),
+            })
+            .collect();
+        let dyns = scenario
+            .dynamic_obstacles
+            .iter()
+            .map(|d| {
+                let len = d.start.dist(d.goal);
+                let vel = if len > 0.0 { (d.goal - d.start) * (d.speed / len) } else { Vec2::ZERO };
+                let lo = Vec2::new(d.start.x.min(d.goal.x), d.start.y.min(d.goal.y));
+                let hi = Vec2::new(d.start.x.max(d.goal.x), d.start.y.max(d.goal.y));
+                Dyn { start: d.start, vel, arrival: d.arrival_time(), radius: d.radius, bbox: Aabb::new(lo, hi) }
+            })
+            .collect();
+        Evaluator {
+            settings,
+            robots: m,
+            waypoints,
+            params: scenario.robots.iter().map(|r| r.params).collect(),
+            static_thr: (0..m).map(|i| scenario.inflation(i) + margin).collect(),
+            pair_thr,
+            shapes,
+            shape_boxes,
+            dyns,
+            d_safe: scenario.d_safe + margin,
+            world: scenario.world,
+        }
+    }
+
+    pub fn scratch(&self) -> Scratch {
+        Scratch::default()
+    }
+
+    /// F(X) of Eq. 5 for a team of M·N waypoints (robot by robot), with its terms.
+    pub fn evaluate(&self, team: &[Vec2], scratch: &mut Scratch) -> Objective {
+        debug_assert_eq!(team.len(), self.robots * self.waypoints);
+        match self.settings.kind {
+            ObjectiveKind::Paper => self.paper(team),
+            ObjectiveKind::Sound => self.sound(team, scratch),
+        }
+    }
+
+    fn path<'t>(&self, team: &'t [Vec2], i: usize) -> &'t [Vec2] {
+        &team[i * self.waypoints..(i + 1) * self.waypoints]
+    }
+
+    fn length(&self, team: &[Vec2]) -> f64 {
+        let mut length = 0.0;
+        for i in 0..self.robots {
+            for w in self.path(team, i).windows(2) {
+                length += w[0].dist(w[1]);
+            }
+        }
+        length
+    }
+
+    /// Eq. 2 to 5 as printed: waypoints against obstacles, robots at equal indices.
+    fn paper(&self, team: &[Vec2]) -> Objective {
+        let s = &self.settings;
+        let length = self.length(team);
+        let mut stat = 0.0;
+        for i in 0..self.robots {
+            let thr = self.static_thr[i];
+            for &p in self.path(team, i) {
+                for shape in &self.shapes {
+                    // Eq. 3: max(0, thr - dist(p, O_m)) · w_obs.
+                    let d = match *shape {
+                        Shape::Circle { center, radius } => {
+                            let reach = radius + thr;
+                            let d2 = (p - center).norm_sq();
+                            if d2 >= reach * reach {
+                                continue;
+                            }
+                            d2.sqrt() - radius
+                        }
+                        Shape::Rect { .. } => shape.sdf(p),
+                    };
+                    if d < thr {
+                        stat += (thr - d) * s.w_obs;
+                    }
+                }
+            }
+        }
+        let mut robot = 0.0;
+        let (m, n) = (self.robots, self.waypoints);
+        for i in 0..m {
+            let pi = self.path(team, i);
+            for j in (i + 1)..m {
+                let pj = self.path(team, j);
+                let thr = self.pair_thr[i * m + j];
+                for k in 0..n {
+                    // Eq. 4: max(0, D_min - dist(p_ik, p_jk)) · w_coll.
+                    let d2 = (pi[k] - pj[k]).norm_sq();
+                    if d2 < thr * thr {
+                        robot += (thr - d2.sqrt()) * s.w_coll;
+                    }
+                }
+            }
+        }
+        Objective { total: length + stat + robot, length, static_: stat, robot, dynamic: 0.0 }
+    }
+
+    /// The same terms on the continuous, timed motion.
+    fn sound(&self, team: &[Vec2], sc: &mut Scratch) -> Objective {
+        let s = &self.settings;
+        let (m, dt) = (self.robots, s.sample_dt);
+        let length = self.length(team);
+
+        // Static obstacles: every segment, exact distance; walls: every waypoint (the
+        // world is convex, so a segment between two points inside stays inside).
+        let mut stat = 0.0;
+        sc.boxes.clear();
+        for i in 0..m {
+            let path = self.path(team, i);
+            let thr = self.static_thr[i];
+            let radius = self.params[i].radius;
+            let (mut lo, mut hi) = (path[0], path[0]);
+            for &p in path {
+                let inner = self.world.inner_margin(p);
+                if inner < radius {
+                    stat += (radius - inner) * s.w_obs;
+                }
+                lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+                hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+            }
+            sc.boxes.push(Aabb::new(lo, hi));
+            for w in path.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                let seg_lo = Vec2::new(a.x.min(b.x) - thr, a.y.min(b.y) - thr);
+                let seg_hi = Vec2::new(a.x.max(b.x) + thr, a.y.max(b.y) + thr);
+                for (shape, bx) in self.shapes.iter().zip(&self.shape_boxes) {
+                    if bx.min.x > seg_hi.x || bx.max.x < seg_lo.x || bx.min.y > seg_hi.y || bx.max.y < seg_lo.y {
+                        continue;
+                    }
+                    let d = shape.segment_sdf(a, b);
+                    if d < thr {
+                        stat += (thr - d) * s.w_obs;
+                    }
+                }
+            }
+        }
+
+        // Timed motion: one trajectory per robot, sampled on a common clock.
+        sc.end_times.clear();
+        let mut horizon: f64 = 0.0;
+        for i in 0..m {
+            sc.traj.set_profiled(self.path(team, i), &self.params[i], &TimingModel::DEFAULT, &mut sc.speeds);
+            let end = sc.traj.end_time();
+            sc.end_times.push(end);
+            horizon = horizon.max(end);
+            if sc.xs.len() <= i {
+                sc.xs.push(Vec::new());
+                sc.ys.push(Vec::new());
+            }
+            // Filled below once the horizon is known; keep the trajectory's samples now.
+            sc.xs[i].clear();
+            sc.ys[i].clear();
+            let count = (end / dt).ceil() as usize + 1;
+            sc.traj.sample_into(dt, count, &mut sc.xs[i], &mut sc.ys[i]);
+        }
+        for d in &self.dyns {
+            horizon = horizon.max(d.arrival);
+        }
+        let samples = |t_end: f64| ((t_end / dt).ceil() as usize + 1).min((horizon / dt).ceil() as usize + 1);
+
+        // Robot pairs at equal times (beyond a robot's last sample it holds at its goal).
+        let mut robot = 0.0;
+        for i in 0..m {
+            for j in (i + 1)..m {
+                let thr = self.pair_thr[i * m + j];
+                let (bi, bj) = (&sc.boxes[i], &sc.boxes[j]);
+                if bi.min.x - thr > bj.max.x || bj.min.x - thr > bi.max.x || bi.min.y - thr > bj.max.y || bj.min.y - thr > bi.max.y {
+                    continue;
+                }
+                let count = samples(sc.end_times[i].max(sc.end_times[j]));
+                let (xi, yi, xj, yj) = (&sc.xs[i], &sc.ys[i], &sc.xs[j], &sc.ys[j]);
+                let thr2 = thr * thr;
+                let mut acc = 0.0;
+                for k in 0..count {
+                    let a = k.min(xi.len() - 1);
+                    let b = k.min(xj.len() - 1);
+                    let dx = xi[a] - xj[b];
+                    let dy = yi[a] - yj[b];
+                    let d2 = dx * dx + dy * dy;
+                    if d2 < thr2 {
+                        acc += thr - d2.sqrt();
+                    }
+                }
+                robot += acc * s.w_coll * dt;
+            }
+        }
+
+        // Robots against dynamic obstacles at equal times.
+        let mut dynamic = 0.0;
+        for i in 0..m {
+            let bi = &sc.boxes[i];
+            for d in &self.dyns {
+                let thr = self.params[i].radius + d.radius + self.d_safe;
+                let bd = &d.bbox;
+                if bi.min.x - thr > bd.max.x || bd.min.x - thr > bi.max.x || bi.min.y - thr > bd.max.y || bd.min.y - thr > bi.max.y {
+                    continue;
+                }
+                let count = samples(sc.end_times[i].max(d.arrival));
+                let (xi, yi) = (&sc.xs[i], &sc.ys[i]);
+                let thr2 = thr * thr;
+                let mut acc = 0.0;
+                for k in 0..count {
+                    let a = k.min(xi.len() - 1);
+                    let q = d.at(k as f64 * dt);
+                    let dx = xi[a] - q.x;
+                    let dy = yi[a] - q.y;
+                    let d2 = dx * dx + dy * dy;
+                    if d2 < thr2 {
+                        acc += thr - d2.sqrt();
+                    }
+                }
+                dynamic += acc * s.w_coll * dt;
+            }
+        }
+        Objective { total: length + stat + robot + dynamic, length, static_: stat, robot, dynamic }
+    }
+}

@@ -1,0 +1,175 @@
+//! Plan format v1 (`coati-plan/1`, JSON): one path per robot, optionally timed.
+//!
+//! Any planner may write these files; [`Plan::parse`] reads them and [`Plan::check`]
+//! says whether a plan fits its scenario, naming the robot and the waypoint when not.
+
+use crate::geom::{Vec2, polyline_length};
+use crate::scenario::{InputError, Problem, Scenario};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+pub const PLAN_FORMAT: &str = "coati-plan/1";
+
+/// How close (map units) a plan's first and last waypoints must be to the scenario's
+/// start and goal: tools that print coordinates rounded to a few decimals still fit.
+pub const ENDPOINT_TOLERANCE: f64 = 1e-3;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    pub format: String,
+    pub scenario: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// The planner's settings, free-form; sorted keys keep the bytes stable.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub options: BTreeMap<String, serde_json::Value>,
+    pub robots: Vec<RobotPlan>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<Objective>,
+    /// Best objective value after each iteration, for iterative planners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub convergence: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotPlan {
+    pub id: String,
+    pub waypoints: Vec<Vec2>,
+    /// Step at which the robot is at each waypoint; without it the timing model applies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub times: Option<Vec<f64>>,
+}
+
+impl RobotPlan {
+    pub fn length(&self) -> f64 {
+        polyline_length(&self.waypoints)
+    }
+}
+
+/// The terms of an objective value (Eq. 5: length plus penalties).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    pub total: f64,
+    pub length: f64,
+    #[serde(rename = "static")]
+    pub static_: f64,
+    pub robot: f64,
+    pub dynamic: f64,
+}
+
+impl Plan {
+    /// Reads a plan file's text. `source` names the file in messages.
+    pub fn parse(text: &str, source: &str) -> Result<Plan, InputError> {
+        let one = |position: Option<(usize, usize)>, entry: &str, message: String| InputError {
+            source: source.to_string(),
+            problems: vec![Problem { position, entry: entry.to_string(), message }],
+        };
+        // Check the format first, so a foreign file gets that message and not a field's.
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| one(Some((e.line(), e.column())), "", format!("malformed JSON: {}", strip_position(&e))))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(PLAN_FORMAT) => {}
+            Some(other) => {
+                return Err(one(None, "format", format!("is {other:?}; this tool reads {PLAN_FORMAT:?}")));
+            }
+            None => {
+                return Err(one(None, "format", format!("missing; a plan file starts with \"format\": \"{PLAN_FORMAT}\"")));
+            }
+        }
+        serde_json::from_str(text).map_err(|e| one(Some((e.line(), e.column())), "", strip_position(&e)))
+    }
+
+    /// Serialises the plan with two-space indentation; the same plan gives the same bytes.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    pub fn robot(&self, id: &str) -> Option<&RobotPlan> {
+        self.robots.iter().find(|r| r.id == id)
+    }
+
+    /// Whether the plan fits `scenario`: every robot exactly once, paths from its start to its
+    /// goal, finite coordinates, times (when given) one per waypoint, finite, not negative
+    /// and strictly increasing. `source` names the plan file in messages.
+    pub fn check(&self, scenario: &Scenario, source: &str) -> Result<(), InputError> {
+        let mut problems = Vec::new();
+        let mut bad = |entry: String, message: String| problems.push(Problem { position: None, entry, message });
+        if self.scenario != scenario.name {
+            bad("scenario".into(), format!("is {:?} but the scenario file is {:?}; run the plan against its own scenario", self.scenario, scenario.name));
+        }
+        let mut seen = BTreeMap::new();
+        for (i, rp) in self.robots.iter().enumerate() {
+            let entry = format!("robots[{i}] ({})", rp.id);
+            if let Some(first) = seen.insert(rp.id.as_str(), i) {
+                bad(entry.clone(), format!("robot {} appears twice (also robots[{first}]); give one path per robot", rp.id));
+                continue;
+            }
+            let Some(robot) = scenario.robots.iter().find(|r| r.id == rp.id) else {
+                let known: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+                bad(entry, format!("unknown robot id {:?}; the scenario's robots are {}", rp.id, known.join(", ")));
+                continue;
+            };
+            if rp.waypoints.is_empty() {
+                bad(format!("{entry}.waypoints"), "is empty; a path needs at least its start".into());
+                continue;
+            }
+            for (k, w) in rp.waypoints.iter().enumerate() {
+                if !w.is_finite() {
+                    bad(format!("{entry}.waypoints[{k}]"), format!("[{}, {}] is not finite", w.x, w.y));
+                }
+            }
+            let (first, last) = (rp.waypoints[0], rp.waypoints[rp.waypoints.len() - 1]);
+            if first.dist(robot.start) > ENDPOINT_TOLERANCE {
+                bad(format!("{entry}.waypoints[0]"), format!("[{}, {}] is not the robot's start [{}, {}]; a path begins at its start", first.x, first.y, robot.start.x, robot.start.y));
+            }
+            if last.dist(robot.goal) > ENDPOINT_TOLERANCE {
+                let k = rp.waypoints.len() - 1;
+                bad(format!("{entry}.waypoints[{k}]"), format!("[{}, {}] is not the robot's goal [{}, {}]; a path ends at its goal", last.x, last.y, robot.goal.x, robot.goal.y));
+            }
+            if let Some(times) = &rp.times {
+                if times.len() != rp.waypoints.len() {
+                    bad(format!("{entry}.times"), format!("has {} entries for {} waypoints; give one time per waypoint", times.len(), rp.waypoints.len()));
+                    continue;
+                }
+                for (k, &t) in times.iter().enumerate() {
+                    if !t.is_finite() || t < 0.0 {
+                        bad(format!("{entry}.times[{k}]"), format!("{t} must be a finite, non-negative step"));
+                    } else if k > 0 && t <= times[k - 1] {
+                        bad(format!("{entry}.times[{k}]"), format!("{t} does not come after {} at waypoint {}; times must increase (repeat a waypoint with a later time to wait)", times[k - 1], k - 1));
+                    }
+                }
+            }
+        }
+        for robot in &scenario.robots {
+            if !seen.contains_key(robot.id.as_str()) {
+                bad("robots".into(), format!("robot {} of the scenario has no path; add an entry with \"id\": {:?}", robot.id, robot.id));
+            }
+        }
+        if problems.is_empty() { Ok(()) } else { Err(InputError { source: source.to_string(), problems }) }
+    }
+
+    /// Paths in the scenario's robot order (call after [`Plan::check`]).
+    pub fn ordered<'a>(&'a self, scenario: &Scenario) -> Vec<&'a RobotPlan> {
+        scenario.robots.iter().filter_map(|r| self.robot(&r.id)).collect()
+    }
+
+    pub fn total_length(&self) -> f64 {
+        self.robots.iter().map(RobotPlan::length).sum()
+    }
+}
+
+/// serde_json appends " at line L column C"; the position is reported separately.
+fn strip_position(e: &serde_json::Error) -> String {
+    let s = e.to_string();
+    match s.rfind(" at line ") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
+}

@@ -1,0 +1,348 @@
+//! When a robot is where along its path: the execution timing model and timed plans.
+//!
+//! A [`Trajectory`] is a list of pieces of constant acceleration along straight segments.
+//! Two sources build one:
+//! - [`Trajectory::profiled`], the timing model for paths without `times`: leave the start
+//!   at rest at step 0, accelerate at a fraction of `max_accel` to a cruise speed that is a
+//!   fraction of `max_speed` (the controller keeps the rest as headroom to correct), slow
+//!   down before corners so that turning needs at most one step of `max_accel`, stop at the
+//!   goal and hold there;
+//! - [`Trajectory::timed`], for plans that carry `times`: constant velocity between
+//!   consecutive waypoints, waiting where a waypoint repeats.
+//!
+//! The sound objective samples these trajectories and the simulator's controller tracks
+//! them, so planner and simulator can never disagree on the timing.
+
+use crate::geom::Vec2;
+use crate::plan::RobotPlan;
+use crate::scenario::RobotParams;
+
+/// The timing model's fixed settings. They are constants, not options, because a plan
+/// without `times` must mean the same trajectory to every planner and every simulator run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimingModel {
+    /// Cruise speed as a fraction of `max_speed`.
+    pub cruise_fraction: f64,
+    /// Acceleration as a fraction of `max_accel`.
+    pub accel_fraction: f64,
+    /// At a corner the velocity turns at once; its change may be at most this many steps
+    /// of `max_accel`, which caps the speed through sharp turns.
+    pub corner_steps: f64,
+}
+
+impl TimingModel {
+    pub const DEFAULT: TimingModel = TimingModel { cruise_fraction: 0.8, accel_fraction: 0.8, corner_steps: 1.0 };
+}
+
+/// A stretch of constant acceleration along a straight line, from `t0` to the next piece.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Piece {
+    t0: f64,
+    p0: Vec2,
+    dir: Vec2,
+    v0: f64,
+    a: f64,
+}
+
+impl Piece {
+    fn at(&self, t: f64) -> (Vec2, Vec2) {
+        let tau = t - self.t0;
+        let s = self.v0 * tau + 0.5 * self.a * tau * tau;
+        (self.p0 + self.dir * s, self.dir * (self.v0 + self.a * tau))
+    }
+}
+
+/// A robot's reference motion: position and velocity at any time, holding at the end.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    pieces: Vec<Piece>,
+    start: Vec2,
+    end: Vec2,
+    end_time: f64,
+    /// Time at which the robot is at each waypoint of the path it was built from.
+    knot_times: Vec<f64>,
+}
+
+impl Trajectory {
+    /// The timing model applied to `path` (see the module documentation).
+    pub fn profiled(path: &[Vec2], params: &RobotParams) -> Trajectory {
+        let mut t = Trajectory::default();
+        t.set_profiled(path, params, &TimingModel::DEFAULT, &mut Vec::new());
+        t
+    }
+
+    /// The trajectory of a plan entry: timed when it has `times`, profiled otherwise.
+    pub fn for_plan(rp: &RobotPlan, params: &RobotParams) -> Trajectory {
+        match &rp.times {
+            Some(times) => Trajectory::timed(&rp.waypoints, times),
+            None => Trajectory::profiled(&rp.waypoints, params),
+        }
+    }
+
+    /// Rebuilds `self` in place as the timing model on `path`, reusing its memory;
+    /// `speeds` is scratch space. Hot loops call this instead of [`Trajectory::profiled`].
+    pub fn set_profiled(&mut self, path: &[Vec2], params: &RobotParams, model: &TimingModel, speeds: &mut Vec<f64>) {
+        self.pieces.clear();
+        self.knot_times.clear();
+        let n = path.len();
+        self.start = path[0];
+        self.end = path[n - 1];
+        let v_c = model.cruise_fraction * params.max_speed;
+        let a = model.accel_fraction * params.max_accel;
+        let corner_dv = model.corner_steps * params.max_accel;
+
+        // Speed caps at the waypoints: rest at both ends and wherever the path doubles
+        // back on itself or repeats a point, a corner limit elsewhere.
+        speeds.clear();
+        speeds.resize(n, v_c);
+        speeds[0] = 0.0;
+        speeds[n - 1] = 0.0;
+        for k in 1..n.saturating_sub(1) {
+            let u = (path[k] - path[k - 1]).normalized();
+            let w = (path[k + 1] - path[k]).normalized();
+            if u == Vec2::ZERO || w == Vec2::ZERO {
+                speeds[k] = 0.0;
+                continue;
+            }
+            let turn = (w - u).norm(); // |Δv| per unit of speed = 2 sin(θ/2)
+            if turn > 0.0 {
+                speeds[k] = speeds[k].min(corner_dv / turn);
+            }
+        }
+        // Forward and backward passes: reachable with acceleration `a` over each segment.
+        for k in 1..n {
+            let len = path[k].dist(path[k - 1]);
+            speeds[k] = speeds[k].min((speeds[k - 1] * speeds[k - 1] + 2.0 * a * len).sqrt());
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let len = path[k].dist(path[k + 1]);
+            speeds[k] = speeds[k].min((speeds[k + 1] * speeds[k + 1] + 2.0 * a * len).sqrt());
+        }
+
+        let mut t = 0.0;
+        self.knot_times.push(0.0);
+        for k in 0..n - 1 {
+            let (p, q) = (path[k], path[k + 1]);
+            let len = p.dist(q);
+            if len == 0.0 {
+                self.knot_times.push(t);
+                continue;
+            }
+            let dir = (q - p) / len;
+            let (va, vb) = (speeds[k], speeds[k + 1]);
+            let vp = v_c.min(((2.0 * a * len + va * va + vb * vb) * 0.5).sqrt()).max(va.max(vb));
+            let d_acc = ((vp * vp - va * va) / (2.0 * a)).max(0.0);
+            let d_dec = ((vp * vp - vb * vb) / (2.0 * a)).max(0.0);
+            let cruise = (len - d_acc - d_dec).max(0.0);
+            let mut s = 0.0;
+            if vp > va {
+                self.pieces.push(Piece { t0: t, p0: p + dir * s, dir, v0: va, a });
+                t += (vp - va) / a;
+                s += d_acc;
+            }
+            if cruise > 0.0 {
+                self.pieces.push(Piece { t0: t, p0: p + dir * s, dir, v0: vp, a: 0.0 });
+                t += cruise / vp;
+                s += cruise;
+            }
+            if vp > vb {
+                self.pieces.push(Piece { t0: t, p0: p + dir * s, dir, v0: vp, a: -a });
+                t += (vp - vb) / a;
+            }
+            self.knot_times.push(t);
+        }
+        self.end_time = t;
+    }
+
+    /// Constant velocity between consecutive waypoints at the given times; before the first
+    /// time the robot waits at its start. `times` must be increasing, one per waypoint.
+    pub fn timed(path: &[Vec2], times: &[f64]) -> Trajectory {
+        let n = path.len();
+        let mut pieces = Vec::with_capacity(n);
+        if times[0] > 0.0 {
+            pieces.push(Piece { t0: 0.0, p0: path[0], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
+        }
+        for k in 0..n - 1 {
+            let dt = times[k + 1] - times[k];
+            let d = path[k + 1] - path[k];
+            let len = d.norm();
+            let (dir, v0) = if len > 0.0 && dt > 0.0 { (d / len, len / dt) } else { (Vec2::ZERO, 0.0) };
+            pieces.push(Piece { t0: times[k], p0: path[k], dir, v0, a: 0.0 });
+        }
+        Trajectory { pieces, start: path[0], end: path[n - 1], end_time: times[n - 1], knot_times: times.to_vec() }
+    }
+
+    /// Step at which the robot reaches its goal and stops, in the reference.
+    pub fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// Time at each waypoint of the path the trajectory was built from.
+    pub fn knot_times(&self) -> &[f64] {
+        &self.knot_times
+    }
+
+    /// Reference position and velocity at time `t`.
+    pub fn state(&self, t: f64) -> (Vec2, Vec2) {
+        if t >= self.end_time {
+            return (self.end, Vec2::ZERO);
+        }
+        let i = self.pieces.partition_point(|p| p.t0 <= t);
+        if i == 0 {
+            return (self.start, Vec2::ZERO);
+        }
+        self.pieces[i - 1].at(t)
+    }
+
+    pub fn position(&self, t: f64) -> Vec2 {
+        self.state(t).0
+    }
+
+    /// Positions at times 0, dt, 2 dt, … for `count` samples, appended to `xs` and `ys`.
+    /// One pass over the pieces: the hot loop of the sound objective.
+    pub fn sample_into(&self, dt: f64, count: usize, xs: &mut Vec<f64>, ys: &mut Vec<f64>) {
+        let mut i = 0;
+        for k in 0..count {
+            let t = k as f64 * dt;
+            let p = if t >= self.end_time {
+                self.end
+            } else {
+                while i + 1 < self.pieces.len() && self.pieces[i + 1].t0 <= t {
+                    i += 1;
+                }
+                match self.pieces.get(i) {
+                    Some(piece) if piece.t0 <= t => piece.at(t).0,
+                    _ => self.start,
+                }
+            };
+            xs.push(p.x);
+            ys.push(p.y);
+        }
+    }
+}
+
+/// A timed plan asking more of a robot than its limits allow.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Demand {
+    /// Segment index (from waypoint `segment` to `segment + 1`); for an acceleration at a
+    /// waypoint, the segment that starts there.
+    pub segment: usize,
+    pub kind: DemandKind,
+    pub required: f64,
+    pub limit: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DemandKind {
+    Speed,
+    Accel,
+}
+
+/// What a timed path demands beyond `max_speed` and `max_accel`. Speed is the segment's
+/// length over its duration; acceleration at a waypoint is the change of velocity there
+/// over the mean of the two durations around it (the robot starts and ends at rest).
+pub fn demands(path: &[Vec2], times: &[f64], params: &RobotParams) -> Vec<Demand> {
+    let n = path.len();
+    let mut out = Vec::new();
+    let mut vel = Vec::with_capacity(n + 1);
+    let mut dts = Vec::with_capacity(n + 1);
+    vel.push(Vec2::ZERO);
+    dts.push(0.0);
+    for k in 0..n.saturating_sub(1) {
+        let dt = times[k + 1] - times[k];
+        let v = (path[k + 1] - path[k]) / dt;
+        let speed = v.norm();
+        if speed > params.max_speed * (1.0 + 1e-9) {
+            out.push(Demand { segment: k, kind: DemandKind::Speed, required: speed, limit: params.max_speed });
+        }
+        vel.push(v);
+        dts.push(dt);
+    }
+    vel.push(Vec2::ZERO);
+    dts.push(0.0);
+    for k in 0..n {
+        let span = 0.5 * (dts[k] + dts[k + 1]);
+        if span <= 0.0 {
+            continue;
+        }
+        let acc = (vel[k + 1] - vel[k]).norm() / span;
+        if acc > params.max_accel * (1.0 + 1e-9) {
+            out.push(Demand { segment: k.min(n.saturating_sub(2)), kind: DemandKind::Accel, required: acc, limit: params.max_accel });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: RobotParams = RobotParams { radius: 1.0, max_speed: 1.0, max_accel: 0.5 };
+
+    #[test]
+    fn straight_path_is_a_trapezoid() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0)];
+        let t = Trajectory::profiled(&path, &P);
+        // cruise 0.8, accel 0.4: ramps of 2 steps and 0.8 units each, 18.4 units at 0.8.
+        assert!((t.end_time() - (2.0 + 23.0 + 2.0)).abs() < 1e-9, "{}", t.end_time());
+        assert_eq!(t.position(0.0), path[0]);
+        assert!((t.position(2.0).x - 0.8).abs() < 1e-12);
+        assert_eq!(t.position(100.0), path[1]);
+        let (_, v) = t.state(10.0);
+        assert!((v.x - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn short_path_never_reaches_cruise() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(0.4, 0.0)];
+        let t = Trajectory::profiled(&path, &P);
+        // Accelerate 0.2 and brake 0.2 at 0.4: 1 step each.
+        assert!((t.end_time() - 2.0).abs() < 1e-9);
+        assert!((t.position(1.0).x - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn right_angle_caps_the_corner_speed() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0), Vec2::new(20.0, 20.0)];
+        let t = Trajectory::profiled(&path, &P);
+        let corner = t.knot_times()[1];
+        let (p, v) = t.state(corner);
+        assert!((p.x - 20.0).abs() < 1e-9 && p.y.abs() < 1e-9);
+        // |Δv| = v·√2 ≤ 0.5 gives v ≤ 0.3536.
+        assert!((v.norm() - 0.5 / 2f64.sqrt()).abs() < 1e-9, "{v:?}");
+    }
+
+    #[test]
+    fn sampling_matches_state() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 3.0), Vec2::new(4.0, 9.0), Vec2::new(4.0, 9.0), Vec2::new(0.0, 0.0)];
+        let t = Trajectory::profiled(&path, &P);
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        t.sample_into(0.5, 100, &mut xs, &mut ys);
+        for k in 0..100 {
+            let p = t.position(k as f64 * 0.5);
+            assert_eq!((xs[k], ys[k]), (p.x, p.y), "sample {k}");
+        }
+    }
+
+    #[test]
+    fn timed_plan_waits_at_repeated_waypoints() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(4.0, 4.0)];
+        let t = Trajectory::timed(&path, &[1.0, 5.0, 9.0, 13.0]);
+        assert_eq!(t.position(0.5), path[0]);
+        assert_eq!(t.position(3.0), Vec2::new(2.0, 0.0));
+        assert_eq!(t.position(7.0), Vec2::new(4.0, 0.0));
+        assert_eq!(t.state(11.0).1, Vec2::new(0.0, 1.0));
+        assert_eq!(t.end_time(), 13.0);
+    }
+
+    #[test]
+    fn demands_name_segment_and_excess() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(10.0, 0.0)];
+        let d = demands(&path, &[0.0, 8.0, 10.0], &P);
+        // Segment 1 asks for speed 3; the jump from 0.5 to 3 at waypoint 1 asks 2.5/5 = 0.5
+        // (allowed), the stop from 3 to 0 at the goal asks 3/1 = 3.
+        assert!(d.contains(&Demand { segment: 1, kind: DemandKind::Speed, required: 3.0, limit: 1.0 }), "{d:?}");
+        assert!(d.iter().any(|x| x.kind == DemandKind::Accel && x.segment == 1 && (x.required - 3.0).abs() < 1e-12), "{d:?}");
+        assert_eq!(d.len(), 2, "{d:?}");
+    }
+}
