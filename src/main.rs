@@ -1,1 +1,29 @@
-fn main() {}
+//! The `coati` command: parses arguments, loads files, wires the stages together, prints
+//! and writes the results. The work itself is done by the library crates.
+//!
+//! Exit codes: 0 done and clean, 1 a gate found a violation, 2 bad input, bad usage or an
+//! output that could not be written.
+
+mod cli;
+mod commands;
+mod files;
+mod table;
+
+use clap::Parser;
+use commands::Outcome;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    let result = match &cli.command {
+        cli::Command::Plan(a) => commands::plan::run(a),
+    };
+    match result {
+        Ok(Outcome::Clean) => ExitCode::SUCCESS,
+        Ok(Outcome::Violation) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -76,12 +76,18 @@ pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid) -> Result<TimedPat
     let robot = &scenario.robots[i];
     let speed = robot.params.max_speed;
     let snap = |p: Vec2, which: &'static str| {
-        grid.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell { robot: robot.id.clone(), which, point: [p.x, p.y], resolution: grid.resolution })
+        grid.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell {
+            robot: robot.id.clone(),
+            which,
+            point: [p.x, p.y],
+            resolution: grid.resolution,
+        })
     };
     let s = snap(robot.start, "start")?;
     let goal = snap(robot.goal, "goal")?;
     let goal_p = grid.point(goal);
-    let clear: Vec<f64> = scenario.dynamic_obstacles.iter().map(|d| robot.params.radius + d.radius + scenario.d_safe).collect();
+    let clear: Vec<f64> =
+        scenario.dynamic_obstacles.iter().map(|d| robot.params.radius + d.radius + scenario.d_safe).collect();
 
     let n = grid.cells();
     let mut g = vec![f64::INFINITY; n];
@@ -178,4 +184,101 @@ fn merge_collinear(points: Vec<Vec2>, costs: Vec<f64>) -> (Vec<Vec2>, Vec<f64>) 
         c.push(c[0] + 1.0);
     }
     (p, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::with_world;
+
+    const OBSTACLES: &str = "[[static_obstacles]]\nshape = \"circle\"\ncenter = [7.0, 6.0]\nradius = 2.0\n[[static_obstacles]]\nshape = \"rect\"\nmin = [11.0, 0.0]\nmax = [12.0, 9.0]\n";
+
+    /// Shortest grid distances from `s` by relaxing every edge until nothing changes:
+    /// slow, obviously right, and independent of the heap and the heuristic.
+    fn brute_force(grid: &Grid, s: usize) -> Vec<f64> {
+        let mut d = vec![f64::INFINITY; grid.cells()];
+        d[s] = 0.0;
+        loop {
+            let mut changed = false;
+            for c in 0..grid.cells() {
+                if grid.is_blocked(c) || d[c].is_infinite() {
+                    continue;
+                }
+                for &(di, dj, len) in &MOVES {
+                    if let Some(nb) = grid.neighbour(c, di, dj) {
+                        if !grid.is_blocked(nb) && d[c] + len < d[nb] - 1e-12 {
+                            d[nb] = d[c] + len;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                return d;
+            }
+        }
+    }
+
+    #[test]
+    fn optimal_on_small_grids_against_brute_force() {
+        let goals = [[18.0, 12.0], [18.0, 2.0], [4.0, 12.0], [9.0, 2.0], [15.0, 4.0]];
+        for g in goals {
+            let sc = with_world(20.0, 14.0, &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [{:?}, {:?}]\n{OBSTACLES}", g[0], g[1]));
+            let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
+            let path = plan_robot(&sc, 0, &grid).unwrap();
+            let truth = brute_force(&grid, grid.nearest_free(sc.robots[0].start).unwrap());
+            let goal = grid.nearest_free(sc.robots[0].goal).unwrap();
+            let len: f64 = path.points.windows(2).map(|w| w[0].dist(w[1])).sum();
+            assert!((len - truth[goal]).abs() < 1e-9, "goal {g:?}: A* {len} vs brute force {}", truth[goal]);
+            assert!((path.times.last().unwrap() - len).abs() < 1e-9, "times are cost / max_speed");
+        }
+    }
+
+    #[test]
+    fn never_enters_an_inflated_cell() {
+        let sc = with_world(20.0, 14.0, &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n{OBSTACLES}"));
+        let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
+        let path = plan_robot(&sc, 0, &grid).unwrap();
+        // Every unit step along the merged path is a grid node outside every inflated obstacle.
+        for w in path.points.windows(2) {
+            let steps = (w[0].dist(w[1]) / 1.0).round().max(1.0) as usize;
+            for k in 0..=steps {
+                let p = w[0].lerp(w[1], k as f64 / steps as f64);
+                for o in &sc.static_obstacles {
+                    assert!(o.shape.sdf(p) >= 2.0 - 1e-9, "{p:?} is {} from {}", o.shape.sdf(p), o.id);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn respects_a_predicted_dynamic_obstacle() {
+        // The obstacle sweeps down x = 10 and is on y = 7 exactly when a straight run
+        // would get there (t = 8): the robot must pass elsewhere or later.
+        let rest = "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [10.0, 13.0]\ngoal = [10.0, 1.0]\nradius = 1.5\nspeed = 0.75\n";
+        let sc = with_world(20.0, 14.0, rest);
+        let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
+        let path = plan_robot(&sc, 0, &grid).unwrap();
+        let d = &sc.dynamic_obstacles[0];
+        for (p, t) in path.points.iter().zip(&path.times) {
+            assert!(p.dist(d.position_at(*t)) >= 1.0 + 1.5 + 1.0, "{p:?} at {t}");
+        }
+        let len: f64 = path.points.windows(2).map(|w| w[0].dist(w[1])).sum();
+        assert!(len > 16.0 + 0.5, "the straight line is 16 long and blocked; got {len}");
+    }
+
+    #[test]
+    fn unreachable_goal_is_a_clear_error() {
+        let walled = "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [9.0, 0.0]\nmax = [11.0, 14.0]\n";
+        let sc = with_world(20.0, 14.0, walled);
+        let err = plan_all(&sc, &GridOptions::default()).unwrap_err();
+        assert!(err.to_string().starts_with("robot R1: astar found no path to the goal: the search expanded all "), "{err}");
+    }
+
+    #[test]
+    fn too_large_a_grid_is_refused_with_the_option_to_change() {
+        let sc = with_world(20.0, 14.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n");
+        let err = plan_all(&sc, &GridOptions { resolution: 0.01, max_cells: 1_000_000 }).unwrap_err();
+        assert_eq!(err.to_string(), "the grid would have 2803401 nodes (2001 x 1401 at 0.01 map units per cell), more than the limit of 1000000; use a coarser --grid-resolution or raise --max-cells");
+    }
 }

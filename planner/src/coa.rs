@@ -94,55 +94,93 @@ struct Member {
 }
 
 /// Runs COA on `scenario` with the objective of `evaluator`.
-/// Preconditions: `opts.waypoints >= 2`, `opts.population >= 1`.
+/// Preconditions: `opts.waypoints >= 2`, `opts.population >= 2`.
 pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: u64) -> CoaResult {
-    let (m, n) = (scenario.robots.len(), opts.waypoints);
-    let world = scenario.world;
-    let fixed = |d: usize| {
-        let k = d % n;
-        k == 0 || k == n - 1
-    };
-    let warm: Vec<Vec<Vec2>> = opts.warm_paths.as_ref().map(|paths| paths.iter().map(|p| resample(p, n)).collect()).unwrap_or_default();
-
-    let mut members: Vec<Member> = (0..opts.population)
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(i as u64);
-            let mut x = Vec::with_capacity(m * n);
-            for (r, robot) in scenario.robots.iter().enumerate() {
-                for k in 0..n {
-                    let s = k as f64 / (n - 1) as f64;
-                    let p = if k == 0 {
-                        robot.start
-                    } else if k == n - 1 {
-                        robot.goal
-                    } else if i < opts.warm_members && !warm.is_empty() {
-                        let w = warm[r][k];
-                        if i == 0 { w } else { clip(w + noise(&mut rng, &world, opts.line_noise), &world) }
-                    } else {
-                        match opts.init {
-                            Init::Uniform => uniform(&mut rng, &world),
-                            Init::Line => clip(robot.start.lerp(robot.goal, s) + noise(&mut rng, &world, opts.line_noise), &world),
-                        }
-                    };
-                    x.push(p);
-                }
-            }
-            Member { cand: x.clone(), ground: x.clone(), x, f: f64::INFINITY, rng }
-        })
-        .collect();
-
-    members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
-        mem.f = evaluator.evaluate(&mem.x, sc).total;
-    });
-
-    let half = opts.population / 2;
+    let mut coa = Coa::new(scenario, evaluator, opts, seed);
     let mut convergence = Vec::with_capacity(opts.iterations);
     for t in 1..=opts.iterations {
-        let ig = members[best_index(&members)].x.clone();
+        coa.iterate(t);
+        convergence.push(coa.best().1);
+    }
+    let team = coa.best().0.to_vec();
+    let objective = evaluator.evaluate(&team, &mut Scratch::default());
+    CoaResult { team, objective, convergence }
+}
+
+/// A COA population between iterations.
+pub struct Coa<'a> {
+    evaluator: &'a Evaluator,
+    opts: &'a CoaOptions,
+    world: Aabb,
+    members: Vec<Member>,
+}
+
+impl<'a> Coa<'a> {
+    /// The initial population, evaluated.
+    pub fn new(scenario: &Scenario, evaluator: &'a Evaluator, opts: &'a CoaOptions, seed: u64) -> Self {
+        let n = opts.waypoints;
+        let world = scenario.world;
+        let warm: Vec<Vec<Vec2>> =
+            opts.warm_paths.as_ref().map(|paths| paths.iter().map(|p| resample(p, n)).collect()).unwrap_or_default();
+        let mut members: Vec<Member> = (0..opts.population)
+            .map(|i| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(i as u64);
+                let mut x = Vec::with_capacity(scenario.robots.len() * n);
+                for (r, robot) in scenario.robots.iter().enumerate() {
+                    for k in 0..n {
+                        let s = k as f64 / (n - 1) as f64;
+                        let p = if k == 0 {
+                            robot.start
+                        } else if k == n - 1 {
+                            robot.goal
+                        } else if i < opts.warm_members && !warm.is_empty() {
+                            let w = warm[r][k];
+                            if i == 0 { w } else { clip(w + noise(&mut rng, &world, opts.line_noise), &world) }
+                        } else {
+                            match opts.init {
+                                Init::Uniform => uniform(&mut rng, &world),
+                                Init::Line => {
+                                    clip(robot.start.lerp(robot.goal, s) + noise(&mut rng, &world, opts.line_noise), &world)
+                                }
+                            }
+                        };
+                        x.push(p);
+                    }
+                }
+                Member { cand: x.clone(), ground: x.clone(), x, f: f64::INFINITY, rng }
+            })
+            .collect();
+        members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
+            mem.f = evaluator.evaluate(&mem.x, sc).total;
+        });
+        Coa { evaluator, opts, world, members }
+    }
+
+    /// The best member's team and objective value.
+    pub fn best(&self) -> (&[Vec2], f64) {
+        let b = &self.members[best_index(&self.members)];
+        (&b.x, b.f)
+    }
+
+    /// Every member's team and objective value.
+    pub fn members(&self) -> impl Iterator<Item = (&[Vec2], f64)> {
+        self.members.iter().map(|m| (m.x.as_slice(), m.f))
+    }
+
+    /// Iteration `t` (1-based): both phases, each followed by greedy selection.
+    pub fn iterate(&mut self, t: usize) {
+        let (evaluator, opts, world) = (self.evaluator, self.opts, self.world);
+        let n = opts.waypoints;
+        let fixed = |d: usize| {
+            let k = d % n;
+            k == 0 || k == n - 1
+        };
+        let half = opts.population / 2;
+        let ig = self.members[best_index(&self.members)].x.clone();
 
         // Phase 1: exploration (Eq. 6 to 9).
-        members.par_iter_mut().enumerate().for_each_init(Scratch::default, |sc, (i, mem)| {
+        self.members.par_iter_mut().enumerate().for_each_init(Scratch::default, |sc, (i, mem)| {
             let Member { x, f, cand, ground, rng } = mem;
             let mut draw = Draw::new(opts.randomness, rng);
             if i < half {
@@ -153,14 +191,17 @@ pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: 
                         continue;
                     }
                     let (r, k) = (draw.r(0), draw.k());
-                    cand[d] = clip(Vec2::new(x[d].x + r.x * (ig[d].x - k.x * x[d].x), x[d].y + r.y * (ig[d].y - k.y * x[d].y)), &world);
+                    cand[d] = clip(
+                        Vec2::new(x[d].x + r.x * (ig[d].x - k.x * x[d].x), x[d].y + r.y * (ig[d].y - k.y * x[d].y)),
+                        &world,
+                    );
                 }
             } else {
                 // Eq. 7: the ground iguana, uniform per dimension.
                 for d in 0..x.len() {
                     ground[d] = if fixed(d) { x[d] } else { uniform(draw.rng, &world) };
                 }
-                let f_ground = evaluator.evaluate(ground, sc).total;
+                let f_ground = evaluator.evaluate_below(ground, *f, sc).total;
                 // Eq. 8, as the paper prints it (K in both branches).
                 let toward = f_ground < *f;
                 for d in 0..x.len() {
@@ -181,7 +222,7 @@ pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: 
                 }
             }
             // Eq. 9: greedy selection.
-            let fc = evaluator.evaluate(cand, sc).total;
+            let fc = evaluator.evaluate_below(cand, *f, sc).total;
             if fc < *f {
                 std::mem::swap(x, cand);
                 *f = fc;
@@ -190,7 +231,7 @@ pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: 
 
         // Phase 2: exploitation (Eq. 10 to 12).
         let (lo, hi) = (world.min / t as f64, world.max / t as f64);
-        members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
+        self.members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
             let Member { x, f, cand, rng, .. } = mem;
             let mut draw = Draw::new(opts.randomness, rng);
             for d in 0..x.len() {
@@ -207,19 +248,13 @@ pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: 
                 cand[d] = clip(x[d] + step, &world);
             }
             // Eq. 12: greedy selection.
-            let fc = evaluator.evaluate(cand, sc).total;
+            let fc = evaluator.evaluate_below(cand, *f, sc).total;
             if fc < *f {
                 std::mem::swap(x, cand);
                 *f = fc;
             }
         });
-
-        convergence.push(members[best_index(&members)].f);
     }
-
-    let best = &members[best_index(&members)];
-    let objective = evaluator.evaluate(&best.x, &mut Scratch::default());
-    CoaResult { team: best.x.clone(), objective, convergence }
 }
 
 /// Lowest objective, the lowest index among equals.
@@ -321,4 +356,90 @@ pub fn resample(path: &[Vec2], n: usize) -> Vec<Vec2> {
         p.insert(k + 1, mid);
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::ObjectiveSettings;
+    use crate::testutil::with_world;
+
+    fn two_robots() -> Scenario {
+        with_world(
+            50.0,
+            50.0,
+            "[[robots]]\nid = \"R1\"\nstart = [5.0, 5.0]\ngoal = [45.0, 45.0]\n[[robots]]\nid = \"R2\"\nstart = [5.0, 45.0]\ngoal = [45.0, 5.0]\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [25.0, 25.0]\nradius = 4.0\n",
+        )
+    }
+
+    #[test]
+    fn greedy_selection_never_worsens_a_member_and_stays_in_bounds() {
+        let sc = two_robots();
+        for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(0.25)] {
+            for randomness in [Randomness::PerDimension, Randomness::PerCoati] {
+                for init in [Init::Uniform, Init::Line] {
+                    let opts = CoaOptions { population: 8, iterations: 0, waypoints: 6, randomness, init, ..CoaOptions::default() };
+                    let ev = Evaluator::new(&sc, opts.waypoints, settings);
+                    let mut coa = Coa::new(&sc, &ev, &opts, 3);
+                    let mut before: Vec<f64> = coa.members().map(|(_, f)| f).collect();
+                    for t in 1..=40 {
+                        coa.iterate(t);
+                        for (i, (team, f)) in coa.members().enumerate() {
+                            assert!(f <= before[i], "{randomness:?} {init:?} t={t}: member {i} went from {} to {f}", before[i]);
+                            // The stored value is the exact objective of the stored team.
+                            assert_eq!(f, ev.evaluate(team, &mut Scratch::default()).total);
+                            assert!(team.iter().all(|p| sc.world.contains(*p)), "outside the world at t={t}");
+                            assert_eq!(team[0], sc.robots[0].start);
+                            assert_eq!(team[5], sc.robots[0].goal);
+                            before[i] = f;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn same_seed_same_team_other_seed_other_team() {
+        let sc = two_robots();
+        let opts = CoaOptions { population: 10, iterations: 50, waypoints: 5, ..CoaOptions::default() };
+        let ev = Evaluator::new(&sc, opts.waypoints, ObjectiveSettings::sound(0.25));
+        let a = run(&sc, &ev, &opts, 7);
+        let b = run(&sc, &ev, &opts, 7);
+        let c = run(&sc, &ev, &opts, 8);
+        assert_eq!(a.team, b.team);
+        assert_eq!(a.convergence, b.convergence);
+        assert_ne!(a.team, c.team);
+        assert_eq!(a.convergence.len(), 50);
+        assert!(a.convergence.windows(2).all(|w| w[1] <= w[0]));
+        assert_eq!(a.objective.total, *a.convergence.last().unwrap());
+    }
+
+    #[test]
+    fn warm_member_zero_is_the_resampled_path() {
+        let sc = two_robots();
+        let paths = vec![
+            vec![sc.robots[0].start, Vec2::new(20.0, 32.0), sc.robots[0].goal],
+            vec![sc.robots[1].start, sc.robots[1].goal],
+        ];
+        let opts = CoaOptions { population: 4, iterations: 0, waypoints: 5, warm_paths: Some(paths.clone()), warm_members: 2, ..CoaOptions::default() };
+        let ev = Evaluator::new(&sc, 5, ObjectiveSettings::paper());
+        let coa = Coa::new(&sc, &ev, &opts, 1);
+        let first: Vec<Vec2> = coa.members().next().unwrap().0.to_vec();
+        assert_eq!(&first[..5], &resample(&paths[0], 5)[..]);
+        assert_eq!(&first[5..], &resample(&paths[1], 5)[..]);
+    }
+
+    #[test]
+    fn resample_keeps_ends_and_corners() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(10.0, 4.0)];
+        let r = resample(&path, 5);
+        assert_eq!(r.len(), 5);
+        assert_eq!((r[0], r[4]), (path[0], path[2]));
+        assert!(r.contains(&path[1]), "{r:?}");
+        let long: Vec<Vec2> = (0..20).map(|i| Vec2::new(i as f64, if i == 10 { 5.0 } else { 0.0 })).collect();
+        let r = resample(&long, 4);
+        assert_eq!(r.len(), 4);
+        assert!(r.contains(&Vec2::new(10.0, 5.0)), "the spike is the most significant point: {r:?}");
+    }
 }

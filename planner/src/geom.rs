@@ -143,18 +143,10 @@ impl Aabb {
     /// Signed distance from `p` to the inside of the box seen from within:
     /// how far `p` is from leaving it (negative outside).
     pub fn inner_margin(&self, p: Vec2) -> f64 {
-        (p.x - self.min.x)
-            .min(self.max.x - p.x)
-            .min(p.y - self.min.y)
-            .min(self.max.y - p.y)
+        (p.x - self.min.x).min(self.max.x - p.x).min(p.y - self.min.y).min(self.max.y - p.y)
     }
     pub fn corners(&self) -> [Vec2; 4] {
-        [
-            self.min,
-            Vec2::new(self.max.x, self.min.y),
-            self.max,
-            Vec2::new(self.min.x, self.max.y),
-        ]
+        [self.min, Vec2::new(self.max.x, self.min.y), self.max, Vec2::new(self.min.x, self.max.y)]
     }
 }
 
@@ -257,12 +249,7 @@ fn rect_segment_sdf(bx: &Aabb, a: Vec2, b: Vec2) -> f64 {
             let mut best = bx.sdf(p).min(bx.sdf(q));
             let d = q - p;
             // Side distances along the chord: f_k(s) = c_k + g_k s.
-            let sides = [
-                (p.x - bx.min.x, d.x),
-                (bx.max.x - p.x, -d.x),
-                (p.y - bx.min.y, d.y),
-                (bx.max.y - p.y, -d.y),
-            ];
+            let sides = [(p.x - bx.min.x, d.x), (bx.max.x - p.x, -d.x), (p.y - bx.min.y, d.y), (bx.max.y - p.y, -d.y)];
             for i in 0..4 {
                 for j in (i + 1)..4 {
                     let (ci, gi) = sides[i];
@@ -287,17 +274,11 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
     let d2 = (b - a).cross(d - a);
     let d3 = (d - c).cross(a - c);
     let d4 = (d - c).cross(b - c);
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
     let on = |p: Vec2, q: Vec2, r: Vec2, cr: f64| {
-        cr == 0.0
-            && r.x >= p.x.min(q.x)
-            && r.x <= p.x.max(q.x)
-            && r.y >= p.y.min(q.y)
-            && r.y <= p.y.max(q.y)
+        cr == 0.0 && r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
     };
     on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
 }
@@ -312,9 +293,7 @@ mod tests {
     use super::*;
 
     fn dense_min(shape: &Shape, a: Vec2, b: Vec2) -> f64 {
-        (0..=20000)
-            .map(|i| shape.sdf(a.lerp(b, i as f64 / 20000.0)))
-            .fold(f64::INFINITY, f64::min)
+        (0..=20000).map(|i| shape.sdf(a.lerp(b, i as f64 / 20000.0))).fold(f64::INFINITY, f64::min)
     }
 
     #[test]

@@ -47,7 +47,10 @@ impl Grid {
     pub fn new(scenario: &Scenario, radius: f64, inflation: f64, opts: &GridOptions) -> Result<Grid, PlanError> {
         let res = opts.resolution;
         if !(res.is_finite() && res > 0.0) {
-            return Err(PlanError::Option { option: "--grid-resolution".into(), message: format!("must be a positive number, got {res}") });
+            return Err(PlanError::Option {
+                option: "--grid-resolution".into(),
+                message: format!("must be a positive number, got {res}"),
+            });
         }
         let size = scenario.world.size();
         let nx = (size.x / res).floor() as usize + 1;
@@ -72,7 +75,9 @@ impl Grid {
                     let r = Vec2::new(radius + inflation, radius + inflation);
                     (center - r, center + r)
                 }
-                Shape::Rect { min, max } => (min - Vec2::new(inflation, inflation), max + Vec2::new(inflation, inflation)),
+                Shape::Rect { min, max } => {
+                    (min - Vec2::new(inflation, inflation), max + Vec2::new(inflation, inflation))
+                }
             };
             let (i0, j0) = g.cell_floor(lo);
             let (i1, j1) = g.cell_floor(hi);

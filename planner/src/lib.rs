@@ -19,6 +19,9 @@ pub mod plan;
 pub mod scenario;
 pub mod timing;
 
+#[cfg(test)]
+mod testutil;
+
 pub use geom::{Aabb, Shape, Vec2};
 pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
@@ -103,10 +106,16 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
         PlannerKind::Coa => {
             let c = &req.coa;
             if c.waypoints < 2 {
-                return Err(PlanError::Option { option: "--waypoints".into(), message: format!("must be at least 2 (start and goal), got {}", c.waypoints) });
+                return Err(PlanError::Option {
+                    option: "--waypoints".into(),
+                    message: format!("must be at least 2 (start and goal), got {}", c.waypoints),
+                });
             }
             if c.population < 2 {
-                return Err(PlanError::Option { option: "--population".into(), message: format!("must be at least 2, got {}", c.population) });
+                return Err(PlanError::Option {
+                    option: "--population".into(),
+                    message: format!("must be at least 2, got {}", c.population),
+                });
             }
             let evaluator = Evaluator::new(scenario, c.waypoints, req.objective);
             let result = coa::run(scenario, &evaluator, c, req.seed);
@@ -114,8 +123,20 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
             options.insert("waypoints".into(), json!(c.waypoints));
             options.insert("population".into(), json!(c.population));
             options.insert("iterations".into(), json!(c.iterations));
-            options.insert("init".into(), json!(match c.init { coa::Init::Uniform => "uniform", coa::Init::Line => "line" }));
-            options.insert("randomness".into(), json!(match c.randomness { coa::Randomness::PerDimension => "per-dimension", coa::Randomness::PerCoati => "per-coati" }));
+            options.insert(
+                "init".into(),
+                json!(match c.init {
+                    coa::Init::Uniform => "uniform",
+                    coa::Init::Line => "line",
+                }),
+            );
+            options.insert(
+                "randomness".into(),
+                json!(match c.randomness {
+                    coa::Randomness::PerDimension => "per-dimension",
+                    coa::Randomness::PerCoati => "per-coati",
+                }),
+            );
             if c.init == coa::Init::Line || c.warm_members > 0 {
                 options.insert("line_noise".into(), json!(c.line_noise));
             }
@@ -126,7 +147,11 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
                 .robots
                 .iter()
                 .enumerate()
-                .map(|(i, r)| RobotPlan { id: r.id.clone(), waypoints: result.team[i * c.waypoints..(i + 1) * c.waypoints].to_vec(), times: None })
+                .map(|(i, r)| RobotPlan {
+                    id: r.id.clone(),
+                    waypoints: result.team[i * c.waypoints..(i + 1) * c.waypoints].to_vec(),
+                    times: None,
+                })
                 .collect();
             (robots, Some(result.objective), Some(result.convergence))
         }

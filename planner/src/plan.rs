@@ -78,7 +78,11 @@ impl Plan {
                 return Err(one(None, "format", format!("is {other:?}; this tool reads {PLAN_FORMAT:?}")));
             }
             None => {
-                return Err(one(None, "format", format!("missing; a plan file starts with \"format\": \"{PLAN_FORMAT}\"")));
+                return Err(one(
+                    None,
+                    "format",
+                    format!("missing; a plan file starts with \"format\": \"{PLAN_FORMAT}\""),
+                ));
             }
         }
         serde_json::from_str(text).map_err(|e| one(Some((e.line(), e.column())), "", strip_position(&e)))
@@ -102,13 +106,22 @@ impl Plan {
         let mut problems = Vec::new();
         let mut bad = |entry: String, message: String| problems.push(Problem { position: None, entry, message });
         if self.scenario != scenario.name {
-            bad("scenario".into(), format!("is {:?} but the scenario file is {:?}; run the plan against its own scenario", self.scenario, scenario.name));
+            bad(
+                "scenario".into(),
+                format!(
+                    "is {:?} but the scenario file is {:?}; run the plan against its own scenario",
+                    self.scenario, scenario.name
+                ),
+            );
         }
         let mut seen = BTreeMap::new();
         for (i, rp) in self.robots.iter().enumerate() {
             let entry = format!("robots[{i}] ({})", rp.id);
             if let Some(first) = seen.insert(rp.id.as_str(), i) {
-                bad(entry.clone(), format!("robot {} appears twice (also robots[{first}]); give one path per robot", rp.id));
+                bad(
+                    entry.clone(),
+                    format!("robot {} appears twice (also robots[{first}]); give one path per robot", rp.id),
+                );
                 continue;
             }
             let Some(robot) = scenario.robots.iter().find(|r| r.id == rp.id) else {
@@ -127,29 +140,58 @@ impl Plan {
             }
             let (first, last) = (rp.waypoints[0], rp.waypoints[rp.waypoints.len() - 1]);
             if first.dist(robot.start) > ENDPOINT_TOLERANCE {
-                bad(format!("{entry}.waypoints[0]"), format!("[{}, {}] is not the robot's start [{}, {}]; a path begins at its start", first.x, first.y, robot.start.x, robot.start.y));
+                bad(
+                    format!("{entry}.waypoints[0]"),
+                    format!(
+                        "[{}, {}] is not the robot's start [{}, {}]; a path begins at its start",
+                        first.x, first.y, robot.start.x, robot.start.y
+                    ),
+                );
             }
             if last.dist(robot.goal) > ENDPOINT_TOLERANCE {
                 let k = rp.waypoints.len() - 1;
-                bad(format!("{entry}.waypoints[{k}]"), format!("[{}, {}] is not the robot's goal [{}, {}]; a path ends at its goal", last.x, last.y, robot.goal.x, robot.goal.y));
+                bad(
+                    format!("{entry}.waypoints[{k}]"),
+                    format!(
+                        "[{}, {}] is not the robot's goal [{}, {}]; a path ends at its goal",
+                        last.x, last.y, robot.goal.x, robot.goal.y
+                    ),
+                );
             }
             if let Some(times) = &rp.times {
                 if times.len() != rp.waypoints.len() {
-                    bad(format!("{entry}.times"), format!("has {} entries for {} waypoints; give one time per waypoint", times.len(), rp.waypoints.len()));
+                    bad(
+                        format!("{entry}.times"),
+                        format!(
+                            "has {} entries for {} waypoints; give one time per waypoint",
+                            times.len(),
+                            rp.waypoints.len()
+                        ),
+                    );
                     continue;
                 }
                 for (k, &t) in times.iter().enumerate() {
                     if !t.is_finite() || t < 0.0 {
                         bad(format!("{entry}.times[{k}]"), format!("{t} must be a finite, non-negative step"));
                     } else if k > 0 && t <= times[k - 1] {
-                        bad(format!("{entry}.times[{k}]"), format!("{t} does not come after {} at waypoint {}; times must increase (repeat a waypoint with a later time to wait)", times[k - 1], k - 1));
+                        bad(
+                            format!("{entry}.times[{k}]"),
+                            format!(
+                                "{t} does not come after {} at waypoint {}; times must increase (repeat a waypoint with a later time to wait)",
+                                times[k - 1],
+                                k - 1
+                            ),
+                        );
                     }
                 }
             }
         }
         for robot in &scenario.robots {
             if !seen.contains_key(robot.id.as_str()) {
-                bad("robots".into(), format!("robot {} of the scenario has no path; add an entry with \"id\": {:?}", robot.id, robot.id));
+                bad(
+                    "robots".into(),
+                    format!("robot {} of the scenario has no path; add an entry with \"id\": {:?}", robot.id, robot.id),
+                );
             }
         }
         if problems.is_empty() { Ok(()) } else { Err(InputError { source: source.to_string(), problems }) }
@@ -171,5 +213,61 @@ fn strip_position(e: &serde_json::Error) -> String {
     match s.rfind(" at line ") {
         Some(i) => s[..i].to_string(),
         None => s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::with_world;
+
+    fn sc() -> Scenario {
+        with_world(20.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [18.0, 2.0]\n[[robots]]\nid = \"R2\"\nstart = [2.0, 18.0]\ngoal = [18.0, 18.0]\n")
+    }
+
+    const GOOD: &str = r#"{"format": "coati-plan/1", "scenario": "t", "robots": [
+        {"id": "R1", "waypoints": [[2, 2], [10, 5], [18, 2]], "times": [0, 10, 20]},
+        {"id": "R2", "waypoints": [[2, 18], [18, 18]]}]}"#;
+
+    fn problems(text: &str) -> Vec<String> {
+        let plan = Plan::parse(text, "p.json").unwrap();
+        plan.check(&sc(), "p.json").unwrap_err().problems.iter().map(|p| format!("{}: {}", p.entry, p.message)).collect()
+    }
+
+    #[test]
+    fn minimal_plan_fits_and_round_trips() {
+        let plan = Plan::parse(GOOD, "p.json").unwrap();
+        plan.check(&sc(), "p.json").unwrap();
+        assert_eq!(plan.robots[0].waypoints[1], Vec2::new(10.0, 5.0));
+        assert_eq!(Plan::parse(&plan.to_json(), "again").unwrap(), plan);
+    }
+
+    #[test]
+    fn plans_that_do_not_fit_name_robot_and_waypoint() {
+        let cases = [
+            (GOOD.replace("\"R2\"", "\"R9\""), "robots[1] (R9): unknown robot id \"R9\"; the scenario's robots are R1, R2"),
+            (GOOD.replace("\"R2\"", "\"R9\""), "robots: robot R2 of the scenario has no path"),
+            (GOOD.replace("[[2, 2], [10, 5]", "[[3, 2], [10, 5]"), "robots[0] (R1).waypoints[0]: [3, 2] is not the robot's start [2, 2]"),
+            (GOOD.replace("[10, 5], [18, 2]]", "[10, 5], [18, 3]]"), "robots[0] (R1).waypoints[2]: [18, 3] is not the robot's goal [18, 2]"),
+            (GOOD.replace("[0, 10, 20]", "[0, 10, 10]"), "robots[0] (R1).times[2]: 10 does not come after 10 at waypoint 1"),
+            (GOOD.replace("[0, 10, 20]", "[0, 10]"), "robots[0] (R1).times: has 2 entries for 3 waypoints"),
+            (GOOD.replace("[0, 10, 20]", "[-1, 10, 20]"), "robots[0] (R1).times[0]: -1 must be a finite, non-negative step"),
+            (GOOD.replace("\"scenario\": \"t\"", "\"scenario\": \"other\""), "scenario: is \"other\" but the scenario file is \"t\""),
+            (GOOD.replace("\"R2\"", "\"R1\""), "robots[1] (R1): robot R1 appears twice (also robots[0])"),
+        ];
+        for (text, expected) in cases {
+            let got = problems(&text);
+            assert!(got.iter().any(|p| p.starts_with(expected)), "expected {expected:?} in {got:#?}");
+        }
+    }
+
+    #[test]
+    fn foreign_and_malformed_files() {
+        let e = Plan::parse("{\"format\": \"coati-report/1\"}", "p.json").unwrap_err();
+        assert_eq!(e.to_string(), "p.json: 1 problem\n  p.json: format: is \"coati-report/1\"; this tool reads \"coati-plan/1\"");
+        let e = Plan::parse("{\"format\": \"coati-plan/1\",\n \"robots\": [}", "p.json").unwrap_err();
+        assert!(e.to_string().starts_with("p.json: 1 problem\n  p.json:2:13: malformed JSON"), "{e}");
+        let e = Plan::parse("{\"format\": \"coati-plan/1\", \"scenario\": \"t\", \"robots\": [{\"id\": \"R1\", \"waypoint\": []}]}", "p.json").unwrap_err();
+        assert!(e.to_string().contains("unknown field `waypoint`, expected one of `id`, `waypoints`, `times`"), "{e}");
     }
 }

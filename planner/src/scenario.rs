@@ -247,10 +247,8 @@ impl<'a> Reader<'a> {
 
     fn problem(&mut self, offset: Option<usize>, entry: impl Into<String>, message: impl Into<String>) {
         let position = offset.map(|o| self.position(o));
-        self.problems.push((
-            offset.unwrap_or(usize::MAX),
-            Problem { position, entry: entry.into(), message: message.into() },
-        ));
+        self.problems
+            .push((offset.unwrap_or(usize::MAX), Problem { position, entry: entry.into(), message: message.into() }));
     }
 
     /// Reports keys of `table` that are not in `allowed`.
@@ -308,11 +306,19 @@ impl<'a> Reader<'a> {
 
     fn point(&mut self, v: &Value, entry: &str) -> Option<Vec2> {
         let Some(items) = v.get_ref().as_array() else {
-            self.problem(Some(v.span().start), entry, format!("expected a point [x, y], found {}", v.get_ref().type_str()));
+            self.problem(
+                Some(v.span().start),
+                entry,
+                format!("expected a point [x, y], found {}", v.get_ref().type_str()),
+            );
             return None;
         };
         if items.len() != 2 {
-            self.problem(Some(v.span().start), entry, format!("expected a point [x, y], found {} numbers", items.len()));
+            self.problem(
+                Some(v.span().start),
+                entry,
+                format!("expected a point [x, y], found {} numbers", items.len()),
+            );
             return None;
         }
         let x = self.number(&items[0], entry);
@@ -324,7 +330,11 @@ impl<'a> Reader<'a> {
         match v.get_ref().as_str() {
             Some(s) => Some(s.to_string()),
             None => {
-                self.problem(Some(v.span().start), entry, format!("expected a string, found {}", v.get_ref().type_str()));
+                self.problem(
+                    Some(v.span().start),
+                    entry,
+                    format!("expected a string, found {}", v.get_ref().type_str()),
+                );
                 None
             }
         }
@@ -341,7 +351,11 @@ impl<'a> Reader<'a> {
     /// The tables of an array of tables such as `[[robots]]`.
     fn tables<'t, 'i>(&mut self, v: &'t Value<'i>, entry: &str) -> Vec<(usize, &'t Table<'i>)> {
         let Some(items) = v.get_ref().as_array() else {
-            self.problem(Some(v.span().start), entry, format!("expected an array of tables ([[{entry}]]), found {}", v.get_ref().type_str()));
+            self.problem(
+                Some(v.span().start),
+                entry,
+                format!("expected an array of tables ([[{entry}]]), found {}", v.get_ref().type_str()),
+            );
             return Vec::new();
         };
         let mut out = Vec::new();
@@ -398,13 +412,21 @@ impl Scenario {
             Err(e) => {
                 let mut r = Reader { text, problems: Vec::new() };
                 let at = e.span().map(|s| s.start);
-                r.problem(at, "", format!("malformed TOML: {}", e.message().trim_end()));
+                let mut message = format!("malformed TOML: {}", e.message().trim_end());
+                if let Some(snippet) = e.span().and_then(|s| text.get(s)).filter(|s| !s.is_empty() && s.len() <= 40) {
+                    message.push_str(&format!(" at `{snippet}`"));
+                }
+                r.problem(at, "", message);
                 return Err(finish(source, r.problems));
             }
         };
         let mut r = Reader { text, problems: Vec::new() };
         let top = doc.get_ref();
-        r.only_keys(top, "", &["name", "description", "world", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"]);
+        r.only_keys(
+            top,
+            "",
+            &["name", "description", "world", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"],
+        );
 
         let name = r.required(top, 0, "", "name").and_then(|v| r.string(v, "name"));
         if let (Some(n), Some(v)) = (&name, Reader::get(top, "name")) {
@@ -426,7 +448,11 @@ impl Scenario {
                     if min.x < max.x && min.y < max.y {
                         world = Some(Aabb::new(min, max));
                     } else {
-                        r.problem(Some(at), "world", format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y));
+                        r.problem(
+                            Some(at),
+                            "world",
+                            format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y),
+                        );
                     }
                 }
             }
@@ -485,7 +511,11 @@ impl Scenario {
                         Some(v) => r.positive(v, &format!("{entry}.{key}")),
                         None => {
                             if def.is_none() && (robot_table.is_none() || !defaults_error_reported(r, key)) {
-                                r.problem(Some(at), format!("{entry}.{key}"), format!("missing; set [robot].{key} or {key} in this entry"));
+                                r.problem(
+                                    Some(at),
+                                    format!("{entry}.{key}"),
+                                    format!("missing; set [robot].{key} or {key} in this entry"),
+                                );
                             }
                             def
                         }
@@ -518,8 +548,10 @@ impl Scenario {
                 match shape.as_deref() {
                     Some("circle") => {
                         r.only_keys(t, &entry, &["shape", "center", "radius"]);
-                        let c = r.required(t, at, &entry, "center").and_then(|v| r.point(v, &format!("{entry}.center")));
-                        let rad = r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
+                        let c =
+                            r.required(t, at, &entry, "center").and_then(|v| r.point(v, &format!("{entry}.center")));
+                        let rad =
+                            r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
                         if let (Some(center), Some(radius)) = (c, rad) {
                             statics.push((at, entry, Shape::Circle { center, radius }));
                         }
@@ -532,13 +564,24 @@ impl Scenario {
                             if min.x < max.x && min.y < max.y {
                                 statics.push((at, entry, Shape::Rect { min, max }));
                             } else {
-                                r.problem(Some(at), entry, format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y));
+                                r.problem(
+                                    Some(at),
+                                    entry,
+                                    format!(
+                                        "min [{}, {}] must be below max [{}, {}] on both axes",
+                                        min.x, min.y, max.x, max.y
+                                    ),
+                                );
                             }
                         }
                     }
                     Some(other) => {
                         let at = Reader::get(t, "shape").map(|v| v.span().start);
-                        r.problem(at, format!("{entry}.shape"), format!("unknown shape {other:?}; use \"circle\" or \"rect\""));
+                        r.problem(
+                            at,
+                            format!("{entry}.shape"),
+                            format!("unknown shape {other:?}; use \"circle\" or \"rect\""),
+                        );
                     }
                     None => {}
                 }
@@ -557,9 +600,11 @@ impl Scenario {
                 }
                 let start = r.required(t, at, &entry, "start").and_then(|v| r.point(v, &format!("{entry}.start")));
                 let goal = r.required(t, at, &entry, "goal").and_then(|v| r.point(v, &format!("{entry}.goal")));
-                let radius = r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
+                let radius =
+                    r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
                 let speed = r.required(t, at, &entry, "speed").and_then(|v| r.positive(v, &format!("{entry}.speed")));
-                if let (Some(id), Some(start), Some(goal), Some(radius), Some(speed)) = (id, start, goal, radius, speed) {
+                if let (Some(id), Some(start), Some(goal), Some(radius), Some(speed)) = (id, start, goal, radius, speed)
+                {
                     dynamics.push((at, entry, DynamicObstacle { id, start, goal, radius, speed }));
                 }
             }
@@ -576,14 +621,27 @@ impl Scenario {
             if id.trim().is_empty() {
                 r.problem(Some(at), format!("{entry}.id"), "must not be empty");
             } else if let Some(first) = seen.get(&id) {
-                r.problem(Some(at), format!("{entry}.id"), format!("duplicate id {id:?}, already used by {first}; give each robot and dynamic obstacle its own id"));
+                r.problem(
+                    Some(at),
+                    format!("{entry}.id"),
+                    format!(
+                        "duplicate id {id:?}, already used by {first}; give each robot and dynamic obstacle its own id"
+                    ),
+                );
             } else {
                 seen.insert(id, entry);
             }
         }
 
         // Geometry of starts and goals, once everything they depend on is known.
-        let all_known = raw.iter().all(|rr| rr.id.is_some() && rr.start.is_some() && rr.goal.is_some() && rr.radius.is_some() && rr.max_speed.is_some() && rr.max_accel.is_some());
+        let all_known = raw.iter().all(|rr| {
+            rr.id.is_some()
+                && rr.start.is_some()
+                && rr.goal.is_some()
+                && rr.radius.is_some()
+                && rr.max_speed.is_some()
+                && rr.max_accel.is_some()
+        });
         if let (Some(world), Some(d_safe)) = (world, d_safe) {
             for rr in &raw {
                 let (Some(start), Some(goal), Some(radius)) = (rr.start, rr.goal, rr.radius) else { continue };
@@ -619,7 +677,11 @@ impl Scenario {
             for (at, entry, d) in &dynamics {
                 for (what, p) in [("start", d.start), ("goal", d.goal)] {
                     if !world.contains(p) {
-                        r.problem(Some(*at), format!("{entry}.{what}"), format!("[{}, {}] is outside the world; move it inside", p.x, p.y));
+                        r.problem(
+                            Some(*at),
+                            format!("{entry}.{what}"),
+                            format!("[{}, {}] is outside the world; move it inside", p.x, p.y),
+                        );
                     }
                 }
             }
@@ -670,7 +732,16 @@ impl Scenario {
             }
         }
         Ok(Parsed {
-            scenario: Scenario { name, description, world, robot_defaults, d_safe, robots, static_obstacles, dynamic_obstacles },
+            scenario: Scenario {
+                name,
+                description,
+                world,
+                robot_defaults,
+                d_safe,
+                robots,
+                static_obstacles,
+                dynamic_obstacles,
+            },
             warnings,
         })
     }
@@ -691,4 +762,151 @@ fn finish(source: &str, mut problems: Vec<(usize, Problem)>) -> InputError {
 /// Rounds for messages, so that a distance reads `2.8284` rather than 17 digits.
 pub(crate) fn round4(x: f64) -> f64 {
     (x * 1e4).round() / 1e4
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"name = "t"
+description = "test"
+[world]
+min = [0.0, 0.0]
+max = [100.0, 100.0]
+[robot]
+radius = 1.0
+max_speed = 1.0
+max_accel = 0.5
+[safety]
+d_safe = 1.0
+[[robots]]
+id = "R1"
+start = [5.0, 95.0]
+goal = [40.0, 13.0]
+[[robots]]
+id = "R2"
+start = [20.0, 95.0]
+goal = [60.0, 13.0]
+[[static_obstacles]]
+shape = "circle"
+center = [10.0, 80.0]
+radius = 4.0
+[[static_obstacles]]
+shape = "rect"
+min = [40.0, 40.0]
+max = [50.0, 60.0]
+[[dynamic_obstacles]]
+id = "D1"
+start = [15.0, 40.0]
+goal = [35.0, 85.0]
+radius = 1.5
+speed = 0.5
+"#;
+
+    fn errors(text: &str) -> Vec<String> {
+        match Scenario::parse(text, "s.toml") {
+            Ok(_) => panic!("expected errors for:\n{text}"),
+            Err(e) => e.to_string().lines().skip(1).map(|l| l.trim().to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn base_scenario_parses_exactly() {
+        let p = Scenario::parse(BASE, "s.toml").unwrap();
+        let s = p.scenario;
+        assert_eq!(s.robots.len(), 2);
+        assert_eq!(s.robots[1].goal, Vec2::new(60.0, 13.0));
+        assert_eq!(s.robots[0].params, RobotParams { radius: 1.0, max_speed: 1.0, max_accel: 0.5 });
+        assert_eq!(s.static_obstacles[1].id, "S2");
+        assert_eq!(s.static_obstacles[1].shape, Shape::Rect { min: Vec2::new(40.0, 40.0), max: Vec2::new(50.0, 60.0) });
+        assert_eq!(s.d_min(0, 1), 3.0);
+        assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    }
+
+    #[test]
+    fn to_toml_round_trips() {
+        let s = Scenario::parse(BASE, "s.toml").unwrap().scenario;
+        let again = Scenario::parse(&s.to_toml(), "again.toml").unwrap().scenario;
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn robot_entries_override_defaults() {
+        let text = BASE.replacen("goal = [60.0, 13.0]", "goal = [60.0, 13.0]\nradius = 2.0\nmax_speed = 0.5", 1);
+        let s = Scenario::parse(&text, "s.toml").unwrap().scenario;
+        assert_eq!(s.robots[1].params, RobotParams { radius: 2.0, max_speed: 0.5, max_accel: 0.5 });
+        assert_eq!(s.d_min(0, 1), 4.0);
+        assert!(s.to_toml().contains("radius = 2.0\nmax_speed = 0.5"));
+    }
+
+    /// Each bad input, the line it is reported at and the words of its message.
+    #[test]
+    fn bad_inputs_name_file_line_entry_and_fix() {
+        let cases: &[(&str, &str, &str)] = &[
+            ("d_safe = 1.0", "d_safe = 1.0\nd_safe = 2.0", "s.toml:12:1: malformed TOML: duplicate key at `d_safe`"),
+            ("radius = 4.0", "radius = 4.0\ncolour = \"red\"", "s.toml:24:1: static_obstacles[0] (S1).colour: unknown key; the keys allowed here are shape, center, radius"),
+            ("id = \"R2\"\n", "", "robots[1].id: missing; this key is required"),
+            ("max_accel = 0.5\n", "", "robots[0] (R1).max_accel: missing; set [robot].max_accel or max_accel in this entry"),
+            ("radius = 1.5", "radius = nan", "s.toml:32:10: dynamic_obstacles[0] (D1).radius: must be a finite number (NaN and infinity are not allowed)"),
+            ("speed = 0.5", "speed = inf", "dynamic_obstacles[0] (D1).speed: must be a finite number"),
+            ("radius = 4.0", "radius = -4.0", "s.toml:23:10: static_obstacles[0] (S1).radius: must be positive, got -4"),
+            ("speed = 0.5", "speed = 0.0", "dynamic_obstacles[0] (D1).speed: must be positive, got 0"),
+            ("max_speed = 1.0", "max_speed = -1.0", "robot.max_speed: must be positive, got -1"),
+            ("max = [50.0, 60.0]", "max = [50.0, 30.0]", "static_obstacles[1] (S2): min [40, 40] must be below max [50, 30] on both axes"),
+            ("max = [100.0, 100.0]", "max = [100.0, 0.0]", "world: min [0, 0] must be below max [100, 0] on both axes"),
+            ("id = \"R2\"", "id = \"R1\"", "robots[1] (R1).id: duplicate id \"R1\", already used by robots[0] (R1)"),
+            ("id = \"D1\"", "id = \"R2\"", "dynamic_obstacles[0] (R2).id: duplicate id \"R2\""),
+            ("start = [5.0, 95.0]", "start = [5.0, 99.5]", "s.toml:14:9: robots[0] (R1).start: [5, 99.5] puts the robot's disk (radius 1) outside the world"),
+            ("goal = [40.0, 13.0]", "goal = [140.0, 13.0]", "robots[0] (R1).goal: [140, 13] puts the robot's disk"),
+            ("start = [5.0, 95.0]", "start = [10.0, 85.5]", "robots[0] (R1).start: [10, 85.5] is 1.5 from static_obstacles[0] (S1), closer than radius + d_safe = 2"),
+            ("start = [20.0, 95.0]", "start = [7.0, 95.0]", "robots[1] (R2).start: is 2 from the start of robots[0] (R1), closer than D_min = 3"),
+            ("goal = [60.0, 13.0]", "goal = [41.0, 14.0]", "robots[1] (R2).goal: is 1.4142 from the goal of robots[0] (R1), closer than D_min = 3"),
+            ("shape = \"rect\"", "shape = \"square\"", "static_obstacles[1] (S2).shape: unknown shape \"square\"; use \"circle\" or \"rect\""),
+            ("start = [5.0, 95.0]", "start = [5.0]", "robots[0] (R1).start: expected a point [x, y], found 1 numbers"),
+            ("name = \"t\"", "name = 3", "s.toml:1:8: name: expected a string, found integer"),
+            ("[safety]\nd_safe = 1.0", "[safety]\nd_safe = -0.5", "safety.d_safe: must not be negative, got -0.5"),
+        ];
+        for (from, to, expected) in cases {
+            assert!(BASE.contains(from), "case {expected}: base lacks {from:?}");
+            let text = BASE.replacen(from, to, 1);
+            let errs = errors(&text);
+            assert!(errs.iter().any(|e| e.starts_with(expected) || e.contains(expected)), "expected {expected:?} in {errs:#?}");
+        }
+    }
+
+    #[test]
+    fn no_robots_and_missing_tables() {
+        let text = BASE.split("[[robots]]").next().unwrap().replace("[safety]\nd_safe = 1.0\n", "");
+        let errs = errors(&text);
+        assert!(errs.iter().any(|e| e.contains("safety: missing; this key is required")), "{errs:?}");
+        assert!(errs.iter().any(|e| e.contains("robots: no robots: add at least one [[robots]] entry")), "{errs:?}");
+    }
+
+    #[test]
+    fn all_problems_come_in_one_report_in_file_order() {
+        let text = BASE.replacen("radius = 4.0", "radius = -4.0", 1).replacen("speed = 0.5", "speed = nan", 1).replacen("id = \"R2\"", "id = \"R1\"", 1);
+        let e = Scenario::parse(&text, "s.toml").unwrap_err();
+        assert_eq!(e.problems.len(), 3, "{e}");
+        assert!(e.to_string().starts_with("s.toml: 3 problems"));
+        let lines: Vec<usize> = e.problems.iter().map(|p| p.position.unwrap().0).collect();
+        assert!(lines.windows(2).all(|w| w[0] <= w[1]), "{lines:?}");
+    }
+
+    #[test]
+    fn dynamic_obstacle_through_a_static_one_is_a_warning() {
+        let text = BASE.replacen("goal = [35.0, 85.0]", "goal = [45.0, 50.0]", 1);
+        let p = Scenario::parse(&text, "s.toml").unwrap();
+        assert_eq!(p.warnings, vec!["s.toml: dynamic obstacle D1 passes through static obstacle S2 (scripted bodies ignore static ones)"]);
+    }
+
+    #[test]
+    fn dynamic_motion_stops_at_the_goal() {
+        let d = DynamicObstacle { id: "D".into(), start: Vec2::new(0.0, 0.0), goal: Vec2::new(3.0, 4.0), radius: 1.0, speed: 0.5 };
+        assert_eq!(d.position_at(-1.0), d.start);
+        assert!(d.position_at(2.0).dist(Vec2::new(0.6, 0.8)) < 1e-12);
+        assert_eq!(d.arrival_time(), 10.0);
+        assert_eq!(d.position_at(25.0), d.goal);
+        let still = DynamicObstacle { goal: d.start, ..d.clone() };
+        assert_eq!(still.position_at(5.0), d.start);
+    }
 }

@@ -267,7 +267,12 @@ pub fn demands(path: &[Vec2], times: &[f64], params: &RobotParams) -> Vec<Demand
         }
         let acc = (vel[k + 1] - vel[k]).norm() / span;
         if acc > params.max_accel * (1.0 + 1e-9) {
-            out.push(Demand { segment: k.min(n.saturating_sub(2)), kind: DemandKind::Accel, required: acc, limit: params.max_accel });
+            out.push(Demand {
+                segment: k.min(n.saturating_sub(2)),
+                kind: DemandKind::Accel,
+                required: acc,
+                limit: params.max_accel,
+            });
         }
     }
     out
@@ -314,7 +319,8 @@ mod tests {
 
     #[test]
     fn sampling_matches_state() {
-        let path = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 3.0), Vec2::new(4.0, 9.0), Vec2::new(4.0, 9.0), Vec2::new(0.0, 0.0)];
+        let path =
+            [Vec2::new(0.0, 0.0), Vec2::new(10.0, 3.0), Vec2::new(4.0, 9.0), Vec2::new(4.0, 9.0), Vec2::new(0.0, 0.0)];
         let t = Trajectory::profiled(&path, &P);
         let (mut xs, mut ys) = (Vec::new(), Vec::new());
         t.sample_into(0.5, 100, &mut xs, &mut ys);
@@ -342,7 +348,10 @@ mod tests {
         // Segment 1 asks for speed 3; the jump from 0.5 to 3 at waypoint 1 asks 2.5/5 = 0.5
         // (allowed), the stop from 3 to 0 at the goal asks 3/1 = 3.
         assert!(d.contains(&Demand { segment: 1, kind: DemandKind::Speed, required: 3.0, limit: 1.0 }), "{d:?}");
-        assert!(d.iter().any(|x| x.kind == DemandKind::Accel && x.segment == 1 && (x.required - 3.0).abs() < 1e-12), "{d:?}");
+        assert!(
+            d.iter().any(|x| x.kind == DemandKind::Accel && x.segment == 1 && (x.required - 3.0).abs() < 1e-12),
+            "{d:?}"
+        );
         assert_eq!(d.len(), 2, "{d:?}");
     }
 }

@@ -1,0 +1,61 @@
+//! One module per subcommand. Each returns the process's outcome; errors (bad input,
+//! unwritable output) become exit code 2 in `main`.
+
+pub mod plan;
+
+use crate::cli::{InitName, ObjectiveName, PlannerName, PlannerOpts, RandomnessName};
+use anyhow::{Result, bail};
+use coati_planner::coa::{Init, Randomness};
+use coati_planner::{ObjectiveSettings, PlanRequest, PlannerKind, Scenario};
+use std::path::{Path, PathBuf};
+
+/// What a finished command tells the shell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Exit 0: done, nothing to report.
+    Clean,
+    /// Exit 1: a gate found a violation (or a regression).
+    Violation,
+}
+
+pub fn planner_kind(p: PlannerName) -> PlannerKind {
+    match p {
+        PlannerName::Coa => PlannerKind::Coa,
+        PlannerName::Astar => PlannerKind::Astar,
+    }
+}
+
+/// The planner request the options describe, after checking them.
+pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
+    if !(o.margin.is_finite() && o.margin >= 0.0) {
+        bail!("--margin must be a non-negative number, got {}", o.margin);
+    }
+    if !(o.line_noise.is_finite() && o.line_noise >= 0.0) {
+        bail!("--line-noise must be a non-negative number, got {}", o.line_noise);
+    }
+    let mut req = PlanRequest::new(planner, o.seed);
+    req.objective = match o.objective {
+        ObjectiveName::Paper => ObjectiveSettings::paper(),
+        ObjectiveName::Sound => ObjectiveSettings::sound(o.margin),
+    };
+    req.coa.waypoints = o.waypoints;
+    req.coa.iterations = o.iterations;
+    req.coa.population = o.population;
+    req.coa.init = match o.init {
+        InitName::Uniform => Init::Uniform,
+        InitName::Line => Init::Line,
+    };
+    req.coa.line_noise = o.line_noise;
+    req.coa.randomness = match o.randomness {
+        RandomnessName::PerDimension => Randomness::PerDimension,
+        RandomnessName::PerCoati => Randomness::PerCoati,
+    };
+    req.grid.resolution = o.grid_resolution;
+    req.grid.max_cells = o.max_cells;
+    Ok(req)
+}
+
+/// `DIR/<scenario>-<planner>-s<seed>.<ext>`: the name of every output of one run.
+pub fn output_path(dir: &Path, scenario: &Scenario, planner: PlannerKind, seed: u64, ext: &str) -> PathBuf {
+    dir.join(format!("{}-{}-s{seed}.{ext}", scenario.name, planner.name()))
+}

@@ -1,0 +1,69 @@
+//! `coati plan`: one planner, the paper's per-robot table, the plan file.
+
+use super::{Outcome, output_path, planner_kind, request};
+use crate::cli::PlanArgs;
+use crate::files;
+use crate::table::{PaperTable, fixed};
+use anyhow::Result;
+use coati_planner::{Plan, Scenario};
+use std::path::Path;
+use std::time::Instant;
+
+pub fn run(args: &PlanArgs) -> Result<Outcome> {
+    let scenario = files::load_scenario(&args.scenario)?;
+    let kind = planner_kind(args.planner);
+    let req = request(kind, &args.opts)?;
+    let started = Instant::now();
+    let plan = coati_planner::plan(&scenario, &req)?;
+    let elapsed = started.elapsed();
+    let out = match &args.output {
+        Some(p) => p.clone(),
+        None => {
+            let dir = Path::new("recordings");
+            files::ensure_dir(dir)?;
+            output_path(dir, &scenario, kind, req.seed, "plan.json")
+        }
+    };
+    files::write_atomic(&out, plan.to_json().as_bytes())?;
+    print!("{}", plan_table(&scenario, &[&plan]));
+    if let Some(o) = &plan.objective {
+        println!(
+            "objective ({}): {} = length {} + static {} + robot {} + dynamic {}",
+            plan.options.get("objective").and_then(|v| v.as_str()).unwrap_or("?"),
+            fixed(o.total, 4),
+            fixed(o.length, 4),
+            fixed(o.static_, 4),
+            fixed(o.robot, 4),
+            fixed(o.dynamic, 4)
+        );
+    }
+    println!("planned in {:.3} s; plan written to {}", elapsed.as_secs_f64(), out.display());
+    Ok(Outcome::Clean)
+}
+
+/// The paper's Tables 1 and 2 for one or more plans: nominal steps (ceil(length /
+/// max_speed)) and distance per robot, planners as rows, then the total.
+pub fn plan_table(scenario: &Scenario, plans: &[&Plan]) -> String {
+    let mut columns: Vec<String> = scenario.robots.iter().map(|r| r.id.clone()).collect();
+    columns.push("total".into());
+    let mut steps = PaperTable::new("Steps per robot (nominal: ceil(length / max_speed))", columns.clone());
+    let mut dist = PaperTable::new("Travel distance per robot (planned)", columns);
+    for plan in plans {
+        let label = plan.planner.clone().unwrap_or_else(|| "plan".into());
+        let (mut s_cells, mut d_cells) = (Vec::new(), Vec::new());
+        let (mut s_total, mut d_total) = (0u64, 0.0);
+        for robot in &scenario.robots {
+            let len = plan.robot(&robot.id).map(|r| r.length()).unwrap_or(0.0);
+            let s = (len / robot.params.max_speed - 1e-9).ceil().max(0.0) as u64;
+            s_total += s;
+            d_total += len;
+            s_cells.push(s.to_string());
+            d_cells.push(fixed(len, 4));
+        }
+        s_cells.push(s_total.to_string());
+        d_cells.push(fixed(d_total, 4));
+        steps.row(label.clone(), s_cells);
+        dist.row(label, d_cells);
+    }
+    format!("{}\n{}", steps.render(100), dist.render(100))
+}

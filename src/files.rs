@@ -1,0 +1,61 @@
+//! Everything that touches the disk: reading inputs with errors that name the file, and
+//! writing outputs atomically (a temporary name in the same directory, then a rename), so
+//! an interrupted or failed write never leaves a partial file under the final name.
+
+use anyhow::{Context, Result, anyhow};
+use coati_planner::{Parsed, Plan, Scenario};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Reads a whole text file, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
+}
+
+/// Reads and validates a scenario; warnings go to standard error.
+pub fn load_scenario(path: &Path) -> Result<Scenario> {
+    let text = read_text(path)?;
+    let Parsed { scenario, warnings } = Scenario::parse(&text, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scenario)
+}
+
+/// Reads a plan and checks that it fits `scenario`.
+pub fn load_plan(path: &Path, scenario: &Scenario) -> Result<Plan> {
+    let source = path.display().to_string();
+    let text = read_text(path)?;
+    let plan = Plan::parse(&text, &source).map_err(|e| anyhow!("{e}"))?;
+    plan.check(scenario, &source).map_err(|e| anyhow!("{e}"))?;
+    Ok(plan)
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced,
+/// then renamed over the final name. On any failure the temporary file is removed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = temp_path(path);
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(anyhow!("{}: cannot write: {e}", path.display()));
+    }
+    Ok(())
+}
+
+/// The temporary name used while `path` is being written: hidden, in the same directory
+/// (so the rename stays on one file system), unique to this process.
+pub fn temp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+}
+
+/// Creates an output directory, naming it in the error.
+pub fn ensure_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output directory", dir.display()))
+}
