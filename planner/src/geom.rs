@@ -283,6 +283,46 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
     on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
 }
 
+/// The angle of `v` in (−π, π], computed with `+ − × ÷` and `sqrt` only, so that it is
+/// the same on every machine (the platform's `atan2` may differ in the last bits).
+/// Accurate to about 1e-15.
+pub fn portable_atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    if x == 0.0 && y == 0.0 {
+        return 0.0;
+    }
+    let (ax, ay) = (x.abs(), y.abs());
+    // atan of a ratio in [0, 1], then reflect.
+    let (num, den, swapped) = if ay <= ax { (ay, ax, false) } else { (ax, ay, true) };
+    let mut a = portable_atan_unit(num / den);
+    if swapped {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 { -a } else { a }
+}
+
+/// atan(z) for z in [0, 1]: two halvings of the angle (atan z = 2 atan(z / (1 + √(1 + z²))))
+/// bring z below 0.2, where the alternating series converges to full precision in 12 terms.
+fn portable_atan_unit(z: f64) -> f64 {
+    let mut z = z;
+    let mut scale = 1.0;
+    for _ in 0..2 {
+        z /= 1.0 + (1.0 + z * z).sqrt();
+        scale *= 2.0;
+    }
+    let z2 = z * z;
+    let mut term = z;
+    let mut sum = 0.0;
+    for k in 0..12 {
+        sum += term / (2 * k + 1) as f64;
+        term *= -z2;
+    }
+    scale * sum
+}
+
 /// Length of a polyline.
 pub fn polyline_length(points: &[Vec2]) -> f64 {
     points.windows(2).map(|w| w[0].dist(w[1])).sum()
@@ -332,6 +372,16 @@ mod tests {
         let s = Shape::Rect { min: Vec2::new(0.0, 0.0), max: Vec2::new(10.0, 4.0) };
         // Horizontal chord through the middle: deepest point is 2 from the long sides.
         assert_eq!(s.segment_sdf(Vec2::new(-5.0, 2.0), Vec2::new(15.0, 2.0)), -2.0);
+    }
+
+    #[test]
+    fn portable_atan2_matches_the_platform() {
+        for i in 0..2000 {
+            let a = i as f64 * 0.00314159 - 3.14159;
+            let (x, y) = (1.7 * (a * 1.3).cos() - 0.2, 0.9 * a.sin() + 0.05 * a);
+            assert!((portable_atan2(y, x) - y.atan2(x)).abs() < 1e-14, "{x} {y}");
+        }
+        assert_eq!(portable_atan2(0.0, -1.0), std::f64::consts::PI);
     }
 
     #[test]

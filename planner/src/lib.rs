@@ -17,6 +17,7 @@ pub mod grid;
 pub mod objective;
 pub mod plan;
 pub mod scenario;
+pub mod tangent;
 pub mod timing;
 
 #[cfg(test)]

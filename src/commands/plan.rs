@@ -37,6 +37,17 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
             fixed(o.dynamic, 4)
         );
     }
+    let b = coati_planner::tangent::bounds(&scenario);
+    let total = plan.total_length();
+    match b.shortest {
+        Some(sp) => println!(
+            "lower bounds: straight lines {}, shortest paths {}; this plan is {}% above the shortest paths",
+            fixed(b.straight, 4),
+            fixed(sp, 4),
+            fixed(100.0 * (total - sp) / sp, 2)
+        ),
+        None => println!("lower bounds: straight lines {}; some robot has no path among the static obstacles", fixed(b.straight, 4)),
+    }
     println!("planned in {:.3} s; plan written to {}", elapsed.as_secs_f64(), out.display());
     Ok(Outcome::Clean)
 }
