@@ -20,6 +20,9 @@ mod controller;
 pub mod trace;
 mod world;
 
+#[cfg(test)]
+mod tests;
+
 pub use controller::{Controller, Target};
 pub use trace::{
     Clearance, ClearanceKind, ContactCounts, ContactEpisode, ContactKind, Demand, DemandKind,
