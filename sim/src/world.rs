@@ -205,11 +205,17 @@ impl World {
                 .push(physics.insert_collider(builder.user_data(Body::Static(i).encode()), None));
         }
 
-        // Walls as thick as the world is wide, so nothing can be pushed through one, and
-        // long enough to close the corners.
+        // Walls a few robot diameters thick, so nothing is pushed through one, and long
+        // enough to close the corners. (World-sized walls would be huge leaves in the
+        // broad phase's BVH and make every step's pair search several times slower.)
         let w = scenario.world;
         let size = w.size();
-        let t = size.x.max(size.y) * 0.5;
+        let largest = scenario
+            .robots
+            .iter()
+            .map(|r| r.params.radius)
+            .fold(1.0, f64::max);
+        let t = 2.0 * largest;
         let c = w.center();
         let walls = [
             (
