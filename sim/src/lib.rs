@@ -30,7 +30,7 @@ pub use trace::{
     Trace, TraceCollector,
 };
 
-use coati_planner::{DynamicObstacle, InputError, Plan, Scenario, Trajectory, timing};
+use coati_planner::{DynamicObstacle, InputError, Plan, Scenario, Trajectory, Vec2, timing};
 use std::collections::BTreeMap;
 use trace::TraceDigest;
 use world::{Body, Collisions, Touch, World};
@@ -73,12 +73,12 @@ pub const MIN_MAX_STEPS: u64 = 50;
 
 /// Three times the longest nominal arrival (the last reference trajectory's end, rounded
 /// up to a step), and at least [`MIN_MAX_STEPS`].
-pub fn default_max_steps(trajectories: &[Trajectory]) -> u64 {
+pub fn default_max_steps<'a>(trajectories: impl IntoIterator<Item = &'a Trajectory>) -> u64 {
     let longest = trajectories
-        .iter()
+        .into_iter()
         .map(Trajectory::end_time)
         .fold(0.0, f64::max);
-    (3 * longest.ceil() as u64).max(MIN_MAX_STEPS)
+    (longest.ceil() as u64).saturating_mul(3).max(MIN_MAX_STEPS)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -179,10 +179,9 @@ pub fn simulate(
     plan.check(scenario, "plan")?;
     let mut run = Run::new(scenario, plan, opts);
 
-    let first = run.first_step();
+    let (first, mut finished) = run.first_step();
     run.publish(first, observers);
     let mut step = 0;
-    let mut finished = false;
     while step < run.max_steps && !finished {
         step += 1;
         let (record, done) = run.step(step);
@@ -228,6 +227,8 @@ struct Run<'a> {
     world: World,
     collisions: Collisions,
     touches: Vec<Touch>,
+    /// Robot positions before the current physics step, for the distance travelled.
+    before: Vec<Vec2>,
     robots: Vec<RobotRun>,
     max_steps: u64,
     pairs: BTreeMap<(Body, Body), PairState>,
@@ -271,14 +272,9 @@ impl<'a> Run<'a> {
                 margins: [None, None, None],
             });
         }
-        let max_steps = opts.max_steps.unwrap_or_else(|| {
-            default_max_steps(
-                &robots
-                    .iter()
-                    .map(|r| r.trajectory.clone())
-                    .collect::<Vec<_>>(),
-            )
-        });
+        let max_steps = opts
+            .max_steps
+            .unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory)));
         Run {
             scenario,
             opts: *opts,
@@ -286,6 +282,7 @@ impl<'a> Run<'a> {
             world,
             collisions: Collisions::default(),
             touches: Vec::new(),
+            before: Vec::new(),
             robots,
             max_steps,
             pairs: BTreeMap::new(),
@@ -307,15 +304,14 @@ impl<'a> Run<'a> {
 
     /// Step 0: a physics step of zero length lets rapier index the bodies (the clearance
     /// queries need its BVH) and report what already touches at the start.
-    fn first_step(&mut self) -> StepRecord {
+    fn first_step(&mut self) -> (StepRecord, bool) {
         let dt = self.world.physics.integration_parameters.dt;
         self.world.physics.integration_parameters.dt = 0.0;
         self.world.step(&self.collisions);
         self.world.physics.integration_parameters.dt = dt;
         let mut events = Vec::new();
         self.handle_touches(0, 0, &mut events);
-        let (record, _) = self.end_step(0, events);
-        record
+        self.end_step(0, events)
     }
 
     /// Steps from time `step - 1` to `step`. Returns the record and whether the run is
@@ -336,14 +332,17 @@ impl<'a> Run<'a> {
                 self.world.physics.bodies[h]
                     .set_next_kinematic_translation(world::vector(d.position_at(t1)));
             }
-            let mut before = Vec::with_capacity(self.robots.len());
+            self.before.clear();
             for (i, r) in self.robots.iter().enumerate() {
                 let robot = &self.scenario.robots[i];
                 let (p, v) = (self.world.robot_position(i), self.world.robot_velocity(i));
-                before.push(p);
+                self.before.push(p);
                 let target = if r.arrival_step.is_some() {
                     Target::Hold { goal: robot.goal }
                 } else {
+                    // The reference at the start of the physics step: the impulse sets the
+                    // velocity for the whole step, so p + v·dt lands where the reference
+                    // will be at its end, without a step of lag.
                     let (position, velocity) = r.trajectory.state(t0);
                     Target::Track { position, velocity }
                 };
@@ -355,7 +354,7 @@ impl<'a> Run<'a> {
             }
             self.world.step(&self.collisions);
             for (i, r) in self.robots.iter_mut().enumerate() {
-                r.travelled += self.world.robot_position(i).dist(before[i]);
+                r.travelled += self.world.robot_position(i).dist(self.before[i]);
             }
             self.handle_touches(step, (step - 1) * n + j + 1, &mut events);
         }
@@ -382,7 +381,7 @@ impl<'a> Run<'a> {
             if let Some(st) = self.pairs.get_mut(&touch.pair) {
                 match st.stopped_at {
                     _ if st.touching => continue,
-                    Some(s) if g - s <= n => {
+                    Some(s) if g.saturating_sub(s) <= n => {
                         st.touching = true;
                         st.stopped_at = None;
                         continue;
@@ -526,7 +525,12 @@ impl<'a> Run<'a> {
         let ended: Vec<(Body, Body)> = self
             .pairs
             .iter()
-            .filter(|(_, st)| !st.touching && st.stopped_at.is_some_and(|s| last || g - s >= n))
+            .filter(|(_, st)| {
+                !st.touching
+                    && st
+                        .stopped_at
+                        .is_some_and(|s| last || g.saturating_sub(s) >= n)
+            })
             .map(|(pair, _)| *pair)
             .collect();
         for pair in ended {

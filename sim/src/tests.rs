@@ -651,3 +651,66 @@ fn a_robot_against_a_wall_is_a_wall_contact_and_the_run_stops_at_rest() {
             )])
     );
 }
+
+#[test]
+fn a_pair_that_touches_again_within_one_step_is_one_episode() {
+    use crate::world::{Body, Touch};
+    let body = format!(
+        "{}{}",
+        robot("R1", [15.0, 30.0], [45.0, 30.0]),
+        robot("R2", [15.0, 40.0], [45.0, 40.0])
+    );
+    let sc = scenario(&body);
+    let p = straight(&sc);
+    let opts = SimOptions::default(); // 10 physics steps per step
+    let mut run = Run::new(&sc, &p, &opts);
+    let _ = run.first_step();
+    let pair = (Body::Robot(0), Body::Robot(1));
+    let touch = |started: bool| Touch {
+        started,
+        pair,
+        point: Some(Vec2::new(1.0, 2.0)),
+    };
+    let mut events = Vec::new();
+    let at = |run: &mut Run, g: u64, started: bool, events: &mut Vec<Event>| {
+        run.collisions.push(touch(started));
+        run.handle_touches(g.div_ceil(10), g, events);
+    };
+    at(&mut run, 3, true, &mut events); // step 1
+    at(&mut run, 8, false, &mut events);
+    at(&mut run, 18, true, &mut events); // 10 physics steps later: the same episode
+    at(&mut run, 25, false, &mut events); // step 3
+    let (rec, _) = run.end_step(3, std::mem::take(&mut events));
+    assert!(
+        rec.events.iter().all(|e| e.kind != EventKind::ContactEnded),
+        "{:?}",
+        rec.events
+    );
+    // At the end of step 4, 15 physics steps after the separation, it is final.
+    let (rec, _) = run.end_step(4, Vec::new());
+    let ended: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::ContactEnded)
+        .collect();
+    assert_eq!(ended.len(), 1, "{:?}", rec.events);
+    assert_eq!(ended[0].step, 3);
+    at(&mut run, 47, true, &mut events); // step 5: a new episode
+    assert_eq!(run.episodes.len(), 2, "{:?}", run.episodes);
+    assert_eq!(
+        (run.episodes[0].start_step, run.episodes[0].end_step),
+        (1, Some(3))
+    );
+    assert_eq!(
+        (run.episodes[1].start_step, run.episodes[1].end_step),
+        (5, None)
+    );
+    assert_eq!(run.episodes[0].point, Vec2::new(1.0, 2.0));
+    assert_eq!(run.robots[0].contacts.robot_robot, 2);
+    assert_eq!(run.robots[1].contacts.robot_robot, 2);
+    // 11 physics steps apart is no longer within one step.
+    at(&mut run, 50, false, &mut events);
+    at(&mut run, 61, true, &mut events);
+    assert_eq!(run.episodes.len(), 3);
+    assert_eq!(run.episodes[1].end_step, Some(5));
+}

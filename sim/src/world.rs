@@ -93,6 +93,16 @@ impl Collisions {
     }
 }
 
+#[cfg(test)]
+impl Collisions {
+    pub(crate) fn push(&self, touch: Touch) {
+        self.touches
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(touch);
+    }
+}
+
 impl EventHandler for Collisions {
     fn handle_collision_event(
         &self,
