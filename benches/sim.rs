@@ -9,7 +9,7 @@ use coati_planner::{
     StaticObstacle, Vec2,
 };
 use coati_sim::{SimOptions, simulate};
-use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use rapier2d::prelude::*;
 use std::hint::black_box;
 use std::time::Duration;
@@ -146,27 +146,39 @@ fn v(p: Vec2) -> Vector {
     Vector::new(p.x as f32, p.y as f32)
 }
 
-/// The robots, statics and walls of `sc` as plain rapier bodies, without events or the
-/// simulator's bookkeeping.
-fn bare_world(sc: &Scenario, substeps: u32) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
+/// A body of the bare world, driven straight to `goal` at `speed` by setting its velocity.
+type Driven = (RigidBodyHandle, Vector, f32);
+
+/// The robots, obstacles and walls of `sc` as plain rapier bodies, without events or the
+/// simulator's bookkeeping; dynamic obstacles are velocity-based kinematic bodies.
+fn bare_world(sc: &Scenario, substeps: u32) -> (PhysicsWorld, Vec<Driven>) {
     let mut w = PhysicsWorld::new();
     w.gravity = Vector::ZERO;
     w.integration_parameters.dt = 1.0 / substeps as f32;
-    let robots = sc
-        .robots
-        .iter()
-        .map(|r| {
-            let body = RigidBodyBuilder::dynamic()
-                .translation(v(r.start))
-                .lock_rotations()
-                .can_sleep(false);
-            w.insert(
-                body,
-                ColliderBuilder::ball(r.params.radius as f32).friction(0.0),
-            )
-            .0
-        })
-        .collect();
+    let mut driven: Vec<Driven> = Vec::new();
+    for r in &sc.robots {
+        let body = RigidBodyBuilder::dynamic()
+            .translation(v(r.start))
+            .lock_rotations()
+            .can_sleep(false);
+        let collider = ColliderBuilder::ball(r.params.radius as f32).friction(0.0);
+        // The timing model's cruise speed.
+        driven.push((
+            w.insert(body, collider).0,
+            v(r.goal),
+            0.8 * r.params.max_speed as f32,
+        ));
+    }
+    for d in &sc.dynamic_obstacles {
+        let body = RigidBodyBuilder::kinematic_velocity_based()
+            .translation(v(d.start))
+            .can_sleep(false);
+        driven.push((
+            w.insert(body, ColliderBuilder::ball(d.radius as f32)).0,
+            v(d.goal),
+            d.speed as f32,
+        ));
+    }
     for o in &sc.static_obstacles {
         let c = match o.shape {
             Shape::Circle { center, radius } => {
@@ -205,7 +217,7 @@ fn bare_world(sc: &Scenario, substeps: u32) -> (PhysicsWorld, Vec<RigidBodyHandl
             None,
         );
     }
-    (w, robots)
+    (w, driven)
 }
 
 fn bench_sim(c: &mut Criterion) {
@@ -239,7 +251,9 @@ fn bench_sim(c: &mut Criterion) {
         expected500.steps_simulated, 300,
         "the generated paths are long enough for 300 steps"
     );
-    group.measurement_time(Duration::from_secs(12));
+    // Runs of half a second: one per sample, ten samples.
+    group.sampling_mode(SamplingMode::Flat);
+    group.measurement_time(Duration::from_secs(6));
     group.throughput(Throughput::Elements(500 * 300 * 10));
     group.bench_function("gen500_300_steps", |b| {
         b.iter(|| {
@@ -249,22 +263,20 @@ fn bench_sim(c: &mut Criterion) {
         })
     });
 
-    // The same disks in bare rapier: velocities set straight toward the goal at the
-    // cruise speed, no controller, no events, no measurement.
-    let goals: Vec<Vector> = sc500.robots.iter().map(|r| v(r.goal)).collect();
-    let bare_run = |(mut w, robots): (PhysicsWorld, Vec<RigidBodyHandle>)| {
+    // The same bodies in bare rapier: velocities set straight toward the goals, no
+    // controller, no events, no measurement.
+    let bare_run = |(mut w, driven): (PhysicsWorld, Vec<Driven>)| {
         for _ in 0..3000 {
-            for (&h, &g) in robots.iter().zip(&goals) {
+            for &(h, goal, speed) in &driven {
                 let rb = &mut w.bodies[h];
-                let to_goal = g - rb.translation();
-                let vel = to_goal.clamp_length_max(0.8);
+                let vel = (goal - rb.translation()).clamp_length_max(speed);
                 rb.set_linvel(vel, true);
             }
             w.step();
         }
-        robots
+        driven
             .iter()
-            .map(|&h| w.bodies[h].translation().x as f64)
+            .map(|&(h, _, _)| w.bodies[h].translation().x as f64)
             .sum::<f64>()
     };
     let expected_bare = bare_run(bare_world(&sc500, 10));
