@@ -5,8 +5,9 @@
 //! then advances it one step (one unit of time) at a time, each split into
 //! [`SimOptions::substeps`] physics steps. Before every physics step each robot's
 //! [`Controller`] turns its reference [`Trajectory`] into an impulse and every dynamic
-//! obstacle is moved to [`DynamicObstacle::position_at`]; after it, rapier's collision
-//! events become contact episodes. Once per step the clearances are measured through the
+//! obstacle is moved to [`coati_planner::DynamicObstacle::position_at`]; after it,
+//! rapier's collision events become contact episodes ([`ContactEpisode`] explains the
+//! debounce). Once per step the clearances are measured through the
 //! query pipeline, arrivals and margin violations are noted, and the resulting
 //! [`StepRecord`] goes to every [`Observer`] and into the trace digest. The run ends with
 //! a [`Summary`]. Data flows one way: `&Scenario, &Plan -> StepRecord* -> Summary`; this
@@ -30,7 +31,7 @@ pub use trace::{
     Trace, TraceCollector,
 };
 
-use coati_planner::{DynamicObstacle, InputError, Plan, Scenario, Trajectory, Vec2, timing};
+use coati_planner::{InputError, Plan, Scenario, Trajectory, Vec2, timing};
 use std::collections::BTreeMap;
 use trace::TraceDigest;
 use world::{Body, Collisions, Touch, World};
@@ -494,10 +495,10 @@ impl<'a> Run<'a> {
             }
             let mut clearance = Clearance::NONE;
             let mut others: [Option<Body>; 4] = [None; 4];
-            for (k, kind) in ClearanceKind::ALL.into_iter().enumerate() {
+            for kind in ClearanceKind::ALL {
                 if let Some((c, body)) = self.world.clearance(i, kind) {
                     clearance.set(kind, c);
-                    others[k] = Some(body);
+                    others[kind as usize] = Some(body);
                 }
             }
             let r = &mut self.robots[i];
@@ -550,7 +551,7 @@ impl<'a> Run<'a> {
             .scenario
             .dynamic_obstacles
             .iter()
-            .map(|d: &DynamicObstacle| d.position_at(t))
+            .map(|d| d.position_at(t))
             .collect();
         (
             StepRecord {

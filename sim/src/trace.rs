@@ -178,6 +178,11 @@ pub struct Event {
 /// Two bodies touching, from rapier's collision events. A pair that separates and touches
 /// again within one step (`substeps` physics steps) continues the same episode, so a
 /// robot sliding along an obstacle or jittering against another is one episode.
+///
+/// rapier counts a pair as touching once its solver holds a contact for it: the shapes
+/// are within the contact prediction distance (0.02 map units) or would meet during the
+/// next physics step. A grazing pass can therefore be a contact with a clearance of a
+/// hundredth of a unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactEpisode {
     pub kind: ContactKind,
