@@ -371,11 +371,11 @@ impl<'a> Run<'a> {
         for k in 0..self.touches.len() {
             let touch = self.touches[k];
             if !touch.started {
-                if let Some(st) = self.pairs.get_mut(&touch.pair) {
-                    if st.touching {
-                        st.touching = false;
-                        st.stopped_at = Some(g);
-                    }
+                if let Some(st) = self.pairs.get_mut(&touch.pair)
+                    && st.touching
+                {
+                    st.touching = false;
+                    st.stopped_at = Some(g);
                 }
                 continue;
             }

@@ -340,7 +340,7 @@ fn straight_paths_arrive_on_time_and_clearance_matches_the_geometry() {
     );
     let (s, trace) = run(&sc, &timed);
     let arrival = s.robots[0].arrival_step.expect("arrives");
-    assert!(arrival >= 30 && arrival <= 33, "arrived at {arrival}");
+    assert!((30..=33).contains(&arrival), "arrived at {arrival}");
     assert!(s.robots[0].demands.is_empty(), "{:?}", s.robots[0].demands);
     let top = trace
         .steps

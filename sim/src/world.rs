@@ -43,7 +43,7 @@ impl Body {
         }
     }
 
-    pub(crate) fn id<'a>(self, scenario: &'a Scenario) -> &'a str {
+    pub(crate) fn id(self, scenario: &Scenario) -> &str {
         match self {
             Body::Robot(i) => &scenario.robots[i].id,
             Body::Static(i) => &scenario.static_obstacles[i].id,
