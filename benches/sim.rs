@@ -5,8 +5,7 @@
 //! fast wrong result cannot pass.
 
 use coati_planner::{
-    Aabb, DynamicObstacle, PLAN_FORMAT, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape,
-    StaticObstacle, Vec2,
+    Aabb, DynamicObstacle, PLAN_FORMAT, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, StaticObstacle, Vec2,
 };
 use coati_sim::{SimOptions, simulate};
 use criterion::{BatchSize, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
@@ -14,11 +13,7 @@ use rapier2d::prelude::*;
 use std::hint::black_box;
 use std::time::Duration;
 
-const PARAMS: RobotParams = RobotParams {
-    radius: 0.5,
-    max_speed: 1.0,
-    max_accel: 0.5,
-};
+const PARAMS: RobotParams = RobotParams { radius: 0.5, max_speed: 1.0, max_accel: 0.5 };
 
 /// Deterministic numbers for the generators (xorshift64*).
 struct Rng(u64);
@@ -38,14 +33,8 @@ impl Rng {
 fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
     let per_row = (count as f64).sqrt().ceil() as usize;
     let spacing = size / (per_row + 1) as f64;
-    let cells: Vec<Vec2> = (0..count)
-        .map(|k| {
-            Vec2::new(
-                (k % per_row + 1) as f64 * spacing,
-                (k / per_row + 1) as f64 * spacing,
-            )
-        })
-        .collect();
+    let cells: Vec<Vec2> =
+        (0..count).map(|k| Vec2::new((k % per_row + 1) as f64 * spacing, (k / per_row + 1) as f64 * spacing)).collect();
     let mut rng = Rng(seed);
     let mut order: Vec<usize> = (0..count).collect();
     for i in (1..count).rev() {
@@ -53,12 +42,7 @@ fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
         order.swap(i, j.min(i));
     }
     let robots = (0..count)
-        .map(|k| Robot {
-            id: format!("R{}", k + 1),
-            start: cells[k],
-            goal: cells[order[k]],
-            params: PARAMS,
-        })
+        .map(|k| Robot { id: format!("R{}", k + 1), start: cells[k], goal: cells[order[k]], params: PARAMS })
         .collect();
     // Obstacles sit at the centres of grid cells, clear of every start and goal.
     let statics = (0..(count / 25).max(3))
@@ -70,20 +54,11 @@ fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
             );
             let r = 0.2 * spacing;
             let shape = if k % 2 == 0 {
-                Shape::Circle {
-                    center: c,
-                    radius: r,
-                }
+                Shape::Circle { center: c, radius: r }
             } else {
-                Shape::Rect {
-                    min: c - Vec2::new(r, r),
-                    max: c + Vec2::new(r, r),
-                }
+                Shape::Rect { min: c - Vec2::new(r, r), max: c + Vec2::new(r, r) }
             };
-            StaticObstacle {
-                id: format!("S{}", k + 1),
-                shape,
-            }
+            StaticObstacle { id: format!("S{}", k + 1), shape }
         })
         .collect();
     let dynamics = (0..count / 50 + 1)
@@ -131,11 +106,7 @@ fn straight(sc: &Scenario) -> Plan {
         robots: sc
             .robots
             .iter()
-            .map(|r| RobotPlan {
-                id: r.id.clone(),
-                waypoints: vec![r.start, r.goal],
-                times: None,
-            })
+            .map(|r| RobotPlan { id: r.id.clone(), waypoints: vec![r.start, r.goal], times: None })
             .collect(),
         objective: None,
         convergence: None,
@@ -157,33 +128,18 @@ fn bare_world(sc: &Scenario, substeps: u32) -> (PhysicsWorld, Vec<Driven>) {
     w.integration_parameters.dt = 1.0 / substeps as f32;
     let mut driven: Vec<Driven> = Vec::new();
     for r in &sc.robots {
-        let body = RigidBodyBuilder::dynamic()
-            .translation(v(r.start))
-            .lock_rotations()
-            .can_sleep(false);
+        let body = RigidBodyBuilder::dynamic().translation(v(r.start)).lock_rotations().can_sleep(false);
         let collider = ColliderBuilder::ball(r.params.radius as f32).friction(0.0);
         // The timing model's cruise speed.
-        driven.push((
-            w.insert(body, collider).0,
-            v(r.goal),
-            0.8 * r.params.max_speed as f32,
-        ));
+        driven.push((w.insert(body, collider).0, v(r.goal), 0.8 * r.params.max_speed as f32));
     }
     for d in &sc.dynamic_obstacles {
-        let body = RigidBodyBuilder::kinematic_velocity_based()
-            .translation(v(d.start))
-            .can_sleep(false);
-        driven.push((
-            w.insert(body, ColliderBuilder::ball(d.radius as f32)).0,
-            v(d.goal),
-            d.speed as f32,
-        ));
+        let body = RigidBodyBuilder::kinematic_velocity_based().translation(v(d.start)).can_sleep(false);
+        driven.push((w.insert(body, ColliderBuilder::ball(d.radius as f32)).0, v(d.goal), d.speed as f32));
     }
     for o in &sc.static_obstacles {
         let c = match o.shape {
-            Shape::Circle { center, radius } => {
-                ColliderBuilder::ball(radius as f32).translation(v(center))
-            }
+            Shape::Circle { center, radius } => ColliderBuilder::ball(radius as f32).translation(v(center)),
             Shape::Rect { min, max } => {
                 let h = (max - min) * 0.5;
                 ColliderBuilder::cuboid(h.x as f32, h.y as f32).translation(v((min + max) * 0.5))
@@ -195,27 +151,12 @@ fn bare_world(sc: &Scenario, substeps: u32) -> (PhysicsWorld, Vec<Driven>) {
     let (s, t) = (sc.world.size(), 2.0 * PARAMS.radius.max(1.0));
     let c = sc.world.center();
     for (p, h) in [
-        (
-            Vec2::new(sc.world.min.x - t, c.y),
-            Vec2::new(t, s.y * 0.5 + 2.0 * t),
-        ),
-        (
-            Vec2::new(sc.world.max.x + t, c.y),
-            Vec2::new(t, s.y * 0.5 + 2.0 * t),
-        ),
-        (
-            Vec2::new(c.x, sc.world.min.y - t),
-            Vec2::new(s.x * 0.5 + 2.0 * t, t),
-        ),
-        (
-            Vec2::new(c.x, sc.world.max.y + t),
-            Vec2::new(s.x * 0.5 + 2.0 * t, t),
-        ),
+        (Vec2::new(sc.world.min.x - t, c.y), Vec2::new(t, s.y * 0.5 + 2.0 * t)),
+        (Vec2::new(sc.world.max.x + t, c.y), Vec2::new(t, s.y * 0.5 + 2.0 * t)),
+        (Vec2::new(c.x, sc.world.min.y - t), Vec2::new(s.x * 0.5 + 2.0 * t, t)),
+        (Vec2::new(c.x, sc.world.max.y + t), Vec2::new(s.x * 0.5 + 2.0 * t, t)),
     ] {
-        w.insert_collider(
-            ColliderBuilder::cuboid(h.x as f32, h.y as f32).translation(v(p)),
-            None,
-        );
+        w.insert_collider(ColliderBuilder::cuboid(h.x as f32, h.y as f32).translation(v(p)), None);
     }
     (w, driven)
 }
@@ -241,16 +182,9 @@ fn bench_sim(c: &mut Criterion) {
     // 500 robots, 300 steps of 10 substeps.
     let sc500 = generated("gen500", 500, 400.0, 500);
     let plan500 = straight(&sc500);
-    let opts500 = SimOptions {
-        max_steps: Some(300),
-        ..SimOptions::default()
-    };
-    let expected500 =
-        simulate(&sc500, &plan500, &opts500, &mut []).expect("the 500-robot plan fits");
-    assert_eq!(
-        expected500.steps_simulated, 300,
-        "the generated paths are long enough for 300 steps"
-    );
+    let opts500 = SimOptions { max_steps: Some(300), ..SimOptions::default() };
+    let expected500 = simulate(&sc500, &plan500, &opts500, &mut []).expect("the 500-robot plan fits");
+    assert_eq!(expected500.steps_simulated, 300, "the generated paths are long enough for 300 steps");
     // Runs of half a second: one per sample, ten samples.
     group.sampling_mode(SamplingMode::Flat);
     group.measurement_time(Duration::from_secs(6));
@@ -274,10 +208,7 @@ fn bench_sim(c: &mut Criterion) {
             }
             w.step();
         }
-        driven
-            .iter()
-            .map(|&(h, _, _)| w.bodies[h].translation().x as f64)
-            .sum::<f64>()
+        driven.iter().map(|&(h, _, _)| w.bodies[h].translation().x as f64).sum::<f64>()
     };
     let expected_bare = bare_run(bare_world(&sc500, 10));
     group.bench_function("bare_rapier_500_disks_3000_substeps", |b| {

@@ -4,7 +4,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "coati", version, about = "Plans multi-robot paths and checks in physics whether they really are collision-free")]
+#[command(
+    name = "coati",
+    version,
+    about = "Plans multi-robot paths and checks in physics whether they really are collision-free"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -14,6 +18,10 @@ pub struct Cli {
 pub enum Command {
     /// Plan with one planner and print the paper's per-robot table.
     Plan(PlanArgs),
+    /// Execute a plan from any planner in physics and validate it (exit 1 on a violation).
+    Sim(SimArgs),
+    /// The main job: plan with each planner, execute, validate, compare side by side.
+    Run(RunArgs),
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -91,4 +99,54 @@ pub struct PlanArgs {
     /// Where to write the plan (default: recordings/<scenario>-<planner>-s<seed>.plan.json).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
+}
+
+/// How plans are executed.
+#[derive(Args, Debug, Clone)]
+pub struct SimOpts {
+    /// Physics steps per step.
+    #[arg(long, default_value_t = 10)]
+    pub substeps: u32,
+    /// Last step to simulate (default: three times the longest nominal arrival).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// A robot has arrived when its centre is this close to its goal.
+    #[arg(long, default_value_t = 0.5)]
+    pub arrival_tolerance: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    /// Scenario file (format v1, TOML).
+    pub scenario: PathBuf,
+    /// Plan file (coati-plan/1, JSON), from any planner.
+    #[arg(long)]
+    pub plan: PathBuf,
+    #[command(flatten)]
+    pub sim: SimOpts,
+    /// Write the validation report (coati-report/1) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write the whole trace (every step) as JSON here.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scenario file (format v1, TOML).
+    pub scenario: PathBuf,
+    /// Planners to compare (repeat the option); default coa and astar.
+    #[arg(long = "planner", value_enum)]
+    pub planners: Vec<PlannerName>,
+    #[command(flatten)]
+    pub opts: PlannerOpts,
+    #[command(flatten)]
+    pub sim: SimOpts,
+    /// Directory for the plans, reports and recordings.
+    #[arg(long, default_value = "recordings")]
+    pub out: PathBuf,
+    /// Exit 1 when any plan is not clean in physics (contact, margin, not arrived).
+    #[arg(long)]
+    pub check: bool,
 }

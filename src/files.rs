@@ -15,7 +15,8 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// Reads and validates a scenario; warnings go to standard error.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let text = read_text(path)?;
-    let Parsed { scenario, warnings } = Scenario::parse(&text, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
+    let Parsed { scenario, warnings } =
+        Scenario::parse(&text, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
     for w in warnings {
         eprintln!("warning: {w}");
     }

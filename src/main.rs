@@ -17,6 +17,8 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match &cli.command {
         cli::Command::Plan(a) => commands::plan::run(a),
+        cli::Command::Sim(a) => commands::sim::run(a),
+        cli::Command::Run(a) => commands::run::run(a),
     };
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,

@@ -1,1 +1,4 @@
+//! Integration tests of the `coati` binary: one test binary (every extra one costs a link
+//! of the whole dependency tree), one module per area.
 
+mod common;

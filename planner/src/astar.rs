@@ -223,7 +223,11 @@ mod tests {
     fn optimal_on_small_grids_against_brute_force() {
         let goals = [[18.0, 12.0], [18.0, 2.0], [4.0, 12.0], [9.0, 2.0], [15.0, 4.0]];
         for g in goals {
-            let sc = with_world(20.0, 14.0, &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [{:?}, {:?}]\n{OBSTACLES}", g[0], g[1]));
+            let sc = with_world(
+                20.0,
+                14.0,
+                &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [{:?}, {:?}]\n{OBSTACLES}", g[0], g[1]),
+            );
             let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
             let path = plan_robot(&sc, 0, &grid).unwrap();
             let truth = brute_force(&grid, grid.nearest_free(sc.robots[0].start).unwrap());
@@ -236,7 +240,11 @@ mod tests {
 
     #[test]
     fn never_enters_an_inflated_cell() {
-        let sc = with_world(20.0, 14.0, &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n{OBSTACLES}"));
+        let sc = with_world(
+            20.0,
+            14.0,
+            &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n{OBSTACLES}"),
+        );
         let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
         let path = plan_robot(&sc, 0, &grid).unwrap();
         // Every unit step along the merged path is a grid node outside every inflated obstacle.
@@ -272,13 +280,19 @@ mod tests {
         let walled = "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [9.0, 0.0]\nmax = [11.0, 14.0]\n";
         let sc = with_world(20.0, 14.0, walled);
         let err = plan_all(&sc, &GridOptions::default()).unwrap_err();
-        assert!(err.to_string().starts_with("robot R1: astar found no path to the goal: the search expanded all "), "{err}");
+        assert!(
+            err.to_string().starts_with("robot R1: astar found no path to the goal: the search expanded all "),
+            "{err}"
+        );
     }
 
     #[test]
     fn too_large_a_grid_is_refused_with_the_option_to_change() {
         let sc = with_world(20.0, 14.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n");
         let err = plan_all(&sc, &GridOptions { resolution: 0.01, max_cells: 1_000_000 }).unwrap_err();
-        assert_eq!(err.to_string(), "the grid would have 2803401 nodes (2001 x 1401 at 0.01 map units per cell), more than the limit of 1000000; use a coarser --grid-resolution or raise --max-cells");
+        assert_eq!(
+            err.to_string(),
+            "the grid would have 2803401 nodes (2001 x 1401 at 0.01 map units per cell), more than the limit of 1000000; use a coarser --grid-resolution or raise --max-cells"
+        );
     }
 }

@@ -140,9 +140,10 @@ impl<'a> Coa<'a> {
                         } else {
                             match opts.init {
                                 Init::Uniform => uniform(&mut rng, &world),
-                                Init::Line => {
-                                    clip(robot.start.lerp(robot.goal, s) + noise(&mut rng, &world, opts.line_noise), &world)
-                                }
+                                Init::Line => clip(
+                                    robot.start.lerp(robot.goal, s) + noise(&mut rng, &world, opts.line_noise),
+                                    &world,
+                                ),
                             }
                         };
                         x.push(p);
@@ -378,14 +379,25 @@ mod tests {
         for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(0.25)] {
             for randomness in [Randomness::PerDimension, Randomness::PerCoati] {
                 for init in [Init::Uniform, Init::Line] {
-                    let opts = CoaOptions { population: 8, iterations: 0, waypoints: 6, randomness, init, ..CoaOptions::default() };
+                    let opts = CoaOptions {
+                        population: 8,
+                        iterations: 0,
+                        waypoints: 6,
+                        randomness,
+                        init,
+                        ..CoaOptions::default()
+                    };
                     let ev = Evaluator::new(&sc, opts.waypoints, settings);
                     let mut coa = Coa::new(&sc, &ev, &opts, 3);
                     let mut before: Vec<f64> = coa.members().map(|(_, f)| f).collect();
                     for t in 1..=40 {
                         coa.iterate(t);
                         for (i, (team, f)) in coa.members().enumerate() {
-                            assert!(f <= before[i], "{randomness:?} {init:?} t={t}: member {i} went from {} to {f}", before[i]);
+                            assert!(
+                                f <= before[i],
+                                "{randomness:?} {init:?} t={t}: member {i} went from {} to {f}",
+                                before[i]
+                            );
                             // The stored value is the exact objective of the stored team.
                             assert_eq!(f, ev.evaluate(team, &mut Scratch::default()).total);
                             assert!(team.iter().all(|p| sc.world.contains(*p)), "outside the world at t={t}");
@@ -422,7 +434,14 @@ mod tests {
             vec![sc.robots[0].start, Vec2::new(20.0, 32.0), sc.robots[0].goal],
             vec![sc.robots[1].start, sc.robots[1].goal],
         ];
-        let opts = CoaOptions { population: 4, iterations: 0, waypoints: 5, warm_paths: Some(paths.clone()), warm_members: 2, ..CoaOptions::default() };
+        let opts = CoaOptions {
+            population: 4,
+            iterations: 0,
+            waypoints: 5,
+            warm_paths: Some(paths.clone()),
+            warm_members: 2,
+            ..CoaOptions::default()
+        };
         let ev = Evaluator::new(&sc, 5, ObjectiveSettings::paper());
         let coa = Coa::new(&sc, &ev, &opts, 1);
         let first: Vec<Vec2> = coa.members().next().unwrap().0.to_vec();

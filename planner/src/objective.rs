@@ -237,7 +237,13 @@ impl Evaluator {
         let s = &self.settings;
         let (m, dt) = (self.robots, s.sample_dt);
         let length = self.length(team);
-        let partial = |length, stat, robot, dynamic| Objective { total: length + stat + robot + dynamic, length, static_: stat, robot, dynamic };
+        let partial = |length, stat, robot, dynamic| Objective {
+            total: length + stat + robot + dynamic,
+            length,
+            static_: stat,
+            robot,
+            dynamic,
+        };
         if length >= cutoff {
             return partial(length, 0.0, 0.0, 0.0);
         }
@@ -405,7 +411,11 @@ mod tests {
 
     #[test]
     fn rectangle_depth_and_walls() {
-        let sc = with_world(20.0, 10.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [8.0, 2.0]\nmax = [12.0, 4.0]\n");
+        let sc = with_world(
+            20.0,
+            10.0,
+            "[[robots]]\nid = \"R1\"\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [8.0, 2.0]\nmax = [12.0, 4.0]\n",
+        );
         // Waypoint 1 inside the rectangle (1 from its nearest side): (2 + 1)·1000.
         let team = [Vec2::new(2.0, 5.0), Vec2::new(10.0, 3.0), Vec2::new(18.0, 5.0)];
         assert_eq!(eval(&sc, 3, ObjectiveSettings::paper(), &team).static_, 3000.0);
@@ -418,17 +428,29 @@ mod tests {
 
     #[test]
     fn paper_robot_term_compares_equal_indices() {
-        let sc = with_world(20.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [2.0, 18.0]\n[[robots]]\nid = \"R2\"\nstart = [18.0, 2.0]\ngoal = [18.0, 18.0]\n");
+        let sc = with_world(
+            20.0,
+            20.0,
+            "[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [2.0, 18.0]\n[[robots]]\nid = \"R2\"\nstart = [18.0, 2.0]\ngoal = [18.0, 18.0]\n",
+        );
         let team = [
-            Vec2::new(2.0, 2.0), Vec2::new(9.0, 10.0), Vec2::new(2.0, 18.0),
-            Vec2::new(18.0, 2.0), Vec2::new(11.0, 10.0), Vec2::new(18.0, 18.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(9.0, 10.0),
+            Vec2::new(2.0, 18.0),
+            Vec2::new(18.0, 2.0),
+            Vec2::new(11.0, 10.0),
+            Vec2::new(18.0, 18.0),
         ];
         // Middle waypoints 2 apart, D_min 3: (3 − 2)·2000; no other index is close.
         assert_eq!(eval(&sc, 3, ObjectiveSettings::paper(), &team).robot, 2000.0);
         // The same waypoints shifted by one index along R2 are not compared at all.
         let shifted = [
-            Vec2::new(2.0, 2.0), Vec2::new(9.0, 10.0), Vec2::new(2.0, 18.0),
-            Vec2::new(18.0, 2.0), Vec2::new(18.0, 2.0), Vec2::new(11.0, 10.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(9.0, 10.0),
+            Vec2::new(2.0, 18.0),
+            Vec2::new(18.0, 2.0),
+            Vec2::new(18.0, 2.0),
+            Vec2::new(11.0, 10.0),
         ];
         assert_eq!(eval(&sc, 3, ObjectiveSettings::paper(), &shifted[..]).robot, 0.0);
     }
@@ -439,7 +461,11 @@ mod tests {
         // from 10 before to 10 after. Distance 0.5|t − 20|, threshold 1 + 1 + 1 = 3:
         // ∫ (3 − 0.5|τ|) dτ over |τ| < 6 = 18, times w_coll = 36000 (the sampled sum is
         // exact for this piecewise-linear integrand).
-        let sc = with_world(20.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [10.0, 10.0]\ngoal = [10.0, 10.0]\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [0.0, 10.0]\ngoal = [20.0, 10.0]\nradius = 1.0\nspeed = 0.5\n");
+        let sc = with_world(
+            20.0,
+            20.0,
+            "[[robots]]\nid = \"R1\"\nstart = [10.0, 10.0]\ngoal = [10.0, 10.0]\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [0.0, 10.0]\ngoal = [20.0, 10.0]\nradius = 1.0\nspeed = 0.5\n",
+        );
         let team = [Vec2::new(10.0, 10.0), Vec2::new(10.0, 10.0)];
         let s = eval(&sc, 2, ObjectiveSettings::sound(0.0), &team);
         assert!((s.dynamic - 36000.0).abs() < 1e-6, "{s:?}");
@@ -449,7 +475,11 @@ mod tests {
     #[test]
     fn sound_robot_term_matches_an_independent_integration() {
         // R2 stays at (10, 12); R1 drives along y = 10 past it: closest centre distance 2.
-        let sc = with_world(20.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [18.0, 10.0]\n[[robots]]\nid = \"R2\"\nstart = [10.0, 14.0]\ngoal = [10.0, 14.0]\n");
+        let sc = with_world(
+            20.0,
+            20.0,
+            "[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [18.0, 10.0]\n[[robots]]\nid = \"R2\"\nstart = [10.0, 14.0]\ngoal = [10.0, 14.0]\n",
+        );
         let team = [Vec2::new(2.0, 10.0), Vec2::new(18.0, 10.0), Vec2::new(10.0, 12.0), Vec2::new(10.0, 12.0)];
         let s = eval(&sc, 2, ObjectiveSettings::sound(0.0), &team);
         let traj = Trajectory::profiled(&team[..2], &sc.robots[0].params);

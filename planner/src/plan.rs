@@ -71,7 +71,7 @@ impl Plan {
         };
         // Check the format first, so a foreign file gets that message and not a field's.
         let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| one(Some((e.line(), e.column())), "", format!("malformed JSON: {}", strip_position(&e))))?;
+            .map_err(|e| one(Some((e.line(), e.column())), "", format!("malformed JSON: {}", json_error_text(&e))))?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(PLAN_FORMAT) => {}
             Some(other) => {
@@ -85,7 +85,7 @@ impl Plan {
                 ));
             }
         }
-        serde_json::from_str(text).map_err(|e| one(Some((e.line(), e.column())), "", strip_position(&e)))
+        serde_json::from_str(text).map_err(|e| one(Some((e.line(), e.column())), "", json_error_text(&e)))
     }
 
     /// Serialises the plan with two-space indentation; the same plan gives the same bytes.
@@ -207,8 +207,9 @@ impl Plan {
     }
 }
 
-/// serde_json appends " at line L column C"; the position is reported separately.
-fn strip_position(e: &serde_json::Error) -> String {
+/// A serde_json error's message without the " at line L column C" it appends (the
+/// position is reported separately).
+pub fn json_error_text(e: &serde_json::Error) -> String {
     let s = e.to_string();
     match s.rfind(" at line ") {
         Some(i) => s[..i].to_string(),
@@ -222,7 +223,11 @@ mod tests {
     use crate::testutil::with_world;
 
     fn sc() -> Scenario {
-        with_world(20.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [18.0, 2.0]\n[[robots]]\nid = \"R2\"\nstart = [2.0, 18.0]\ngoal = [18.0, 18.0]\n")
+        with_world(
+            20.0,
+            20.0,
+            "[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [18.0, 2.0]\n[[robots]]\nid = \"R2\"\nstart = [2.0, 18.0]\ngoal = [18.0, 18.0]\n",
+        )
     }
 
     const GOOD: &str = r#"{"format": "coati-plan/1", "scenario": "t", "robots": [
@@ -231,7 +236,12 @@ mod tests {
 
     fn problems(text: &str) -> Vec<String> {
         let plan = Plan::parse(text, "p.json").unwrap();
-        plan.check(&sc(), "p.json").unwrap_err().problems.iter().map(|p| format!("{}: {}", p.entry, p.message)).collect()
+        plan.check(&sc(), "p.json")
+            .unwrap_err()
+            .problems
+            .iter()
+            .map(|p| format!("{}: {}", p.entry, p.message))
+            .collect()
     }
 
     #[test]
@@ -245,14 +255,32 @@ mod tests {
     #[test]
     fn plans_that_do_not_fit_name_robot_and_waypoint() {
         let cases = [
-            (GOOD.replace("\"R2\"", "\"R9\""), "robots[1] (R9): unknown robot id \"R9\"; the scenario's robots are R1, R2"),
+            (
+                GOOD.replace("\"R2\"", "\"R9\""),
+                "robots[1] (R9): unknown robot id \"R9\"; the scenario's robots are R1, R2",
+            ),
             (GOOD.replace("\"R2\"", "\"R9\""), "robots: robot R2 of the scenario has no path"),
-            (GOOD.replace("[[2, 2], [10, 5]", "[[3, 2], [10, 5]"), "robots[0] (R1).waypoints[0]: [3, 2] is not the robot's start [2, 2]"),
-            (GOOD.replace("[10, 5], [18, 2]]", "[10, 5], [18, 3]]"), "robots[0] (R1).waypoints[2]: [18, 3] is not the robot's goal [18, 2]"),
-            (GOOD.replace("[0, 10, 20]", "[0, 10, 10]"), "robots[0] (R1).times[2]: 10 does not come after 10 at waypoint 1"),
+            (
+                GOOD.replace("[[2, 2], [10, 5]", "[[3, 2], [10, 5]"),
+                "robots[0] (R1).waypoints[0]: [3, 2] is not the robot's start [2, 2]",
+            ),
+            (
+                GOOD.replace("[10, 5], [18, 2]]", "[10, 5], [18, 3]]"),
+                "robots[0] (R1).waypoints[2]: [18, 3] is not the robot's goal [18, 2]",
+            ),
+            (
+                GOOD.replace("[0, 10, 20]", "[0, 10, 10]"),
+                "robots[0] (R1).times[2]: 10 does not come after 10 at waypoint 1",
+            ),
             (GOOD.replace("[0, 10, 20]", "[0, 10]"), "robots[0] (R1).times: has 2 entries for 3 waypoints"),
-            (GOOD.replace("[0, 10, 20]", "[-1, 10, 20]"), "robots[0] (R1).times[0]: -1 must be a finite, non-negative step"),
-            (GOOD.replace("\"scenario\": \"t\"", "\"scenario\": \"other\""), "scenario: is \"other\" but the scenario file is \"t\""),
+            (
+                GOOD.replace("[0, 10, 20]", "[-1, 10, 20]"),
+                "robots[0] (R1).times[0]: -1 must be a finite, non-negative step",
+            ),
+            (
+                GOOD.replace("\"scenario\": \"t\"", "\"scenario\": \"other\""),
+                "scenario: is \"other\" but the scenario file is \"t\"",
+            ),
             (GOOD.replace("\"R2\"", "\"R1\""), "robots[1] (R1): robot R1 appears twice (also robots[0])"),
         ];
         for (text, expected) in cases {
@@ -264,10 +292,17 @@ mod tests {
     #[test]
     fn foreign_and_malformed_files() {
         let e = Plan::parse("{\"format\": \"coati-report/1\"}", "p.json").unwrap_err();
-        assert_eq!(e.to_string(), "p.json: 1 problem\n  p.json: format: is \"coati-report/1\"; this tool reads \"coati-plan/1\"");
+        assert_eq!(
+            e.to_string(),
+            "p.json: 1 problem\n  p.json: format: is \"coati-report/1\"; this tool reads \"coati-plan/1\""
+        );
         let e = Plan::parse("{\"format\": \"coati-plan/1\",\n \"robots\": [}", "p.json").unwrap_err();
         assert!(e.to_string().starts_with("p.json: 1 problem\n  p.json:2:13: malformed JSON"), "{e}");
-        let e = Plan::parse("{\"format\": \"coati-plan/1\", \"scenario\": \"t\", \"robots\": [{\"id\": \"R1\", \"waypoint\": []}]}", "p.json").unwrap_err();
+        let e = Plan::parse(
+            "{\"format\": \"coati-plan/1\", \"scenario\": \"t\", \"robots\": [{\"id\": \"R1\", \"waypoint\": []}]}",
+            "p.json",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("unknown field `waypoint`, expected one of `id`, `waypoints`, `times`"), "{e}");
     }
 }

@@ -844,24 +844,64 @@ speed = 0.5
     fn bad_inputs_name_file_line_entry_and_fix() {
         let cases: &[(&str, &str, &str)] = &[
             ("d_safe = 1.0", "d_safe = 1.0\nd_safe = 2.0", "s.toml:12:1: malformed TOML: duplicate key at `d_safe`"),
-            ("radius = 4.0", "radius = 4.0\ncolour = \"red\"", "s.toml:24:1: static_obstacles[0] (S1).colour: unknown key; the keys allowed here are shape, center, radius"),
+            (
+                "radius = 4.0",
+                "radius = 4.0\ncolour = \"red\"",
+                "s.toml:24:1: static_obstacles[0] (S1).colour: unknown key; the keys allowed here are shape, center, radius",
+            ),
             ("id = \"R2\"\n", "", "robots[1].id: missing; this key is required"),
-            ("max_accel = 0.5\n", "", "robots[0] (R1).max_accel: missing; set [robot].max_accel or max_accel in this entry"),
-            ("radius = 1.5", "radius = nan", "s.toml:32:10: dynamic_obstacles[0] (D1).radius: must be a finite number (NaN and infinity are not allowed)"),
+            (
+                "max_accel = 0.5\n",
+                "",
+                "robots[0] (R1).max_accel: missing; set [robot].max_accel or max_accel in this entry",
+            ),
+            (
+                "radius = 1.5",
+                "radius = nan",
+                "s.toml:32:10: dynamic_obstacles[0] (D1).radius: must be a finite number (NaN and infinity are not allowed)",
+            ),
             ("speed = 0.5", "speed = inf", "dynamic_obstacles[0] (D1).speed: must be a finite number"),
-            ("radius = 4.0", "radius = -4.0", "s.toml:23:10: static_obstacles[0] (S1).radius: must be positive, got -4"),
+            (
+                "radius = 4.0",
+                "radius = -4.0",
+                "s.toml:23:10: static_obstacles[0] (S1).radius: must be positive, got -4",
+            ),
             ("speed = 0.5", "speed = 0.0", "dynamic_obstacles[0] (D1).speed: must be positive, got 0"),
             ("max_speed = 1.0", "max_speed = -1.0", "robot.max_speed: must be positive, got -1"),
-            ("max = [50.0, 60.0]", "max = [50.0, 30.0]", "static_obstacles[1] (S2): min [40, 40] must be below max [50, 30] on both axes"),
+            (
+                "max = [50.0, 60.0]",
+                "max = [50.0, 30.0]",
+                "static_obstacles[1] (S2): min [40, 40] must be below max [50, 30] on both axes",
+            ),
             ("max = [100.0, 100.0]", "max = [100.0, 0.0]", "world: min [0, 0] must be below max [100, 0] on both axes"),
             ("id = \"R2\"", "id = \"R1\"", "robots[1] (R1).id: duplicate id \"R1\", already used by robots[0] (R1)"),
             ("id = \"D1\"", "id = \"R2\"", "dynamic_obstacles[0] (R2).id: duplicate id \"R2\""),
-            ("start = [5.0, 95.0]", "start = [5.0, 99.5]", "s.toml:14:9: robots[0] (R1).start: [5, 99.5] puts the robot's disk (radius 1) outside the world"),
+            (
+                "start = [5.0, 95.0]",
+                "start = [5.0, 99.5]",
+                "s.toml:14:9: robots[0] (R1).start: [5, 99.5] puts the robot's disk (radius 1) outside the world",
+            ),
             ("goal = [40.0, 13.0]", "goal = [140.0, 13.0]", "robots[0] (R1).goal: [140, 13] puts the robot's disk"),
-            ("start = [5.0, 95.0]", "start = [10.0, 85.5]", "robots[0] (R1).start: [10, 85.5] is 1.5 from static_obstacles[0] (S1), closer than radius + d_safe = 2"),
-            ("start = [20.0, 95.0]", "start = [7.0, 95.0]", "robots[1] (R2).start: is 2 from the start of robots[0] (R1), closer than D_min = 3"),
-            ("goal = [60.0, 13.0]", "goal = [41.0, 14.0]", "robots[1] (R2).goal: is 1.4142 from the goal of robots[0] (R1), closer than D_min = 3"),
-            ("shape = \"rect\"", "shape = \"square\"", "static_obstacles[1] (S2).shape: unknown shape \"square\"; use \"circle\" or \"rect\""),
+            (
+                "start = [5.0, 95.0]",
+                "start = [10.0, 85.5]",
+                "robots[0] (R1).start: [10, 85.5] is 1.5 from static_obstacles[0] (S1), closer than radius + d_safe = 2",
+            ),
+            (
+                "start = [20.0, 95.0]",
+                "start = [7.0, 95.0]",
+                "robots[1] (R2).start: is 2 from the start of robots[0] (R1), closer than D_min = 3",
+            ),
+            (
+                "goal = [60.0, 13.0]",
+                "goal = [41.0, 14.0]",
+                "robots[1] (R2).goal: is 1.4142 from the goal of robots[0] (R1), closer than D_min = 3",
+            ),
+            (
+                "shape = \"rect\"",
+                "shape = \"square\"",
+                "static_obstacles[1] (S2).shape: unknown shape \"square\"; use \"circle\" or \"rect\"",
+            ),
             ("start = [5.0, 95.0]", "start = [5.0]", "robots[0] (R1).start: expected a point [x, y], found 1 numbers"),
             ("name = \"t\"", "name = 3", "s.toml:1:8: name: expected a string, found integer"),
             ("[safety]\nd_safe = 1.0", "[safety]\nd_safe = -0.5", "safety.d_safe: must not be negative, got -0.5"),
@@ -870,7 +910,10 @@ speed = 0.5
             assert!(BASE.contains(from), "case {expected}: base lacks {from:?}");
             let text = BASE.replacen(from, to, 1);
             let errs = errors(&text);
-            assert!(errs.iter().any(|e| e.starts_with(expected) || e.contains(expected)), "expected {expected:?} in {errs:#?}");
+            assert!(
+                errs.iter().any(|e| e.starts_with(expected) || e.contains(expected)),
+                "expected {expected:?} in {errs:#?}"
+            );
         }
     }
 
@@ -884,7 +927,10 @@ speed = 0.5
 
     #[test]
     fn all_problems_come_in_one_report_in_file_order() {
-        let text = BASE.replacen("radius = 4.0", "radius = -4.0", 1).replacen("speed = 0.5", "speed = nan", 1).replacen("id = \"R2\"", "id = \"R1\"", 1);
+        let text = BASE
+            .replacen("radius = 4.0", "radius = -4.0", 1)
+            .replacen("speed = 0.5", "speed = nan", 1)
+            .replacen("id = \"R2\"", "id = \"R1\"", 1);
         let e = Scenario::parse(&text, "s.toml").unwrap_err();
         assert_eq!(e.problems.len(), 3, "{e}");
         assert!(e.to_string().starts_with("s.toml: 3 problems"));
@@ -896,12 +942,21 @@ speed = 0.5
     fn dynamic_obstacle_through_a_static_one_is_a_warning() {
         let text = BASE.replacen("goal = [35.0, 85.0]", "goal = [45.0, 50.0]", 1);
         let p = Scenario::parse(&text, "s.toml").unwrap();
-        assert_eq!(p.warnings, vec!["s.toml: dynamic obstacle D1 passes through static obstacle S2 (scripted bodies ignore static ones)"]);
+        assert_eq!(
+            p.warnings,
+            vec!["s.toml: dynamic obstacle D1 passes through static obstacle S2 (scripted bodies ignore static ones)"]
+        );
     }
 
     #[test]
     fn dynamic_motion_stops_at_the_goal() {
-        let d = DynamicObstacle { id: "D".into(), start: Vec2::new(0.0, 0.0), goal: Vec2::new(3.0, 4.0), radius: 1.0, speed: 0.5 };
+        let d = DynamicObstacle {
+            id: "D".into(),
+            start: Vec2::new(0.0, 0.0),
+            goal: Vec2::new(3.0, 4.0),
+            radius: 1.0,
+            speed: 0.5,
+        };
         assert_eq!(d.position_at(-1.0), d.start);
         assert!(d.position_at(2.0).dist(Vec2::new(0.6, 0.8)) < 1e-12);
         assert_eq!(d.arrival_time(), 10.0);

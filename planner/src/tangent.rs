@@ -160,7 +160,10 @@ impl Map {
             edges.push(Vec::new());
             nodes.len() - 1
         };
-        let segment = |nodes: &mut Vec<(Vec2, Option<usize>)>, edges: &mut Vec<Vec<(usize, f64, Option<usize>)>>, a: usize, b: usize| {
+        let segment = |nodes: &mut Vec<(Vec2, Option<usize>)>,
+                       edges: &mut Vec<Vec<(usize, f64, Option<usize>)>>,
+                       a: usize,
+                       b: usize| {
             let (pa, pb) = (nodes[a].0, nodes[b].0);
             if self.segment_free(pa, pb) {
                 let d = pa.dist(pb);
@@ -228,11 +231,8 @@ impl Map {
                 }
             }
         }
-        let (route, cost) = dijkstra(
-            &0usize,
-            |&n| edges[n].iter().map(|&(m, d, _)| (m, Cost(d))).collect::<Vec<_>>(),
-            |&n| n == 1,
-        )?;
+        let (route, cost) =
+            dijkstra(&0usize, |&n| edges[n].iter().map(|&(m, d, _)| (m, Cost(d))).collect::<Vec<_>>(), |&n| n == 1)?;
         let mut points = vec![s];
         for w in route.windows(2) {
             let (a, b) = (w[0], w[1]);
@@ -324,7 +324,11 @@ mod tests {
     use crate::testutil::with_world;
 
     fn one(rest: &str) -> (Scenario, Map) {
-        let sc = with_world(40.0, 20.0, &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [38.0, 10.0]\n{rest}"));
+        let sc = with_world(
+            40.0,
+            20.0,
+            &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [38.0, 10.0]\n{rest}"),
+        );
         let r = &sc.robots[0];
         let map = Map::new(&sc, 1.0, 2.0, &[r.start, r.goal]);
         (sc, map)

@@ -31,10 +31,7 @@ impl Controller {
         target: Target,
     ) -> Vec2 {
         let wanted = match target {
-            Target::Track {
-                position: p_ref,
-                velocity: v_ref,
-            } => v_ref + (p_ref - position) * self.gain,
+            Target::Track { position: p_ref, velocity: v_ref } => v_ref + (p_ref - position) * self.gain,
             Target::Hold { goal } => {
                 let error = goal - position;
                 let dist = error.norm();
@@ -66,19 +63,12 @@ pub enum Target {
 mod tests {
     use super::*;
 
-    const P: RobotParams = RobotParams {
-        radius: 0.5,
-        max_speed: 1.0,
-        max_accel: 0.5,
-    };
+    const P: RobotParams = RobotParams { radius: 0.5, max_speed: 1.0, max_accel: 0.5 };
 
     #[test]
     fn on_track_asks_only_the_feed_forward_change() {
         let c = Controller::default();
-        let t = Target::Track {
-            position: Vec2::new(3.0, 0.0),
-            velocity: Vec2::new(0.8, 0.0),
-        };
+        let t = Target::Track { position: Vec2::new(3.0, 0.0), velocity: Vec2::new(0.8, 0.0) };
         let dv = c.velocity_change(&P, 0.1, Vec2::new(3.0, 0.0), Vec2::new(0.78, 0.0), t);
         assert!((dv.x - 0.02).abs() < 1e-12 && dv.y == 0.0, "{dv:?}");
     }
@@ -86,10 +76,7 @@ mod tests {
     #[test]
     fn limits_speed_and_acceleration() {
         let c = Controller { gain: 10.0 };
-        let t = Target::Track {
-            position: Vec2::new(100.0, 0.0),
-            velocity: Vec2::new(1.0, 0.0),
-        };
+        let t = Target::Track { position: Vec2::new(100.0, 0.0), velocity: Vec2::new(1.0, 0.0) };
         // Far behind: the target speed is capped at max_speed, the change at max_accel * dt.
         let dv = c.velocity_change(&P, 0.1, Vec2::ZERO, Vec2::ZERO, t);
         assert!((dv.norm() - 0.05).abs() < 1e-12, "{dv:?}");
@@ -102,13 +89,7 @@ mod tests {
         let c = Controller { gain: 5.0 };
         // 0.25 from the goal: gain asks 1.25, braking allows √(2 · 0.5 · 0.25) = 0.5
         // (and a step of dt = 2 would allow a change of 1).
-        let dv = c.velocity_change(
-            &P,
-            2.0,
-            Vec2::new(-0.25, 0.0),
-            Vec2::ZERO,
-            Target::Hold { goal: Vec2::ZERO },
-        );
+        let dv = c.velocity_change(&P, 2.0, Vec2::new(-0.25, 0.0), Vec2::ZERO, Target::Hold { goal: Vec2::ZERO });
         assert!((dv.x - 0.5).abs() < 1e-12, "{dv:?}");
     }
 }

@@ -26,9 +26,8 @@ mod tests;
 
 pub use controller::{Controller, Target};
 pub use trace::{
-    Clearance, ClearanceKind, ContactCounts, ContactEpisode, ContactKind, Demand, DemandKind,
-    Event, EventKind, MarginEpisode, Observer, RobotState, RobotSummary, StepRecord, Summary,
-    Trace, TraceCollector,
+    Clearance, ClearanceKind, ContactCounts, ContactEpisode, ContactKind, Demand, DemandKind, Event, EventKind,
+    MarginEpisode, Observer, RobotState, RobotSummary, StepRecord, Summary, Trace, TraceCollector,
 };
 
 use coati_planner::{InputError, Plan, Scenario, Trajectory, Vec2, timing};
@@ -75,10 +74,7 @@ pub const MIN_MAX_STEPS: u64 = 50;
 /// Three times the longest nominal arrival (the last reference trajectory's end, rounded
 /// up to a step), and at least [`MIN_MAX_STEPS`].
 pub fn default_max_steps<'a>(trajectories: impl IntoIterator<Item = &'a Trajectory>) -> u64 {
-    let longest = trajectories
-        .into_iter()
-        .map(Trajectory::end_time)
-        .fold(0.0, f64::max);
+    let longest = trajectories.into_iter().map(Trajectory::end_time).fold(0.0, f64::max);
     (longest.ceil() as u64).saturating_mul(3).max(MIN_MAX_STEPS)
 }
 
@@ -87,10 +83,7 @@ pub enum SimError {
     #[error("the plan does not fit the scenario: {0}")]
     Plan(#[from] InputError),
     #[error("simulation option {option}: {message}")]
-    Option {
-        option: &'static str,
-        message: String,
-    },
+    Option { option: &'static str, message: String },
     #[error("scenario: {0}")]
     Scenario(String),
 }
@@ -99,16 +92,10 @@ impl SimOptions {
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |option: &'static str, message: String| Err(SimError::Option { option, message });
         if self.substeps == 0 {
-            return bad(
-                "substeps",
-                "must be at least 1 (physics steps per step), got 0".into(),
-            );
+            return bad("substeps", "must be at least 1 (physics steps per step), got 0".into());
         }
         if self.max_steps == Some(0) {
-            return bad(
-                "max_steps",
-                "must be at least 1, got 0; leave it unset for the default".into(),
-            );
+            return bad("max_steps", "must be at least 1, got 0; leave it unset for the default".into());
         }
         for (option, x) in [
             ("arrival_tolerance", self.arrival_tolerance),
@@ -137,10 +124,7 @@ fn check_scenario(scenario: &Scenario) -> Result<(), SimError> {
             )));
         }
         if !(r.start.is_finite() && r.goal.is_finite()) {
-            return Err(SimError::Scenario(format!(
-                "robot {}: start and goal must be finite",
-                r.id
-            )));
+            return Err(SimError::Scenario(format!("robot {}: start and goal must be finite", r.id)));
         }
     }
     for d in &scenario.dynamic_obstacles {
@@ -153,15 +137,10 @@ fn check_scenario(scenario: &Scenario) -> Result<(), SimError> {
     }
     let w = scenario.world;
     if !(w.min.is_finite() && w.max.is_finite() && w.min.x < w.max.x && w.min.y < w.max.y) {
-        return Err(SimError::Scenario(
-            "world: min must be below max on both axes".into(),
-        ));
+        return Err(SimError::Scenario("world: min must be below max on both axes".into()));
     }
     if !scenario.d_safe.is_finite() {
-        return Err(SimError::Scenario(format!(
-            "d_safe must be finite, got {}",
-            scenario.d_safe
-        )));
+        return Err(SimError::Scenario(format!("d_safe must be finite, got {}", scenario.d_safe)));
     }
     Ok(())
 }
@@ -250,16 +229,9 @@ impl<'a> Run<'a> {
         for ((r, rp), body) in scenario.robots.iter().zip(&ordered).zip(&world.robots) {
             let trajectory = Trajectory::for_plan(rp, &r.params);
             let knots = trajectory.knot_times();
-            let last_leg = if knots.len() >= 2 {
-                knots[knots.len() - 2]
-            } else {
-                0.0
-            };
+            let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
             demands.push(match &rp.times {
-                Some(times) => timing::demands(&rp.waypoints, times, &r.params)
-                    .iter()
-                    .map(Demand::from)
-                    .collect(),
+                Some(times) => timing::demands(&rp.waypoints, times, &r.params).iter().map(Demand::from).collect(),
                 None => Vec::new(),
             });
             robots.push(RobotRun {
@@ -273,9 +245,7 @@ impl<'a> Run<'a> {
                 margins: [None, None, None],
             });
         }
-        let max_steps = opts
-            .max_steps
-            .unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory)));
+        let max_steps = opts.max_steps.unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory)));
         Run {
             scenario,
             opts: *opts,
@@ -324,14 +294,8 @@ impl<'a> Run<'a> {
         for j in 0..n {
             let t0 = (step - 1) as f64 + j as f64 * dt;
             let t1 = (step - 1) as f64 + (j + 1) as f64 * dt;
-            for (d, &h) in self
-                .scenario
-                .dynamic_obstacles
-                .iter()
-                .zip(&self.world.dynamics)
-            {
-                self.world.physics.bodies[h]
-                    .set_next_kinematic_translation(world::vector(d.position_at(t1)));
+            for (d, &h) in self.scenario.dynamic_obstacles.iter().zip(&self.world.dynamics) {
+                self.world.physics.bodies[h].set_next_kinematic_translation(world::vector(d.position_at(t1)));
             }
             self.before.clear();
             for (i, r) in self.robots.iter().enumerate() {
@@ -347,9 +311,7 @@ impl<'a> Run<'a> {
                     let (position, velocity) = r.trajectory.state(t0);
                     Target::Track { position, velocity }
                 };
-                let dv = self
-                    .controller
-                    .velocity_change(&robot.params, dt, p, v, target);
+                let dv = self.controller.velocity_change(&robot.params, dt, p, v, target);
                 let impulse = world::vector(dv * r.mass);
                 self.world.physics.bodies[self.world.robots[i].body].apply_impulse(impulse, true);
             }
@@ -408,18 +370,8 @@ impl<'a> Run<'a> {
             self.robots[ib].contacts.add(kind);
         }
         let point = touch.point.unwrap_or_else(|| self.world.robot_position(ia));
-        let (a_id, b_id) = (
-            a.id(self.scenario).to_string(),
-            b.id(self.scenario).to_string(),
-        );
-        self.pairs.insert(
-            touch.pair,
-            PairState {
-                episode: self.episodes.len(),
-                touching: true,
-                stopped_at: None,
-            },
-        );
+        let (a_id, b_id) = (a.id(self.scenario).to_string(), b.id(self.scenario).to_string());
+        self.pairs.insert(touch.pair, PairState { episode: self.episodes.len(), touching: true, stopped_at: None });
         self.episodes.push(ContactEpisode {
             kind,
             a: a_id.clone(),
@@ -477,10 +429,7 @@ impl<'a> Run<'a> {
             let position = self.world.robot_position(i);
             let velocity = self.world.robot_velocity(i);
             let r = &mut self.robots[i];
-            if r.arrival_step.is_none()
-                && t >= r.last_leg
-                && position.dist(robot.goal) <= self.opts.arrival_tolerance
-            {
+            if r.arrival_step.is_none() && t >= r.last_leg && position.dist(robot.goal) <= self.opts.arrival_tolerance {
                 r.arrival_step = Some(step);
                 arrivals.push(Event {
                     step,
@@ -526,12 +475,7 @@ impl<'a> Run<'a> {
         let ended: Vec<(Body, Body)> = self
             .pairs
             .iter()
-            .filter(|(_, st)| {
-                !st.touching
-                    && st
-                        .stopped_at
-                        .is_some_and(|s| last || g.saturating_sub(s) >= n)
-            })
+            .filter(|(_, st)| !st.touching && st.stopped_at.is_some_and(|s| last || g.saturating_sub(s) >= n))
             .map(|(pair, _)| *pair)
             .collect();
         for pair in ended {
@@ -547,21 +491,8 @@ impl<'a> Run<'a> {
             }
         }
 
-        let dynamic = self
-            .scenario
-            .dynamic_obstacles
-            .iter()
-            .map(|d| d.position_at(t))
-            .collect();
-        (
-            StepRecord {
-                step,
-                robots: states,
-                dynamic,
-                events,
-            },
-            finished,
-        )
+        let dynamic = self.scenario.dynamic_obstacles.iter().map(|d| d.position_at(t)).collect();
+        (StepRecord { step, robots: states, dynamic, events }, finished)
     }
 
     /// Opens, extends or closes robot `i`'s margin episode of `kind` (slot `k`).
@@ -592,9 +523,7 @@ impl<'a> Run<'a> {
                     }
                 }
                 None => {
-                    *open = Some(OpenMargin {
-                        episode: self.margin_episodes.len(),
-                    });
+                    *open = Some(OpenMargin { episode: self.margin_episodes.len() });
                     let other = other.unwrap_or_default();
                     events.push(Event {
                         step,
@@ -655,12 +584,7 @@ impl<'a> Run<'a> {
             substeps: self.opts.substeps,
             finished,
             robots,
-            dynamic_ids: self
-                .scenario
-                .dynamic_obstacles
-                .iter()
-                .map(|d| d.id.clone())
-                .collect(),
+            dynamic_ids: self.scenario.dynamic_obstacles.iter().map(|d| d.id.clone()).collect(),
             episodes: self.episodes,
             margin_episodes: self.margin_episodes,
             events: self.events,

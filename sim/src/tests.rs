@@ -47,20 +47,12 @@ fn plan(sc: &Scenario, robots: Vec<RobotPlan>) -> Plan {
 }
 
 fn path(id: &str, points: &[[f64; 2]], times: Option<Vec<f64>>) -> RobotPlan {
-    RobotPlan {
-        id: id.into(),
-        waypoints: points.iter().map(|&p| Vec2::from(p)).collect(),
-        times,
-    }
+    RobotPlan { id: id.into(), waypoints: points.iter().map(|&p| Vec2::from(p)).collect(), times }
 }
 
 /// Every robot straight from its start to its goal, untimed.
 fn straight(sc: &Scenario) -> Plan {
-    let robots = sc
-        .robots
-        .iter()
-        .map(|r| path(&r.id, &[r.start.into(), r.goal.into()], None))
-        .collect();
+    let robots = sc.robots.iter().map(|r| path(&r.id, &[r.start.into(), r.goal.into()], None)).collect();
     plan(sc, robots)
 }
 
@@ -79,10 +71,7 @@ fn run(sc: &Scenario, p: &Plan) -> (Summary, Trace) {
 
 /// First time (sampled every 0.01 steps) at which `f` holds.
 fn first_time(mut f: impl FnMut(f64) -> bool) -> f64 {
-    (0..100_000)
-        .map(|k| k as f64 * 0.01)
-        .find(|&t| f(t))
-        .unwrap_or(f64::INFINITY)
+    (0..100_000).map(|k| k as f64 * 0.01).find(|&t| f(t)).unwrap_or(f64::INFINITY)
 }
 
 #[test]
@@ -100,20 +89,12 @@ fn a_straight_path_through_a_circle_hits_it_and_a_bent_one_does_not() {
     assert_eq!((hits[0].a.as_str(), hits[0].b.as_str()), ("R1", "S1"));
     // Where they touch is on the circle's surface, on the robot's side.
     let d = hits[0].point.dist(Vec2::new(30.0, 30.3));
-    assert!(
-        (d - 2.0).abs() < 0.05,
-        "contact point {:?} is {d} from the centre",
-        hits[0].point
-    );
+    assert!((d - 2.0).abs() < 0.05, "contact point {:?} is {d} from the centre", hits[0].point);
     assert!(hits[0].point.x < 30.0);
     // The robot reaches the circle (2.5 from its centre) after 17.5 of its 40 units.
     let traj = Trajectory::for_plan(&straight(&sc).robots[0], &sc.robots[0].params);
     let t_touch = first_time(|t| traj.position(t).dist(Vec2::new(30.0, 30.3)) <= 2.5);
-    assert!(
-        (hits[0].start_step as f64 - t_touch).abs() <= 2.0,
-        "{} vs {t_touch}",
-        hits[0].start_step
-    );
+    assert!((hits[0].start_step as f64 - t_touch).abs() <= 2.0, "{} vs {t_touch}", hits[0].start_step);
     let r = &s.robots[0];
     assert_eq!(r.contacts.robot_static, 1);
     assert!(r.min_clearance.static_ <= 0.0, "{:?}", r.min_clearance);
@@ -123,37 +104,22 @@ fn a_straight_path_through_a_circle_hits_it_and_a_bent_one_does_not() {
     let points = [[10.0, 30.0], [30.0, 34.5], [50.0, 30.0]];
     let bent = plan(&sc, vec![path("R1", &points, None)]);
     let circle = sc.static_obstacles[0].shape;
-    let planned = bent.robots[0]
-        .waypoints
-        .windows(2)
-        .map(|w| circle.segment_sdf(w[0], w[1]))
-        .fold(f64::INFINITY, f64::min)
-        - 0.5;
+    let planned =
+        bent.robots[0].waypoints.windows(2).map(|w| circle.segment_sdf(w[0], w[1])).fold(f64::INFINITY, f64::min) - 0.5;
     let (s, _) = run(&sc, &bent);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
     let r = &s.robots[0];
-    assert!(
-        (r.min_clearance.static_ - planned).abs() < 0.1,
-        "{:?} vs {planned}",
-        r.min_clearance
-    );
+    assert!((r.min_clearance.static_ - planned).abs() < 0.1, "{:?} vs {planned}", r.min_clearance);
     assert!(s.margin_episodes.is_empty());
     assert!(r.arrived);
 }
 
 #[test]
 fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
-    let body = format!(
-        "{}{}",
-        robot("R1", [15.0, 30.0], [45.0, 30.0]),
-        robot("R2", [45.0, 30.0], [15.0, 30.0])
-    );
+    let body = format!("{}{}", robot("R1", [15.0, 30.0], [45.0, 30.0]), robot("R2", [45.0, 30.0], [15.0, 30.0]));
     let sc = scenario(&body);
     let p = straight(&sc);
-    let opts = SimOptions {
-        max_steps: Some(80),
-        ..SimOptions::default()
-    };
+    let opts = SimOptions { max_steps: Some(80), ..SimOptions::default() };
     let (s, trace) = run_with(&sc, &p, &opts);
     let hits: Vec<_> = s.contacts(ContactKind::RobotRobot).collect();
     // Exactly on one line the two push straight against each other: one episode that lasts
@@ -164,41 +130,23 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
     let t2 = Trajectory::for_plan(&p.robots[1], &sc.robots[1].params);
     // Disks of radius 0.5 touch when the centres are 1 apart: 14.5 units each from the start.
     let t_meet = first_time(|t| t1.position(t).dist(t2.position(t)) <= 1.0);
-    assert!(
-        (hits[0].start_step as f64 - t_meet).abs() <= 1.5,
-        "{} vs {t_meet}",
-        hits[0].start_step
-    );
+    assert!((hits[0].start_step as f64 - t_meet).abs() <= 1.5, "{} vs {t_meet}", hits[0].start_step);
     assert_eq!(hits[0].end_step, None);
-    assert!(
-        (hits[0].point.x - 30.0).abs() < 0.05 && (hits[0].point.y - 30.0).abs() < 1e-3,
-        "{:?}",
-        hits[0].point
-    );
+    assert!((hits[0].point.x - 30.0).abs() < 0.05 && (hits[0].point.y - 30.0).abs() < 1e-3, "{:?}", hits[0].point);
     assert_eq!(s.robots[0].contacts.robot_robot, 1);
     assert_eq!(s.robots[1].contacts.robot_robot, 1);
     assert!(!s.finished && s.robots.iter().all(|r| !r.arrived));
     assert_eq!(s.steps_simulated, 80);
     assert_eq!(trace.steps.len(), 81);
     // The margin went first, then the contact.
-    let m = s
-        .margin_episodes
-        .iter()
-        .find(|m| m.robot == "R1" && m.kind == ClearanceKind::Robot);
+    let m = s.margin_episodes.iter().find(|m| m.robot == "R1" && m.kind == ClearanceKind::Robot);
     let m = m.expect("a robot margin episode");
-    assert!(
-        m.start_step <= hits[0].start_step && m.other == "R2" && m.min <= 0.0,
-        "{m:?}"
-    );
+    assert!(m.start_step <= hits[0].start_step && m.other == "R2" && m.min <= 0.0, "{m:?}");
 
     // Offset by D_min + 0.3 = 1.5: they pass each other at 1.5 between centres.
     let d_min = sc.d_min(0, 1);
     let y = 30.0 + d_min + 0.3;
-    let body = format!(
-        "{}{}",
-        robot("R1", [15.0, 30.0], [45.0, 30.0]),
-        robot("R2", [45.0, y], [15.0, y])
-    );
+    let body = format!("{}{}", robot("R1", [15.0, 30.0], [45.0, 30.0]), robot("R2", [45.0, y], [15.0, y]));
     let sc = scenario(&body);
     let (s, _) = run(&sc, &straight(&sc));
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
@@ -207,11 +155,7 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
         assert!(r.min_clearance.robot >= sc.d_safe, "{:?}", r.min_clearance);
         // Measured once per step: closing at 1.6 per step, the samples straddle the
         // closest approach by up to 0.4 on each side, sqrt(1.5² + 0.4²) - 1 = 0.552.
-        assert!(
-            r.min_clearance.robot >= 0.5 - 1e-3 && r.min_clearance.robot < 0.56,
-            "{:?}",
-            r.min_clearance
-        );
+        assert!(r.min_clearance.robot >= 0.5 - 1e-3 && r.min_clearance.robot < 0.56, "{:?}", r.min_clearance);
     }
     assert!(s.finished);
 }
@@ -244,17 +188,10 @@ fn a_dynamic_obstacle_crossing_at_the_wrong_moment_hits_and_twenty_steps_later_d
     assert!(s.robots[0].min_clearance.dynamic < 0.0);
     // The records carry the obstacle exactly where the one motion function puts it.
     for rec in &trace.steps {
-        assert_eq!(
-            rec.dynamic[0],
-            sc.dynamic_obstacles[0].position_at(rec.step as f64)
-        );
+        assert_eq!(rec.dynamic[0], sc.dynamic_obstacles[0].position_at(rec.step as f64));
     }
     // The contact really moved the robot off its reference, and it recovered.
-    let worst = trace
-        .steps
-        .iter()
-        .map(|r| r.robots[0].position.dist(r.robots[0].reference))
-        .fold(0.0, f64::max);
+    let worst = trace.steps.iter().map(|r| r.robots[0].position.dist(r.robots[0].reference)).fold(0.0, f64::max);
     assert!(worst > 0.5, "pushed at most {worst} off the reference");
     let r = &s.robots[0];
     assert!(r.arrived && s.finished, "{r:?}");
@@ -266,11 +203,7 @@ fn a_dynamic_obstacle_crossing_at_the_wrong_moment_hits_and_twenty_steps_later_d
     let sc = crossing(20.0);
     let (s, _) = run(&sc, &p);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
-    assert!(
-        s.robots[0].min_clearance.dynamic > sc.d_safe,
-        "{:?}",
-        s.robots[0].min_clearance
-    );
+    assert!(s.robots[0].min_clearance.dynamic > sc.d_safe, "{:?}", s.robots[0].min_clearance);
 }
 
 #[test]
@@ -290,76 +223,39 @@ fn straight_paths_arrive_on_time_and_clearance_matches_the_geometry() {
     let m = TimingModel::DEFAULT;
     let arrival = s.robots[0].arrival_step.expect("arrives");
     let bound = (l / (m.cruise_fraction * params.max_speed)).ceil() as u64 + 3;
-    assert!(
-        arrival >= (l / params.max_speed).ceil() as u64 && arrival <= bound,
-        "arrived at {arrival}, bound {bound}"
-    );
+    assert!(arrival >= (l / params.max_speed).ceil() as u64 && arrival <= bound, "arrived at {arrival}, bound {bound}");
     // Closest approach: 5 - 2 - 0.5.
     let c = s.robots[0].min_clearance;
     assert!((c.static_ - 2.5).abs() < 0.05, "{c:?}");
-    let circle = Shape::Circle {
-        center: Vec2::new(30.0, 35.0),
-        radius: 2.0,
-    };
+    let circle = Shape::Circle { center: Vec2::new(30.0, 35.0), radius: 2.0 };
     let world = Aabb::new(Vec2::new(0.0, 0.0), Vec2::new(60.0, 60.0));
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = circle.sdf(st.position) - 0.5;
-        assert!(
-            (st.clearance.static_ - exact).abs() < 1e-3,
-            "step {}: {} vs {exact}",
-            rec.step,
-            st.clearance.static_
-        );
+        assert!((st.clearance.static_ - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance.static_);
         let wall = world.inner_margin(st.position) - 0.5;
-        assert!(
-            (st.clearance.wall - wall).abs() < 1e-3,
-            "step {}: {} vs {wall}",
-            rec.step,
-            st.clearance.wall
-        );
+        assert!((st.clearance.wall - wall).abs() < 1e-3, "step {}: {} vs {wall}", rec.step, st.clearance.wall);
         assert_eq!(st.clearance.robot, f64::INFINITY);
         assert_eq!(st.clearance.dynamic, f64::INFINITY);
     }
     assert!(s.episodes.is_empty() && s.margin_episodes.is_empty());
-    assert!(
-        (s.robots[0].travelled - l).abs() < 0.1,
-        "{}",
-        s.robots[0].travelled
-    );
+    assert!((s.robots[0].travelled - l).abs() < 0.1, "{}", s.robots[0].travelled);
 
     // Timed at max_speed: the robot needs max_speed / max_accel = 2 steps to get up to
     // speed, so it trails by 1 unit. Asserted: L / max_speed <= arrival <= ceil(L / max_speed) + 3.
-    let timed = plan(
-        &sc,
-        vec![path(
-            "R1",
-            &[[15.0, 30.0], [45.0, 30.0]],
-            Some(vec![0.0, l / params.max_speed]),
-        )],
-    );
+    let timed = plan(&sc, vec![path("R1", &[[15.0, 30.0], [45.0, 30.0]], Some(vec![0.0, l / params.max_speed]))]);
     let (s, trace) = run(&sc, &timed);
     let arrival = s.robots[0].arrival_step.expect("arrives");
     assert!((30..=33).contains(&arrival), "arrived at {arrival}");
     assert!(s.robots[0].demands.is_empty(), "{:?}", s.robots[0].demands);
-    let top = trace
-        .steps
-        .iter()
-        .map(|r| r.robots[0].velocity.norm())
-        .fold(0.0, f64::max);
-    assert!(
-        top <= params.max_speed + 1e-4 && top > 0.99,
-        "top speed {top}"
-    );
+    let top = trace.steps.iter().map(|r| r.robots[0].velocity.norm()).fold(0.0, f64::max);
+    assert!(top <= params.max_speed + 1e-4 && top > 0.99, "top speed {top}");
 }
 
 /// A robot driving diagonally past the corner (30, 32) of a long box, its path `d` from
 /// the corner.
 fn corner_run(d: f64) -> (Summary, Trace, Shape) {
-    let rect = Shape::Rect {
-        min: Vec2::new(10.0, 28.0),
-        max: Vec2::new(30.0, 32.0),
-    };
+    let rect = Shape::Rect { min: Vec2::new(10.0, 28.0), max: Vec2::new(30.0, 32.0) };
     let corner = Vec2::new(30.0, 32.0);
     let n = Vec2::new(1.0, 1.0).normalized();
     let u = Vec2::new(1.0, -1.0).normalized();
@@ -376,10 +272,7 @@ fn corner_run(d: f64) -> (Summary, Trace, Shape) {
 
 #[test]
 fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
-    let rect = Shape::Rect {
-        min: Vec2::new(10.0, 28.0),
-        max: Vec2::new(30.0, 32.0),
-    };
+    let rect = Shape::Rect { min: Vec2::new(10.0, 28.0), max: Vec2::new(30.0, 32.0) };
     let (centre, bounding) = rect.bounding();
 
     // 1.5 from the corner: 1.0 of clearance to the box, but the line is 9.98 from the
@@ -388,11 +281,7 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     let p0 = Vec2::new(30.0, 32.0) + Vec2::new(1.0, 1.0).normalized() * d;
     let u = Vec2::new(1.0, -1.0).normalized();
     let to_line = coati_planner::geom::point_segment_distance(centre, p0 - u * 12.0, p0 + u * 12.0);
-    assert!(
-        to_line < bounding + 0.5,
-        "the bounding circle would be hit: {to_line} < {}",
-        bounding + 0.5
-    );
+    assert!(to_line < bounding + 0.5, "the bounding circle would be hit: {to_line} < {}", bounding + 0.5);
     let (s, trace, rect) = corner_run(d);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
     let c = s.robots[0].min_clearance.static_;
@@ -400,12 +289,7 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = rect.sdf(st.position) - 0.5;
-        assert!(
-            (st.clearance.static_ - exact).abs() < 1e-3,
-            "step {}: {} vs {exact}",
-            rec.step,
-            st.clearance.static_
-        );
+        assert!((st.clearance.static_ - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance.static_);
     }
 
     // 0.3 from the corner: the robot (radius 0.5) clips the corner itself.
@@ -414,10 +298,7 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     assert_eq!(hits.len(), 1, "{:?}", s.episodes);
     // Coming down towards the box, the disk meets the top face just before the corner.
     let q = hits[0].point;
-    assert!(
-        (q.y - 32.0).abs() < 0.01 && q.x > 29.85 && q.x <= 30.0 + 1e-3,
-        "touches at the corner, not at {q:?}"
-    );
+    assert!((q.y - 32.0).abs() < 0.01 && q.x > 29.85 && q.x <= 30.0 + 1e-3, "touches at the corner, not at {q:?}");
     assert!(s.robots[0].arrived);
 }
 
@@ -446,10 +327,7 @@ fn the_same_run_twice_gives_the_same_trace_and_digest() {
     assert_eq!(s1.digest.len(), 64);
     assert!(t1 == t2, "traces differ");
     // Anything else gives another digest.
-    let opts = SimOptions {
-        substeps: 11,
-        ..SimOptions::default()
-    };
+    let opts = SimOptions { substeps: 11, ..SimOptions::default() };
     let (s3, _) = run_with(&sc, &p, &opts);
     assert_ne!(s1.digest, s3.digest);
     // Every step reached the observer, step 0 first, at the starts.
@@ -461,11 +339,7 @@ fn the_same_run_twice_gives_the_same_trace_and_digest() {
         assert!(st.position.dist(r.start) < 1e-5);
     }
     // The summary's events are the records' events, in order.
-    let flat: Vec<_> = t1
-        .steps
-        .iter()
-        .flat_map(|r| r.events.iter().cloned())
-        .collect();
+    let flat: Vec<_> = t1.steps.iter().flat_map(|r| r.events.iter().cloned()).collect();
     assert_eq!(flat, s1.events);
     assert_eq!(t1.summary.as_ref(), Some(&s1));
 }
@@ -476,14 +350,8 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
     use serde_json::Value;
     match (a, b) {
         (Value::Number(x), Value::Number(y)) => {
-            let (x, y) = (
-                x.as_f64().unwrap_or(f64::NAN),
-                y.as_f64().unwrap_or(f64::NAN),
-            );
-            assert!(
-                (x - y).abs() <= 1e-14 * x.abs().max(1.0),
-                "{at}: {x} vs {y}"
-            );
+            let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+            assert!((x - y).abs() <= 1e-14 * x.abs().max(1.0), "{at}: {x} vs {y}");
         }
         (Value::Array(x), Value::Array(y)) => {
             assert_eq!(x.len(), y.len(), "{at}");
@@ -492,11 +360,7 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
             }
         }
         (Value::Object(x), Value::Object(y)) => {
-            assert_eq!(
-                x.keys().collect::<Vec<_>>(),
-                y.keys().collect::<Vec<_>>(),
-                "{at}"
-            );
+            assert_eq!(x.keys().collect::<Vec<_>>(), y.keys().collect::<Vec<_>>(), "{at}");
             for (k, v) in x {
                 same_json(v, &y[k], &format!("{at}.{k}"));
             }
@@ -511,70 +375,36 @@ fn the_trace_round_trips_through_json() {
     let (_, trace) = run(&sc, &p);
     let text = serde_json::to_string(&trace).expect("serialises");
     let back: Trace = serde_json::from_str(&text).expect("reads back");
-    let (a, b) = (
-        serde_json::to_value(&back).expect("value"),
-        serde_json::to_value(&trace).expect("value"),
-    );
+    let (a, b) = (serde_json::to_value(&back).expect("value"), serde_json::to_value(&trace).expect("value"));
     same_json(&a, &b, "trace");
     assert_eq!(back.steps.len(), trace.steps.len());
-    assert_eq!(
-        back.summary.as_ref().map(|s| &s.digest),
-        trace.summary.as_ref().map(|s| &s.digest)
-    );
+    assert_eq!(back.summary.as_ref().map(|s| &s.digest), trace.summary.as_ref().map(|s| &s.digest));
     // A lone robot has no other robot and no static obstacle: infinities, written as
     // null and read back as infinity.
     let sc1 = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     let (_, lone) = run(&sc1, &straight(&sc1));
     let text = serde_json::to_string(&lone.steps[0]).expect("serialises");
-    assert!(
-        text.contains("\"robot\":null") && text.contains("\"static\":null"),
-        "{text}"
-    );
+    assert!(text.contains("\"robot\":null") && text.contains("\"static\":null"), "{text}");
     let back: StepRecord = serde_json::from_str(&text).expect("reads back");
     assert_eq!(back.robots[0].clearance.robot, f64::INFINITY);
-    assert!(
-        serde_json::to_string(&trace)
-            .expect("serialises")
-            .contains("\"robot_static\"")
-    );
+    assert!(serde_json::to_string(&trace).expect("serialises").contains("\"robot_static\""));
 }
 
 #[test]
 fn a_timed_plan_too_fast_for_the_robot_is_executed_and_flagged() {
     let sc = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     // 30 units in 10 steps asks for speed 3 with max_speed 1.
-    let p = plan(
-        &sc,
-        vec![path(
-            "R1",
-            &[[15.0, 30.0], [45.0, 30.0]],
-            Some(vec![0.0, 10.0]),
-        )],
-    );
+    let p = plan(&sc, vec![path("R1", &[[15.0, 30.0], [45.0, 30.0]], Some(vec![0.0, 10.0]))]);
     let (s, trace) = run(&sc, &p);
     let r = &s.robots[0];
-    let speed = r
-        .demands
-        .iter()
-        .find(|d| d.kind == DemandKind::Speed)
-        .expect("a speed demand");
+    let speed = r.demands.iter().find(|d| d.kind == DemandKind::Speed).expect("a speed demand");
     assert_eq!((speed.segment, speed.required, speed.limit), (0, 3.0, 1.0));
-    assert!(
-        r.demands
-            .iter()
-            .any(|d| d.kind == DemandKind::Accel && d.segment == 0),
-        "{:?}",
-        r.demands
-    );
+    assert!(r.demands.iter().any(|d| d.kind == DemandKind::Accel && d.segment == 0), "{:?}", r.demands);
     // Physics allows max_speed: 30 units take at least 30 steps.
     assert!(r.arrived);
     let arrival = r.arrival_step.unwrap_or(0);
     assert!((30..=34).contains(&arrival), "arrived at {arrival}");
-    let top = trace
-        .steps
-        .iter()
-        .map(|st| st.robots[0].velocity.norm())
-        .fold(0.0, f64::max);
+    let top = trace.steps.iter().map(|st| st.robots[0].velocity.norm()).fold(0.0, f64::max);
     assert!(top <= 1.0 + 1e-4, "{top}");
     // An untimed plan asks nothing.
     let (s, _) = run(&sc, &straight(&sc));
@@ -585,44 +415,18 @@ fn a_timed_plan_too_fast_for_the_robot_is_executed_and_flagged() {
 fn bad_options_and_plans_are_errors_that_name_the_problem() {
     let sc = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     let p = straight(&sc);
-    let opts = SimOptions {
-        substeps: 0,
-        ..SimOptions::default()
-    };
-    let e = simulate(&sc, &p, &opts, &mut [])
-        .err()
-        .map(|e| e.to_string())
-        .unwrap_or_default();
+    let opts = SimOptions { substeps: 0, ..SimOptions::default() };
+    let e = simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("substeps"), "{e}");
-    let opts = SimOptions {
-        arrival_tolerance: f64::NAN,
-        ..SimOptions::default()
-    };
-    let e = simulate(&sc, &p, &opts, &mut [])
-        .err()
-        .map(|e| e.to_string())
-        .unwrap_or_default();
+    let opts = SimOptions { arrival_tolerance: f64::NAN, ..SimOptions::default() };
+    let e = simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("arrival_tolerance"), "{e}");
-    let opts = SimOptions {
-        max_steps: Some(0),
-        ..SimOptions::default()
-    };
-    assert!(matches!(
-        simulate(&sc, &p, &opts, &mut []),
-        Err(SimError::Option {
-            option: "max_steps",
-            ..
-        })
-    ));
+    let opts = SimOptions { max_steps: Some(0), ..SimOptions::default() };
+    assert!(matches!(simulate(&sc, &p, &opts, &mut []), Err(SimError::Option { option: "max_steps", .. })));
     let wrong = plan(&sc, vec![path("R1", &[[15.0, 30.0], [40.0, 30.0]], None)]);
     let e = simulate(&sc, &wrong, &SimOptions::default(), &mut []);
     assert!(matches!(&e, Err(SimError::Plan(_))), "{e:?}");
-    assert!(
-        e.err()
-            .map(|e| e.to_string())
-            .unwrap_or_default()
-            .contains("goal")
-    );
+    assert!(e.err().map(|e| e.to_string()).unwrap_or_default().contains("goal"));
 }
 
 #[test]
@@ -633,44 +437,28 @@ fn a_robot_against_a_wall_is_a_wall_contact_and_the_run_stops_at_rest() {
     let walls: Vec<_> = s.contacts(ContactKind::RobotWall).collect();
     assert_eq!(walls.len(), 1, "{:?}", s.episodes);
     assert_eq!(walls[0].b, "wall-xmax");
-    assert!(
-        (walls[0].point.x - 60.0).abs() < 0.05,
-        "{:?}",
-        walls[0].point
-    );
+    assert!((walls[0].point.x - 60.0).abs() < 0.05, "{:?}", walls[0].point);
     assert!(s.finished && s.robots[0].arrived);
     let last = &trace.steps[trace.steps.len() - 1].robots[0];
     assert!(last.velocity.norm() < SimOptions::default().rest_speed);
     // A wall is not held to d_safe.
     assert!(s.margin_episodes.is_empty(), "{:?}", s.margin_episodes);
     assert!(
-        s.steps_simulated
-            < default_max_steps(&[Trajectory::for_plan(
-                &straight(&sc).robots[0],
-                &sc.robots[0].params
-            )])
+        s.steps_simulated < default_max_steps(&[Trajectory::for_plan(&straight(&sc).robots[0], &sc.robots[0].params)])
     );
 }
 
 #[test]
 fn a_pair_that_touches_again_within_one_step_is_one_episode() {
     use crate::world::{Body, Touch};
-    let body = format!(
-        "{}{}",
-        robot("R1", [15.0, 30.0], [45.0, 30.0]),
-        robot("R2", [15.0, 40.0], [45.0, 40.0])
-    );
+    let body = format!("{}{}", robot("R1", [15.0, 30.0], [45.0, 30.0]), robot("R2", [15.0, 40.0], [45.0, 40.0]));
     let sc = scenario(&body);
     let p = straight(&sc);
     let opts = SimOptions::default(); // 10 physics steps per step
     let mut run = Run::new(&sc, &p, &opts);
     let _ = run.first_step();
     let pair = (Body::Robot(0), Body::Robot(1));
-    let touch = |started: bool| Touch {
-        started,
-        pair,
-        point: Some(Vec2::new(1.0, 2.0)),
-    };
+    let touch = |started: bool| Touch { started, pair, point: Some(Vec2::new(1.0, 2.0)) };
     let mut events = Vec::new();
     let at = |run: &mut Run, g: u64, started: bool, events: &mut Vec<Event>| {
         run.collisions.push(touch(started));
@@ -681,30 +469,16 @@ fn a_pair_that_touches_again_within_one_step_is_one_episode() {
     at(&mut run, 18, true, &mut events); // 10 physics steps later: the same episode
     at(&mut run, 25, false, &mut events); // step 3
     let (rec, _) = run.end_step(3, std::mem::take(&mut events));
-    assert!(
-        rec.events.iter().all(|e| e.kind != EventKind::ContactEnded),
-        "{:?}",
-        rec.events
-    );
+    assert!(rec.events.iter().all(|e| e.kind != EventKind::ContactEnded), "{:?}", rec.events);
     // At the end of step 4, 15 physics steps after the separation, it is final.
     let (rec, _) = run.end_step(4, Vec::new());
-    let ended: Vec<_> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind == EventKind::ContactEnded)
-        .collect();
+    let ended: Vec<_> = rec.events.iter().filter(|e| e.kind == EventKind::ContactEnded).collect();
     assert_eq!(ended.len(), 1, "{:?}", rec.events);
     assert_eq!(ended[0].step, 3);
     at(&mut run, 47, true, &mut events); // step 5: a new episode
     assert_eq!(run.episodes.len(), 2, "{:?}", run.episodes);
-    assert_eq!(
-        (run.episodes[0].start_step, run.episodes[0].end_step),
-        (1, Some(3))
-    );
-    assert_eq!(
-        (run.episodes[1].start_step, run.episodes[1].end_step),
-        (5, None)
-    );
+    assert_eq!((run.episodes[0].start_step, run.episodes[0].end_step), (1, Some(3)));
+    assert_eq!((run.episodes[1].start_step, run.episodes[1].end_step), (5, None));
     assert_eq!(run.episodes[0].point, Vec2::new(1.0, 2.0));
     assert_eq!(run.robots[0].contacts.robot_robot, 2);
     assert_eq!(run.robots[1].contacts.robot_robot, 2);

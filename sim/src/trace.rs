@@ -35,12 +35,8 @@ pub struct Clearance {
 }
 
 impl Clearance {
-    pub const NONE: Clearance = Clearance {
-        robot: f64::INFINITY,
-        static_: f64::INFINITY,
-        dynamic: f64::INFINITY,
-        wall: f64::INFINITY,
-    };
+    pub const NONE: Clearance =
+        Clearance { robot: f64::INFINITY, static_: f64::INFINITY, dynamic: f64::INFINITY, wall: f64::INFINITY };
 
     pub fn get(&self, kind: ClearanceKind) -> f64 {
         match kind {
@@ -82,18 +78,10 @@ pub enum ClearanceKind {
 }
 
 impl ClearanceKind {
-    pub const ALL: [ClearanceKind; 4] = [
-        ClearanceKind::Robot,
-        ClearanceKind::Static,
-        ClearanceKind::Dynamic,
-        ClearanceKind::Wall,
-    ];
+    pub const ALL: [ClearanceKind; 4] =
+        [ClearanceKind::Robot, ClearanceKind::Static, ClearanceKind::Dynamic, ClearanceKind::Wall];
     /// The kinds held to `d_safe` (margin episodes).
-    pub const MARGIN: [ClearanceKind; 3] = [
-        ClearanceKind::Robot,
-        ClearanceKind::Static,
-        ClearanceKind::Dynamic,
-    ];
+    pub const MARGIN: [ClearanceKind; 3] = [ClearanceKind::Robot, ClearanceKind::Static, ClearanceKind::Dynamic];
 
     pub fn contact_kind(self) -> ContactKind {
         match self {
@@ -266,12 +254,7 @@ impl From<&PlannerDemand> for Demand {
             PlannerDemandKind::Speed => DemandKind::Speed,
             PlannerDemandKind::Accel => DemandKind::Accel,
         };
-        Demand {
-            segment: d.segment,
-            kind,
-            required: d.required,
-            limit: d.limit,
-        }
+        Demand { segment: d.segment, kind, required: d.required, limit: d.limit }
     }
 }
 
@@ -443,11 +426,7 @@ mod infinite_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        if x.is_finite() {
-            s.serialize_f64(*x)
-        } else {
-            s.serialize_none()
-        }
+        if x.is_finite() { s.serialize_f64(*x) } else { s.serialize_none() }
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {

@@ -96,10 +96,7 @@ impl Collisions {
 #[cfg(test)]
 impl Collisions {
     pub(crate) fn push(&self, touch: Touch) {
-        self.touches
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(touch);
+        self.touches.lock().unwrap_or_else(|e| e.into_inner()).push(touch);
     }
 }
 
@@ -131,15 +128,8 @@ impl EventHandler for Collisions {
         } else {
             None
         };
-        let touch = Touch {
-            started: event.started(),
-            pair,
-            point,
-        };
-        self.touches
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(touch);
+        let touch = Touch { started: event.started(), pair, point };
+        self.touches.lock().unwrap_or_else(|e| e.into_inner()).push(touch);
     }
 
     fn handle_contact_force_event(
@@ -180,10 +170,7 @@ impl World {
 
         let mut robots = Vec::with_capacity(scenario.robots.len());
         for (i, r) in scenario.robots.iter().enumerate() {
-            let body = RigidBodyBuilder::dynamic()
-                .translation(vector(r.start))
-                .lock_rotations()
-                .can_sleep(false);
+            let body = RigidBodyBuilder::dynamic().translation(vector(r.start)).lock_rotations().can_sleep(false);
             // Min combine: a frictionless robot stays frictionless against any surface.
             let collider = ColliderBuilder::ball(r.params.radius as f32)
                 .density(density as f32)
@@ -193,26 +180,19 @@ impl World {
                 .active_events(ActiveEvents::COLLISION_EVENTS)
                 .user_data(Body::Robot(i).encode());
             let (body, _) = physics.insert(body, collider);
-            robots.push(RobotBody {
-                body,
-                radius: r.params.radius,
-            });
+            robots.push(RobotBody { body, radius: r.params.radius });
         }
 
         let mut statics = Vec::with_capacity(scenario.static_obstacles.len());
         for (i, o) in scenario.static_obstacles.iter().enumerate() {
             let builder = match o.shape {
-                Shape::Circle { center, radius } => {
-                    ColliderBuilder::ball(radius as f32).translation(vector(center))
-                }
+                Shape::Circle { center, radius } => ColliderBuilder::ball(radius as f32).translation(vector(center)),
                 Shape::Rect { min, max } => {
                     let half = (max - min) * 0.5;
-                    ColliderBuilder::cuboid(half.x as f32, half.y as f32)
-                        .translation(vector((min + max) * 0.5))
+                    ColliderBuilder::cuboid(half.x as f32, half.y as f32).translation(vector((min + max) * 0.5))
                 }
             };
-            statics
-                .push(physics.insert_collider(builder.user_data(Body::Static(i).encode()), None));
+            statics.push(physics.insert_collider(builder.user_data(Body::Static(i).encode()), None));
         }
 
         // Walls a few robot diameters thick, so nothing is pushed through one, and long
@@ -220,30 +200,14 @@ impl World {
         // broad phase's BVH and make every step's pair search several times slower.)
         let w = scenario.world;
         let size = w.size();
-        let largest = scenario
-            .robots
-            .iter()
-            .map(|r| r.params.radius)
-            .fold(1.0, f64::max);
+        let largest = scenario.robots.iter().map(|r| r.params.radius).fold(1.0, f64::max);
         let t = 2.0 * largest;
         let c = w.center();
         let walls = [
-            (
-                Vec2::new(w.min.x - t, c.y),
-                Vec2::new(t, size.y * 0.5 + 2.0 * t),
-            ),
-            (
-                Vec2::new(w.max.x + t, c.y),
-                Vec2::new(t, size.y * 0.5 + 2.0 * t),
-            ),
-            (
-                Vec2::new(c.x, w.min.y - t),
-                Vec2::new(size.x * 0.5 + 2.0 * t, t),
-            ),
-            (
-                Vec2::new(c.x, w.max.y + t),
-                Vec2::new(size.x * 0.5 + 2.0 * t, t),
-            ),
+            (Vec2::new(w.min.x - t, c.y), Vec2::new(t, size.y * 0.5 + 2.0 * t)),
+            (Vec2::new(w.max.x + t, c.y), Vec2::new(t, size.y * 0.5 + 2.0 * t)),
+            (Vec2::new(c.x, w.min.y - t), Vec2::new(size.x * 0.5 + 2.0 * t, t)),
+            (Vec2::new(c.x, w.max.y + t), Vec2::new(size.x * 0.5 + 2.0 * t, t)),
         ];
         let mut wall_colliders = Vec::with_capacity(4);
         for (i, (center, half)) in walls.into_iter().enumerate() {
@@ -256,9 +220,7 @@ impl World {
         let mut dynamics = Vec::with_capacity(scenario.dynamic_obstacles.len());
         let mut dynamic_colliders = Vec::with_capacity(scenario.dynamic_obstacles.len());
         for (i, d) in scenario.dynamic_obstacles.iter().enumerate() {
-            let body = RigidBodyBuilder::kinematic_position_based()
-                .translation(vector(d.start))
-                .can_sleep(false);
+            let body = RigidBodyBuilder::kinematic_position_based().translation(vector(d.start)).can_sleep(false);
             let collider = ColliderBuilder::ball(d.radius as f32)
                 .friction(0.0)
                 .restitution(0.0)
@@ -271,15 +233,7 @@ impl World {
         let static_bvh = bvh_of(&physics.colliders, &statics);
         let wall_bvh = bvh_of(&physics.colliders, &wall_colliders);
         let dynamic_bvh = bvh_of(&physics.colliders, &dynamic_colliders);
-        World {
-            physics,
-            robots,
-            dynamics,
-            dynamic_colliders,
-            static_bvh,
-            wall_bvh,
-            dynamic_bvh,
-        }
+        World { physics, robots, dynamics, dynamic_colliders, static_bvh, wall_bvh, dynamic_bvh }
     }
 
     /// Runs one physics step, reporting collision transitions to `events`.
@@ -313,18 +267,9 @@ impl World {
         let broad = self.physics.query_pipeline_with_filter(base);
         let query = match kind {
             ClearanceKind::Robot => broad,
-            ClearanceKind::Static => QueryPipeline {
-                bvh: &self.static_bvh,
-                ..broad
-            },
-            ClearanceKind::Dynamic => QueryPipeline {
-                bvh: &self.dynamic_bvh,
-                ..broad
-            },
-            ClearanceKind::Wall => QueryPipeline {
-                bvh: &self.wall_bvh,
-                ..broad
-            },
+            ClearanceKind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
+            ClearanceKind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
+            ClearanceKind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
         };
         if query.bvh.is_empty() {
             return None;
@@ -349,11 +294,7 @@ impl World {
         } else {
             (vec2(proj.point).dist(c), handle)
         };
-        let body = self
-            .physics
-            .colliders
-            .get(handle)
-            .and_then(|co| Body::decode(co.user_data))?;
+        let body = self.physics.colliders.get(handle).and_then(|co| Body::decode(co.user_data))?;
         Some((signed - robot.radius, body))
     }
 }
@@ -363,11 +304,7 @@ impl World {
 fn bvh_of(colliders: &ColliderSet, handles: &[ColliderHandle]) -> Bvh {
     let leaves: Vec<(usize, _)> = handles
         .iter()
-        .filter_map(|&h| {
-            colliders
-                .get(h)
-                .map(|co| (h.into_raw_parts().0 as usize, co.compute_aabb()))
-        })
+        .filter_map(|&h| colliders.get(h).map(|co| (h.into_raw_parts().0 as usize, co.compute_aabb())))
         .collect();
     // parry 0.31's `from_iter` files one or two leaves under keys 0 and 1 whatever their
     // ids are (and panics on others): small sets are inserted one by one instead.

@@ -2,6 +2,8 @@
 //! unwritable output) become exit code 2 in `main`.
 
 pub mod plan;
+pub mod run;
+pub mod sim;
 
 use crate::cli::{InitName, ObjectiveName, PlannerName, PlannerOpts, RandomnessName};
 use anyhow::{Result, bail};

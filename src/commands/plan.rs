@@ -46,7 +46,10 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
             fixed(sp, 4),
             fixed(100.0 * (total - sp) / sp, 2)
         ),
-        None => println!("lower bounds: straight lines {}; some robot has no path among the static obstacles", fixed(b.straight, 4)),
+        None => println!(
+            "lower bounds: straight lines {}; some robot has no path among the static obstacles",
+            fixed(b.straight, 4)
+        ),
     }
     println!("planned in {:.3} s; plan written to {}", elapsed.as_secs_f64(), out.display());
     Ok(Outcome::Clean)

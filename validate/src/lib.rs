@@ -1,1 +1,12 @@
-//! stub
+//! coati's validation stage: verdicts and reports on executed plans, and the nightly
+//! regression that compares a suite of runs with committed baselines.
+//!
+//! - [`report::Report`] (`coati-report/1`) is built from a scenario, a plan and the
+//!   simulator's [`coati_sim::Summary`].
+//!
+//! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
+//! rapier: it reads what the simulator produced. It knows nothing of files on disk.
+
+pub mod report;
+
+pub use report::{Report, Verdict};

@@ -1,0 +1,145 @@
+//! `coati run`: the main job. Plan with each planner, execute each plan in physics,
+//! validate it, write plan and report, and print the paper's comparison beside what the
+//! paper could not show.
+
+use super::plan::plan_table;
+use super::sim::{execute, sim_options, verdict_text};
+use super::{Outcome, output_path, planner_kind, request};
+use crate::cli::{PlannerName, RunArgs};
+use crate::files;
+use crate::table::{PaperTable, fixed};
+use anyhow::Result;
+use coati_planner::{Plan, PlannerKind, Scenario};
+use coati_validate::Report;
+use std::time::Instant;
+
+/// The paper's published totals (its Table 2), for its own layout, which it never
+/// published: printed beside ours on the reconstruction of that scenario.
+const PAPER_TOTALS: [(&str, f64); 2] = [("astar", 670.9), ("coa", 617.8355)];
+const PAPER_SCENARIO: &str = "seed12";
+
+pub fn run(args: &RunArgs) -> Result<Outcome> {
+    let scenario = files::load_scenario(&args.scenario)?;
+    let planners: Vec<PlannerKind> =
+        if args.planners.is_empty() { vec![PlannerKind::Coa, PlannerKind::Astar] } else { dedup(&args.planners) };
+    let sim_opts = sim_options(&args.sim)?;
+    files::ensure_dir(&args.out)?;
+    let mut results: Vec<(Plan, Report)> = Vec::new();
+    for &kind in &planners {
+        let req = request(kind, &args.opts)?;
+        let started = Instant::now();
+        let plan = coati_planner::plan(&scenario, &req)?;
+        let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+        let json = plan.to_json();
+        let plan_path = output_path(&args.out, &scenario, kind, req.seed, "plan.json");
+        files::write_atomic(&plan_path, json.as_bytes())?;
+        let (_, report) = execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [], plan_ms)?;
+        let report_path = output_path(&args.out, &scenario, kind, req.seed, "report.json");
+        files::write_atomic(&report_path, report.to_json().as_bytes())?;
+        eprintln!("{}: wrote {} and {}", kind.name(), plan_path.display(), report_path.display());
+        results.push((plan, report));
+    }
+    print!("{}", comparison(&scenario, &results, args.opts.seed));
+    let clean = results.iter().all(|(_, r)| r.verdict.clean());
+    Ok(if args.check && !clean { Outcome::Violation } else { Outcome::Clean })
+}
+
+fn dedup(names: &[PlannerName]) -> Vec<PlannerKind> {
+    let mut out: Vec<PlannerKind> = Vec::new();
+    for &n in names {
+        let k = planner_kind(n);
+        if !out.contains(&k) {
+            out.push(k);
+        }
+    }
+    out
+}
+
+/// The paper's Tables 1 and 2 for every planner, then what physics says.
+pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) -> String {
+    let mut out = format!(
+        "{}: {} robots, {} static and {} dynamic obstacles; seed {seed}\n\n",
+        scenario.name,
+        scenario.robots.len(),
+        scenario.static_obstacles.len(),
+        scenario.dynamic_obstacles.len()
+    );
+    let plans: Vec<&Plan> = results.iter().map(|(p, _)| p).collect();
+    out.push_str(&plan_table(scenario, &plans));
+
+    let mut columns: Vec<String> = scenario.robots.iter().map(|r| r.id.clone()).collect();
+    columns.push("total".into());
+    let mut arrival = PaperTable::new("\nArrival step in physics (never: did not arrive)", columns);
+    for (_, r) in results {
+        let mut cells: Vec<String> = r
+            .robots
+            .iter()
+            .map(|rr| rr.arrival_step.map(|s| s.to_string()).unwrap_or_else(|| "never".into()))
+            .collect();
+        cells.push(r.totals.arrival_steps.to_string());
+        arrival.row(r.planner.clone(), cells);
+    }
+    out.push_str(&arrival.render(100));
+
+    let kinds = ["robot-robot", "robot-static", "robot-dynamic", "robot-wall"];
+    let mut contacts = PaperTable::new("\nContact episodes in physics", kinds.iter().map(|s| s.to_string()).collect());
+    for (_, r) in results {
+        contacts.row(r.planner.clone(), r.contacts.by_kind().iter().map(|(_, n)| n.to_string()).collect());
+    }
+    out.push_str(&contacts.render(100));
+
+    let mut clearance = PaperTable::new(
+        format!("\nMinimum clearance in physics (surface to surface; d_safe = {})", scenario.d_safe),
+        vec!["to robots".into(), "to static".into(), "to dynamic".into()],
+    );
+    for (_, r) in results {
+        clearance.row(
+            r.planner.clone(),
+            r.min_clearance
+                .by_kind()
+                .iter()
+                .map(|(_, v)| v.map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into()))
+                .collect(),
+        );
+    }
+    out.push_str(&clearance.render(100));
+
+    out.push_str("\nVerdict\n");
+    for (_, r) in results {
+        out.push_str(&format!("{:<12} {}\n", r.planner, verdict_text(&r.verdict)));
+    }
+
+    let b = coati_planner::tangent::bounds(scenario);
+    out.push_str(&format!("\nLower bounds on the total distance: straight lines {}", fixed(b.straight, 4)));
+    match b.shortest {
+        Some(sp) => {
+            out.push_str(&format!(", shortest paths among the inflated static obstacles {}\n", fixed(sp, 4)));
+            for (p, _) in results {
+                let total = p.total_length();
+                out.push_str(&format!(
+                    "  {:<12} {} ({}% above the shortest paths)\n",
+                    p.planner.as_deref().unwrap_or("plan"),
+                    fixed(total, 4),
+                    fixed(100.0 * (total - sp) / sp, 2)
+                ));
+            }
+        }
+        None => out.push_str("; some robot has no path among the static obstacles\n"),
+    }
+    if scenario.name == PAPER_SCENARIO {
+        out.push_str("\nThe paper's published totals, for its own layout (never published; this scenario is a reconstruction):\n");
+        for (name, total) in PAPER_TOTALS {
+            let ours = results
+                .iter()
+                .find(|(p, _)| p.planner.as_deref() == Some(name))
+                .map(|(p, _)| fixed(p.total_length(), 4));
+            out.push_str(&format!(
+                "  {:<12} paper {:>9}   here {}\n",
+                name,
+                fixed(total, 4),
+                ours.unwrap_or_else(|| "not run".into())
+            ));
+        }
+    }
+    out
+}

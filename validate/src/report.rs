@@ -1,0 +1,338 @@
+//! The verdict on one executed plan and its report file, `coati-report/1` (JSON).
+//!
+//! A [`Report`] is a pure function of the scenario, the plan and the simulator's
+//! [`Summary`]; only `timing_ms` depends on the machine. Numbers are rounded to six
+//! decimals so that reports read well and diff cleanly; digests keep the exact values.
+
+use coati_planner::plan::json_error_text;
+use coati_planner::scenario::{InputError, Problem};
+use coati_planner::{Plan, Scenario};
+use coati_sim::{ClearanceKind, ContactCounts, EventKind, Summary};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+pub const REPORT_FORMAT: &str = "coati-report/1";
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Verdict {
+    /// No contact episode of any kind.
+    pub collision_free: bool,
+    /// No clearance to a robot, static or dynamic obstacle below `d_safe`.
+    pub margins_ok: bool,
+    pub all_arrived: bool,
+}
+
+impl Verdict {
+    pub fn clean(&self) -> bool {
+        self.collision_free && self.margins_ok && self.all_arrived
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contacts {
+    pub robot_robot: u32,
+    pub robot_static: u32,
+    pub robot_dynamic: u32,
+    pub robot_wall: u32,
+}
+
+impl Contacts {
+    pub fn total(&self) -> u32 {
+        self.robot_robot + self.robot_static + self.robot_dynamic + self.robot_wall
+    }
+
+    /// The counts by name, in the report's order.
+    pub fn by_kind(&self) -> [(&'static str, u32); 4] {
+        [
+            ("robot_robot", self.robot_robot),
+            ("robot_static", self.robot_static),
+            ("robot_dynamic", self.robot_dynamic),
+            ("robot_wall", self.robot_wall),
+        ]
+    }
+}
+
+impl From<&ContactCounts> for Contacts {
+    fn from(c: &ContactCounts) -> Self {
+        Contacts {
+            robot_robot: c.robot_robot,
+            robot_static: c.robot_static,
+            robot_dynamic: c.robot_dynamic,
+            robot_wall: c.robot_wall,
+        }
+    }
+}
+
+/// Smallest surface-to-surface clearance of each kind over the run; `null` when the
+/// scenario has nothing of that kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MinClearance {
+    pub robot_robot: Option<f64>,
+    pub robot_static: Option<f64>,
+    pub robot_dynamic: Option<f64>,
+}
+
+impl MinClearance {
+    pub fn by_kind(&self) -> [(&'static str, Option<f64>); 3] {
+        [("robot_robot", self.robot_robot), ("robot_static", self.robot_static), ("robot_dynamic", self.robot_dynamic)]
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Totals {
+    pub planned_length: f64,
+    pub travelled_length: f64,
+    /// Sum of the arrival steps; a robot that never arrived counts every simulated step.
+    pub arrival_steps: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotReport {
+    pub id: String,
+    pub arrived: bool,
+    pub arrival_step: Option<u64>,
+    /// ceil(planned length / max_speed), the paper's Table 1.
+    pub nominal_steps: u64,
+    pub planned_length: f64,
+    pub travelled_length: f64,
+    pub contacts: Contacts,
+    pub min_clearance: MinClearance,
+    /// What the plan's `times` ask beyond the robot's limits, if anything.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub flags: Vec<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportEvent {
+    pub step: u64,
+    /// `contact_started`, `contact_ended`, `margin_started`, `margin_ended` or `arrived`.
+    pub kind: String,
+    pub a: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<String>,
+    /// For contacts, its kind (`robot_static`, …); for margins, what the clearance is to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub what: Option<String>,
+    /// For a margin start, the clearance then; for its end, the smallest during it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimingMs {
+    pub plan: f64,
+    pub sim: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Report {
+    pub format: String,
+    pub scenario: String,
+    pub planner: String,
+    pub seed: Option<u64>,
+    /// SHA-256 of the plan file's bytes as written (or read).
+    pub plan_digest: String,
+    /// The simulator's digest of every step of the trace.
+    pub trace_digest: String,
+    pub verdict: Verdict,
+    pub contacts: Contacts,
+    pub min_clearance: MinClearance,
+    /// Step at which the last robot arrived; `null` when some robot never did.
+    pub makespan: Option<u64>,
+    pub steps_simulated: u64,
+    pub totals: Totals,
+    pub robots: Vec<RobotReport>,
+    pub events: Vec<ReportEvent>,
+    pub timing_ms: TimingMs,
+}
+
+/// SHA-256 of `bytes`, lowercase hex.
+pub fn digest(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Six decimals: enough for any map unit, stable to print.
+fn r6(x: f64) -> f64 {
+    let y = (x * 1e6).round() / 1e6;
+    if y == 0.0 { 0.0 } else { y }
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then(|| r6(x))
+}
+
+impl Report {
+    /// The report of `plan` (whose file had `plan_bytes`) executed as `summary` says.
+    pub fn build(scenario: &Scenario, plan: &Plan, plan_bytes: &[u8], summary: &Summary, timing: TimingMs) -> Report {
+        let d_safe = scenario.d_safe;
+        let mut robots = Vec::with_capacity(scenario.robots.len());
+        let mut totals = Totals::default();
+        let mut contacts = Contacts::default();
+        let mut min = [f64::INFINITY; 3];
+        let mut margins_ok = true;
+        for (robot, rs) in scenario.robots.iter().zip(&summary.robots) {
+            let planned = plan.robot(&robot.id).map(|p| p.length()).unwrap_or(0.0);
+            let c = Contacts::from(&rs.contacts);
+            let mc = rs.min_clearance;
+            for (k, v) in [mc.robot, mc.static_, mc.dynamic].into_iter().enumerate() {
+                min[k] = min[k].min(v);
+            }
+            if ClearanceKind::MARGIN.iter().any(|&k| mc.get(k) < d_safe) {
+                margins_ok = false;
+            }
+            totals.planned_length += planned;
+            totals.travelled_length += rs.travelled;
+            totals.arrival_steps += rs.arrival_step.unwrap_or(summary.steps_simulated);
+            contacts.robot_robot += c.robot_robot;
+            contacts.robot_static += c.robot_static;
+            contacts.robot_dynamic += c.robot_dynamic;
+            contacts.robot_wall += c.robot_wall;
+            let flags = rs
+                .demands
+                .iter()
+                .map(|d| {
+                    let what = match d.kind {
+                        coati_sim::DemandKind::Speed => "speed",
+                        coati_sim::DemandKind::Accel => "acceleration",
+                    };
+                    format!("segment {}: {what} {} exceeds the limit {}", d.segment, r6(d.required), r6(d.limit))
+                })
+                .collect();
+            robots.push(RobotReport {
+                id: robot.id.clone(),
+                arrived: rs.arrived,
+                arrival_step: rs.arrival_step,
+                nominal_steps: (planned / robot.params.max_speed - 1e-9).ceil().max(0.0) as u64,
+                planned_length: r6(planned),
+                travelled_length: r6(rs.travelled),
+                contacts: c,
+                min_clearance: MinClearance {
+                    robot_robot: finite(mc.robot),
+                    robot_static: finite(mc.static_),
+                    robot_dynamic: finite(mc.dynamic),
+                },
+                flags,
+            });
+        }
+        // Robot-robot episodes are counted once per pair in the totals, not once per robot.
+        contacts.robot_robot = summary.contacts(coati_sim::ContactKind::RobotRobot).count() as u32;
+        let all_arrived = summary.robots.iter().all(|r| r.arrived);
+        let makespan =
+            if all_arrived { summary.robots.iter().filter_map(|r| r.arrival_step).max().or(Some(0)) } else { None };
+        let events = summary
+            .events
+            .iter()
+            .map(|e| {
+                let kind = match e.kind {
+                    EventKind::ContactStarted => "contact_started",
+                    EventKind::ContactEnded => "contact_ended",
+                    EventKind::MarginStarted => "margin_started",
+                    EventKind::MarginEnded => "margin_ended",
+                    EventKind::Arrived => "arrived",
+                };
+                let what = e.contact.map(contact_name).or(e.margin.map(|m| clearance_name(m).to_string()));
+                ReportEvent {
+                    step: e.step,
+                    kind: kind.into(),
+                    a: e.a.clone(),
+                    b: e.b.clone(),
+                    what,
+                    value: e.value.map(r6),
+                }
+            })
+            .collect();
+        totals.planned_length = r6(totals.planned_length);
+        totals.travelled_length = r6(totals.travelled_length);
+        Report {
+            format: REPORT_FORMAT.into(),
+            scenario: scenario.name.clone(),
+            planner: plan.planner.clone().unwrap_or_else(|| "external".into()),
+            seed: plan.seed,
+            plan_digest: digest(plan_bytes),
+            trace_digest: summary.digest.clone(),
+            verdict: Verdict { collision_free: summary.episodes.is_empty(), margins_ok, all_arrived },
+            contacts,
+            min_clearance: MinClearance {
+                robot_robot: finite(min[0]),
+                robot_static: finite(min[1]),
+                robot_dynamic: finite(min[2]),
+            },
+            makespan,
+            steps_simulated: summary.steps_simulated,
+            totals,
+            robots,
+            events,
+            timing_ms: TimingMs { plan: r3(timing.plan), sim: r3(timing.sim) },
+        }
+    }
+
+    /// Two-space indented JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    /// Reads a report (or a baseline, which is a report). `source` names the file.
+    pub fn parse(text: &str, source: &str) -> Result<Report, InputError> {
+        let one = |position: Option<(usize, usize)>, entry: &str, message: String| InputError {
+            source: source.to_string(),
+            problems: vec![Problem { position, entry: entry.to_string(), message }],
+        };
+        if text.trim().is_empty() {
+            return Err(one(None, "", "is empty; a report is a JSON object written by coati".into()));
+        }
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            let what = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "malformed JSON" };
+            one(Some((e.line(), e.column())), "", format!("{what}: {}", json_error_text(&e)))
+        })?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(REPORT_FORMAT) => {}
+            Some(other) => return Err(one(None, "format", format!("is {other:?}; expected {REPORT_FORMAT:?}"))),
+            None => {
+                return Err(one(
+                    None,
+                    "format",
+                    format!("missing; a report starts with \"format\": \"{REPORT_FORMAT}\""),
+                ));
+            }
+        }
+        serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))
+    }
+
+    /// The same report with `timing_ms` zeroed: what two runs of the same inputs share.
+    pub fn without_timing(&self) -> Report {
+        Report { timing_ms: TimingMs::default(), ..self.clone() }
+    }
+}
+
+fn r3(x: f64) -> f64 {
+    (x * 1e3).round() / 1e3
+}
+
+pub fn contact_name(k: coati_sim::ContactKind) -> String {
+    match k {
+        coati_sim::ContactKind::RobotRobot => "robot_robot",
+        coati_sim::ContactKind::RobotStatic => "robot_static",
+        coati_sim::ContactKind::RobotDynamic => "robot_dynamic",
+        coati_sim::ContactKind::RobotWall => "robot_wall",
+    }
+    .into()
+}
+
+fn clearance_name(k: ClearanceKind) -> &'static str {
+    match k {
+        ClearanceKind::Robot => "robot_robot",
+        ClearanceKind::Static => "robot_static",
+        ClearanceKind::Dynamic => "robot_dynamic",
+        ClearanceKind::Wall => "robot_wall",
+    }
+}
