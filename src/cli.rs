@@ -22,6 +22,10 @@ pub enum Command {
     Sim(SimArgs),
     /// The main job: plan with each planner, execute, validate, compare side by side.
     Run(RunArgs),
+    /// Run the regression suite and compare each report with its baseline (exit 1 on a regression).
+    Regress(RegressArgs),
+    /// Combine the results of `regress --shard` runs into one results file and JUnit file.
+    Merge(MergeArgs),
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -149,4 +153,51 @@ pub struct RunArgs {
     /// Exit 1 when any plan is not clean in physics (contact, margin, not arrived).
     #[arg(long)]
     pub check: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RegressArgs {
+    /// The suite: which scenarios, planners, options and seeds to run.
+    #[arg(long, default_value = "scenarios/suite.toml")]
+    pub suite: PathBuf,
+    /// Directory of the committed baseline reports.
+    #[arg(long, default_value = "scenarios/baselines")]
+    pub baseline: PathBuf,
+    /// Directory for this run's plans and reports.
+    #[arg(long, default_value = "recordings/regress")]
+    pub out: PathBuf,
+    /// The results file (coati-regress/1; default OUT/results.json), input of `coati merge`.
+    #[arg(long)]
+    pub results: Option<PathBuf>,
+    /// Also write JUnit XML here, one test case per run.
+    #[arg(long)]
+    pub junit: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices of the suite, e.g. 2/3.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Rewrite the baselines with this run's reports instead of comparing.
+    #[arg(long)]
+    pub bless: bool,
+    /// How far a minimum clearance may drop (map units) before it is a regression.
+    #[arg(long, default_value_t = coati_validate::regress::DEFAULT_CLEARANCE_TOLERANCE)]
+    pub tolerance: f64,
+    /// Write zeros for the timings, so that results files compare byte for byte.
+    #[arg(long)]
+    pub no_timings: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The results files of the shards.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Where to write the merged results.
+    #[arg(long)]
+    pub results: PathBuf,
+    /// Also write the merged JUnit XML here.
+    #[arg(long)]
+    pub junit: Option<PathBuf>,
+    /// Write zeros for the timings in the JUnit file.
+    #[arg(long)]
+    pub no_timings: bool,
 }

@@ -19,6 +19,8 @@ fn main() -> ExitCode {
         cli::Command::Plan(a) => commands::plan::run(a),
         cli::Command::Sim(a) => commands::sim::run(a),
         cli::Command::Run(a) => commands::run::run(a),
+        cli::Command::Regress(a) => commands::regress::run(a),
+        cli::Command::Merge(a) => commands::regress::merge(a),
     };
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,

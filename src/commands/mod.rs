@@ -2,6 +2,7 @@
 //! unwritable output) become exit code 2 in `main`.
 
 pub mod plan;
+pub mod regress;
 pub mod run;
 pub mod sim;
 

@@ -3,10 +3,14 @@
 //!
 //! - [`report::Report`] (`coati-report/1`) is built from a scenario, a plan and the
 //!   simulator's [`coati_sim::Summary`].
+//! - [`suite`] reads the suite file and shards it; [`regress`] compares reports with
+//!   baselines, merges shard results and writes JUnit XML.
 //!
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
 //! rapier: it reads what the simulator produced. It knows nothing of files on disk.
 
+pub mod regress;
 pub mod report;
+pub mod suite;
 
 pub use report::{Report, Verdict};

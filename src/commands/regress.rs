@@ -1,0 +1,258 @@
+//! `coati regress` and `coati merge`: the nightly comparison of a suite of runs with the
+//! committed baselines, sharded over machines if wanted.
+//!
+//! Everything that can be wrong with the inputs (suite, scenarios, options, baselines) is
+//! checked before the first run, so a bad suite fails in a second with exit 2. Baselines
+//! are only ever written by `--bless`, each atomically.
+
+use super::Outcome;
+use super::sim::{execute, sim_options};
+use super::request;
+use crate::cli::{MergeArgs, PlannerOpts, RegressArgs, SimOpts};
+use crate::files;
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Parser;
+use coati_planner::{PlanRequest, Scenario};
+use coati_sim::SimOptions;
+use coati_validate::Report;
+use coati_validate::regress::{self, Results, RunResult, Status};
+use coati_validate::report::digest;
+use coati_validate::suite::{self, Shard, SuiteRun};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// A suite entry's options, read with the command line's own parser: the same names,
+/// defaults and checks as `coati run`.
+#[derive(Parser, Debug)]
+#[command(no_binary_name = true)]
+struct EntryOpts {
+    #[command(flatten)]
+    planner: PlannerOpts,
+    #[command(flatten)]
+    sim: SimOpts,
+}
+
+/// One run, ready to go: every input loaded and checked.
+struct Prepared {
+    run: SuiteRun,
+    scenario: usize,
+    request: PlanRequest,
+    sim: SimOptions,
+    baseline: Option<Report>,
+    baseline_path: PathBuf,
+}
+
+fn entry_options(run: &SuiteRun) -> Result<(PlanRequest, SimOptions)> {
+    let mut argv = vec!["--seed".to_string(), run.seed.to_string()];
+    for (k, v) in &run.options {
+        argv.push(format!("--{}", k.replace('_', "-")));
+        argv.push(match v {
+            toml::Value::String(s) => s.clone(),
+            other => other.to_string(),
+        });
+    }
+    let o = EntryOpts::try_parse_from(&argv).map_err(|e| anyhow!("{}", e.to_string().lines().next().unwrap_or("").trim_start_matches("error: ")))?;
+    Ok((request(run.planner, &o.planner)?, sim_options(&o.sim)?))
+}
+
+pub fn run(args: &RegressArgs) -> Result<Outcome> {
+    let suite_text = files::read_text(&args.suite)?;
+    let source = args.suite.display().to_string();
+    let runs = suite::parse(&suite_text, &source).map_err(|e| anyhow!("{e}"))?;
+    let total = runs.len();
+    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(|e| anyhow!(e))?;
+    let suite_dir = args.suite.parent().unwrap_or(Path::new(".")).to_path_buf();
+
+    // Every input first.
+    let mut scenarios: Vec<Scenario> = Vec::new();
+    let mut scenario_index: BTreeMap<String, usize> = BTreeMap::new();
+    let mut prepared = Vec::new();
+    for run in runs.into_iter().filter(|r| shard.is_none_or(|s| s.contains(r.index))) {
+        let context = || format!("{source}: run {} ({})", run.index, run.id);
+        let idx = match scenario_index.get(&run.scenario) {
+            Some(&i) => i,
+            None => {
+                let sc = files::load_scenario(&suite_dir.join(&run.scenario)).with_context(context)?;
+                scenarios.push(sc);
+                scenario_index.insert(run.scenario.clone(), scenarios.len() - 1);
+                scenarios.len() - 1
+            }
+        };
+        let (request, sim) = entry_options(&run).with_context(context)?;
+        let baseline_path = args.baseline.join(format!("{}.report.json", run.id));
+        let baseline = if baseline_path.exists() {
+            let text = files::read_text(&baseline_path)?;
+            Some(Report::parse(&text, &baseline_path.display().to_string()).map_err(|e| anyhow!("{e}"))?)
+        } else if args.bless {
+            None
+        } else {
+            bail!("{}: no baseline for run {} ({}); create the baselines with coati regress --bless", baseline_path.display(), run.index, run.id);
+        };
+        prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path });
+    }
+    files::ensure_dir(&args.out)?;
+
+    // The runs, in parallel; results keep suite order.
+    let progress = Progress::new(prepared.len());
+    let outcomes: Vec<Result<RunResult>> = prepared
+        .par_iter()
+        .map(|p| {
+            let r = execute_one(p, &scenarios[p.scenario], args);
+            progress.done(&p.run.id, r.as_ref().map(|x| x.status).ok());
+            r
+        })
+        .collect();
+    progress.finish();
+    let mut results = Vec::with_capacity(outcomes.len());
+    for o in outcomes {
+        results.push(o?);
+    }
+    let results = Results {
+        format: regress::RESULTS_FORMAT.into(),
+        suite: source.clone(),
+        suite_digest: digest(suite_text.as_bytes()),
+        shard: shard.map(|s| s.to_string()),
+        suite_runs: total,
+        runs: if args.no_timings { results.into_iter().map(zero_timing).collect() } else { results },
+    };
+    for p in &prepared {
+        let r = results.runs.iter().find(|r| r.index == p.run.index);
+        if let Some(r) = r {
+            files::write_atomic(&args.out.join(format!("{}.report.json", r.id)), r.report.to_json().as_bytes())?;
+        }
+    }
+    let results_path = args.results.clone().unwrap_or_else(|| args.out.join("results.json"));
+    files::write_atomic(&results_path, results.to_json().as_bytes())?;
+    if let Some(j) = &args.junit {
+        files::write_atomic(j, regress::junit(&results, !args.no_timings).as_bytes())?;
+    }
+    print!("{}", summary_text(&results));
+    println!("results written to {}", results_path.display());
+
+    if args.bless {
+        for (p, r) in prepared.iter().zip(&results.runs) {
+            files::write_atomic(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?;
+        }
+        println!("blessed {} baselines in {}", prepared.len(), args.baseline.display());
+        return Ok(Outcome::Clean);
+    }
+    Ok(if results.failed() { Outcome::Violation } else { Outcome::Clean })
+}
+
+fn zero_timing(mut r: RunResult) -> RunResult {
+    r.report = r.report.without_timing();
+    r
+}
+
+fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<RunResult> {
+    let started = Instant::now();
+    let plan = coati_planner::plan(scenario, &p.request).with_context(|| format!("run {}", p.run.id))?;
+    let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+    let json = plan.to_json();
+    files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
+    let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms)?;
+    let findings = match &p.baseline {
+        Some(b) => regress::compare(b, &report, args.tolerance),
+        None => Vec::new(),
+    };
+    Ok(RunResult { index: p.run.index, id: p.run.id.clone(), status: regress::status(&findings), findings, report })
+}
+
+/// One line per run, then the findings of every run that has any.
+fn summary_text(results: &Results) -> String {
+    let mut out = String::new();
+    let count = |s: Status| results.runs.iter().filter(|r| r.status == s).count();
+    for r in &results.runs {
+        let c = r.report.contacts;
+        out.push_str(&format!(
+            "{:<10} {:<36} contacts {}/{}/{}/{}  {}\n",
+            status_name(r.status),
+            r.id,
+            c.robot_robot,
+            c.robot_static,
+            c.robot_dynamic,
+            c.robot_wall,
+            if r.report.verdict.clean() { "clean" } else { "violation" }
+        ));
+        for f in &r.findings {
+            out.push_str(&format!("    {} {}\n", if f.regression { "worse:" } else { "better:" }, f.message));
+        }
+    }
+    out.push_str(&format!(
+        "{} runs: {} pass, {} improved, {} regressed (contacts are robot-robot/static/dynamic/wall)\n",
+        results.runs.len(),
+        count(Status::Pass),
+        count(Status::Improved),
+        count(Status::Regressed)
+    ));
+    out
+}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Pass => "pass",
+        Status::Improved => "improved",
+        Status::Regressed => "REGRESSED",
+    }
+}
+
+/// A progress bar on a terminal, a plain line per finished run otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+    done: AtomicUsize,
+    total: usize,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(total as u64);
+            if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {msg}") {
+                b.set_style(style);
+            }
+            b
+        });
+        Progress { bar, done: AtomicUsize::new(0), total }
+    }
+
+    fn done(&self, id: &str, status: Option<Status>) {
+        let n = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        let what = status.map(status_name).unwrap_or("error");
+        match &self.bar {
+            Some(b) => {
+                b.set_message(format!("{id} {what}"));
+                b.inc(1);
+            }
+            None => eprintln!("[{n}/{}] {id} {what}", self.total),
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// `coati merge`: shard results into one results file and one JUnit file.
+pub fn merge(args: &MergeArgs) -> Result<Outcome> {
+    let mut parts = Vec::new();
+    for path in &args.inputs {
+        let source = path.display().to_string();
+        let r = Results::parse(&files::read_text(path)?, &source).map_err(|e| anyhow!("{e}"))?;
+        parts.push((source, r));
+    }
+    let merged = regress::merge(&parts).map_err(|e| anyhow!(e))?;
+    files::write_atomic(&args.results, merged.to_json().as_bytes())?;
+    if let Some(j) = &args.junit {
+        files::write_atomic(j, regress::junit(&merged, !args.no_timings).as_bytes())?;
+    }
+    print!("{}", summary_text(&merged));
+    println!("merged {} runs into {}", merged.runs.len(), args.results.display());
+    Ok(if merged.failed() { Outcome::Violation } else { Outcome::Clean })
+}

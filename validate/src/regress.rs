@@ -1,0 +1,315 @@
+//! The regression comparison: a run's report against its committed baseline, the results
+//! file of a (possibly sharded) suite run, merging shards, and JUnit XML.
+//!
+//! A change regresses a run when any contact count rises, a robot that arrived no longer
+//! does, a verdict part that held no longer holds, or a minimum clearance drops by more
+//! than the tolerance. The opposite changes are improvements; they are reported and pass.
+
+use crate::report::{REPORT_FORMAT, Report};
+use coati_planner::scenario::{InputError, Problem};
+use serde::{Deserialize, Serialize};
+
+pub const RESULTS_FORMAT: &str = "coati-regress/1";
+
+/// Minimum clearances may drop by this much (map units) before it counts as a regression:
+/// physics in f32 moves the last digits when anything upstream changes.
+pub const DEFAULT_CLEARANCE_TOLERANCE: f64 = 0.05;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Nothing that matters changed.
+    Pass,
+    /// Better than the baseline and nothing worse.
+    Improved,
+    /// Something got worse: the suite fails.
+    Regressed,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Finding {
+    pub regression: bool,
+    pub message: String,
+}
+
+/// Every difference that matters between `baseline` and `current`, worse ones first.
+pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Finding> {
+    let mut worse = Vec::new();
+    let mut better = Vec::new();
+    let mut note = |regression: bool, message: String| {
+        if regression { worse.push(Finding { regression, message }) } else { better.push(Finding { regression, message }) }
+    };
+    for ((kind, b), (_, c)) in baseline.contacts.by_kind().into_iter().zip(current.contacts.by_kind()) {
+        if c != b {
+            note(c > b, format!("contacts {kind}: {b} -> {c}"));
+        }
+    }
+    let (bv, cv) = (baseline.verdict, current.verdict);
+    for (name, b, c) in [
+        ("collision_free", bv.collision_free, cv.collision_free),
+        ("margins_ok", bv.margins_ok, cv.margins_ok),
+        ("all_arrived", bv.all_arrived, cv.all_arrived),
+    ] {
+        if b != c {
+            note(b, format!("verdict {name}: {b} -> {c}"));
+        }
+    }
+    for rb in &baseline.robots {
+        let Some(rc) = current.robots.iter().find(|r| r.id == rb.id) else {
+            note(true, format!("robot {} is in the baseline but not in the run", rb.id));
+            continue;
+        };
+        if rb.arrived != rc.arrived {
+            let step = |s: Option<u64>| s.map(|s| format!("arrived at step {s}")).unwrap_or_else(|| "never arrived".into());
+            note(rb.arrived, format!("robot {}: {} -> {}", rb.id, step(rb.arrival_step), step(rc.arrival_step)));
+        }
+    }
+    for ((kind, b), (_, c)) in baseline.min_clearance.by_kind().into_iter().zip(current.min_clearance.by_kind()) {
+        if let (Some(b), Some(c)) = (b, c) {
+            if c < b - tolerance {
+                note(true, format!("min clearance {kind}: {b} -> {c} (down {:.4}, tolerance {tolerance})", b - c));
+            } else if c > b + tolerance {
+                note(false, format!("min clearance {kind}: {b} -> {c} (up {:.4})", c - b));
+            }
+        }
+    }
+    worse.extend(better);
+    worse
+}
+
+/// The status a run gets from its findings.
+pub fn status(findings: &[Finding]) -> Status {
+    if findings.iter().any(|f| f.regression) {
+        Status::Regressed
+    } else if findings.is_empty() {
+        Status::Pass
+    } else {
+        Status::Improved
+    }
+}
+
+/// One run of a suite: what it is, how it compared, and its report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunResult {
+    pub index: usize,
+    pub id: String,
+    pub status: Status,
+    pub findings: Vec<Finding>,
+    pub report: Report,
+}
+
+/// A suite run, or a shard of one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Results {
+    pub format: String,
+    /// The suite file, as named on the command line.
+    pub suite: String,
+    /// SHA-256 of the suite file: shards of different suites must not be merged.
+    pub suite_digest: String,
+    /// `K/N` for a shard, `None` for the whole suite.
+    pub shard: Option<String>,
+    /// Runs in the whole suite.
+    pub suite_runs: usize,
+    pub runs: Vec<RunResult>,
+}
+
+impl Results {
+    pub fn failed(&self) -> bool {
+        self.runs.iter().any(|r| r.status == Status::Regressed)
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    pub fn parse(text: &str, source: &str) -> Result<Results, InputError> {
+        let one = |entry: &str, message: String| InputError { source: source.into(), problems: vec![Problem { position: None, entry: entry.into(), message }] };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            let what = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "malformed JSON" };
+            InputError {
+                source: source.into(),
+                problems: vec![Problem { position: Some((e.line(), e.column())), entry: String::new(), message: format!("{what}: {}", coati_planner::plan::json_error_text(&e)) }],
+            }
+        })?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(RESULTS_FORMAT) => {}
+            Some(other) => return Err(one("format", format!("is {other:?}; expected {RESULTS_FORMAT:?} (the --results file of coati regress)"))),
+            None => return Err(one("format", format!("missing; expected {RESULTS_FORMAT:?}"))),
+        }
+        let r: Results = serde_json::from_value(value).map_err(|e| one("", e.to_string()))?;
+        if let Some(bad) = r.runs.iter().find(|x| x.report.format != REPORT_FORMAT) {
+            return Err(one(&format!("runs[{}].report.format", bad.index), format!("is {:?}; expected {REPORT_FORMAT:?}", bad.report.format)));
+        }
+        Ok(r)
+    }
+}
+
+/// Combines shard results into the results of the whole suite: every run exactly once,
+/// in suite order, identical to a single-machine run.
+pub fn merge(parts: &[(String, Results)]) -> Result<Results, String> {
+    let Some((_, first)) = parts.first() else { return Err("nothing to merge: give the --results files of the shards".into()) };
+    let mut runs: Vec<RunResult> = Vec::new();
+    for (source, p) in parts {
+        if p.suite_digest != first.suite_digest || p.suite_runs != first.suite_runs {
+            return Err(format!("{source}: comes from a different suite than {} (suite digest or size differs)", parts[0].0));
+        }
+        runs.extend(p.runs.iter().cloned());
+    }
+    runs.sort_by_key(|r| r.index);
+    for w in runs.windows(2) {
+        if w[0].index == w[1].index {
+            return Err(format!("run {} ({}) is in more than one of the files; merge each shard once", w[0].index, w[0].id));
+        }
+    }
+    let missing: Vec<usize> = (0..first.suite_runs).filter(|i| runs.binary_search_by_key(i, |r| r.index).is_err()).collect();
+    if !missing.is_empty() {
+        return Err(format!("{} of {} runs are missing (first: run {}); merge the results of every shard", missing.len(), first.suite_runs, missing[0]));
+    }
+    Ok(Results {
+        format: RESULTS_FORMAT.into(),
+        suite: first.suite.clone(),
+        suite_digest: first.suite_digest.clone(),
+        shard: None,
+        suite_runs: first.suite_runs,
+        runs,
+    })
+}
+
+/// JUnit XML: one test case per run, a failure for each regressed one.
+/// `times` gives each run's seconds (plan + simulation); pass `false` to write zeros.
+pub fn junit(results: &Results, times: bool) -> String {
+    let suite_name = results.suite.as_str();
+    let failures = results.runs.iter().filter(|r| r.status == Status::Regressed).count();
+    let secs = |r: &RunResult| if times { (r.report.timing_ms.plan + r.report.timing_ms.sim) / 1e3 } else { 0.0 };
+    let total: f64 = results.runs.iter().map(secs).sum();
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    x.push_str(&format!(
+        "<testsuites name=\"{n}\" tests=\"{t}\" failures=\"{failures}\" time=\"{total:.3}\">\n  <testsuite name=\"{n}\" tests=\"{t}\" failures=\"{failures}\" time=\"{total:.3}\">\n",
+        n = xml(suite_name),
+        t = results.runs.len()
+    ));
+    for r in &results.runs {
+        x.push_str(&format!("    <testcase classname=\"{}\" name=\"{}\" time=\"{:.3}\">", xml(&r.report.scenario), xml(&r.id), secs(r)));
+        match r.status {
+            Status::Regressed => {
+                let text: Vec<String> = r.findings.iter().filter(|f| f.regression).map(|f| f.message.clone()).collect();
+                x.push_str(&format!("\n      <failure message=\"{}\">{}</failure>\n    ", xml(&text.join("; ")), xml(&text.join("\n"))));
+            }
+            Status::Pass | Status::Improved => {
+                if !r.findings.is_empty() {
+                    let text: Vec<String> = r.findings.iter().map(|f| f.message.clone()).collect();
+                    x.push_str(&format!("\n      <system-out>{}</system-out>\n    ", xml(&text.join("\n"))));
+                }
+            }
+        }
+        x.push_str("</testcase>\n");
+    }
+    x.push_str("  </testsuite>\n</testsuites>\n");
+    x
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::{Contacts, MinClearance, RobotReport, TimingMs, Totals, Verdict};
+
+    fn report(contacts: Contacts, min_rr: f64, arrived: bool) -> Report {
+        let clean = contacts.total() == 0;
+        Report {
+            format: REPORT_FORMAT.into(),
+            scenario: "s".into(),
+            planner: "coa".into(),
+            seed: Some(1),
+            plan_digest: "p".into(),
+            trace_digest: "t".into(),
+            verdict: Verdict { collision_free: clean, margins_ok: clean && min_rr >= 1.0, all_arrived: arrived },
+            contacts,
+            min_clearance: MinClearance { robot_robot: Some(min_rr), robot_static: Some(2.0), robot_dynamic: None },
+            makespan: arrived.then_some(40),
+            steps_simulated: 50,
+            totals: Totals { planned_length: 10.0, travelled_length: 10.1, arrival_steps: 40 },
+            robots: vec![RobotReport {
+                id: "R1".into(),
+                arrived,
+                arrival_step: arrived.then_some(40),
+                nominal_steps: 10,
+                planned_length: 10.0,
+                travelled_length: 10.1,
+                contacts,
+                min_clearance: MinClearance::default(),
+                flags: vec![],
+            }],
+            events: vec![],
+            timing_ms: TimingMs::default(),
+        }
+    }
+
+    #[test]
+    fn more_contacts_fewer_arrivals_and_lost_clearance_regress() {
+        let base = report(Contacts::default(), 1.5, true);
+        let cur = report(Contacts { robot_static: 2, ..Contacts::default() }, 1.3, false);
+        let f = compare(&base, &cur, 0.05);
+        let msgs: Vec<&str> = f.iter().map(|x| x.message.as_str()).collect();
+        assert_eq!(
+            msgs,
+            [
+                "contacts robot_static: 0 -> 2",
+                "verdict collision_free: true -> false",
+                "verdict margins_ok: true -> false",
+                "verdict all_arrived: true -> false",
+                "robot R1: arrived at step 40 -> never arrived",
+                "min clearance robot_robot: 1.5 -> 1.3 (down 0.2000, tolerance 0.05)",
+            ]
+        );
+        assert_eq!(status(&f), Status::Regressed);
+    }
+
+    #[test]
+    fn improvements_pass_and_small_clearance_changes_are_noise() {
+        let base = report(Contacts { robot_robot: 1, ..Contacts::default() }, 0.9, true);
+        let cur = report(Contacts::default(), 0.93, true);
+        let f = compare(&base, &cur, 0.05);
+        assert!(f.iter().all(|x| !x.regression), "{f:?}");
+        assert_eq!(f[0].message, "contacts robot_robot: 1 -> 0");
+        assert_eq!(status(&f), Status::Improved);
+        assert_eq!(status(&compare(&base, &base, 0.05)), Status::Pass);
+    }
+
+    fn results(indices: &[usize], shard: Option<&str>) -> Results {
+        let runs = indices
+            .iter()
+            .map(|&i| RunResult { index: i, id: format!("r{i}"), status: Status::Pass, findings: vec![], report: report(Contacts::default(), 2.0, true) })
+            .collect();
+        Results { format: RESULTS_FORMAT.into(), suite: "nightly".into(), suite_digest: "d".into(), shard: shard.map(String::from), suite_runs: 5, runs }
+    }
+
+    #[test]
+    fn merged_shards_equal_the_whole_suite() {
+        let parts = vec![("a".to_string(), results(&[0, 3], Some("1/3"))), ("b".into(), results(&[1, 4], Some("2/3"))), ("c".into(), results(&[2], Some("3/3")))];
+        let merged = merge(&parts).unwrap();
+        assert_eq!(merged.to_json(), results(&[0, 1, 2, 3, 4], None).to_json());
+        assert_eq!(junit(&merged, false), junit(&results(&[0, 1, 2, 3, 4], None), false));
+        let e = merge(&parts[..2]).unwrap_err();
+        assert_eq!(e, "1 of 5 runs are missing (first: run 2); merge the results of every shard");
+        let twice = vec![parts[0].clone(), parts[0].clone()];
+        assert!(merge(&twice).unwrap_err().starts_with("run 0 (r0) is in more than one of the files"));
+    }
+
+    #[test]
+    fn junit_names_the_regression() {
+        let mut r = results(&[0], None);
+        r.runs[0].status = Status::Regressed;
+        r.runs[0].findings = vec![Finding { regression: true, message: "contacts robot_static: 0 -> 2".into() }];
+        let x = junit(&r, false);
+        assert!(x.contains("<testsuite name=\"nightly\" tests=\"1\" failures=\"1\" time=\"0.000\">"), "{x}");
+        assert!(x.contains("<failure message=\"contacts robot_static: 0 -&gt; 2\">contacts robot_static: 0 -&gt; 2</failure>"), "{x}");
+    }
+}
