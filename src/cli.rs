@@ -30,8 +30,14 @@ pub enum Command {
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PlannerName {
+    /// The paper's Coati Optimization Algorithm.
     Coa,
+    /// The paper's grid A* baseline.
     Astar,
+    /// Any-angle Theta* on the same grid: the single-robot shortest-path baseline.
+    Thetastar,
+    /// Robots planned one after another in space and time, waiting for each other.
+    Prioritized,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -78,12 +84,23 @@ pub struct PlannerOpts {
     /// COA: noise of the line initialisation, as a fraction of the world's size.
     #[arg(long, default_value_t = 0.05)]
     pub line_noise: f64,
-    /// COA: draw r and K once per dimension or once per coati and phase.
-    #[arg(long, value_enum, default_value_t = RandomnessName::PerDimension)]
-    pub randomness: RandomnessName,
-    /// Sound objective: clearance required beyond d_safe, map units.
-    #[arg(long, default_value_t = coati_planner::DEFAULT_SOUND_MARGIN)]
-    pub margin: f64,
+    /// COA: draw r and K once per dimension or once per coati and phase
+    /// [default: per-coati with the paper objective, per-dimension with the sound one].
+    #[arg(long, value_enum)]
+    pub randomness: Option<RandomnessName>,
+    /// COA: members of the initial population seeded from the thetastar paths (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub warm_start: usize,
+    /// Clearance planned beyond d_safe, map units (sound objective and prioritized)
+    /// [default: 0.25 for coa, 0.5 for prioritized].
+    #[arg(long)]
+    pub margin: Option<f64>,
+    /// Prioritized: the longest wait tried at one place, steps.
+    #[arg(long, default_value_t = 400.0)]
+    pub max_wait: f64,
+    /// Prioritized: orders tried after the first fails.
+    #[arg(long, default_value_t = 10)]
+    pub retries: usize,
     /// Grid planners: map units per cell.
     #[arg(long, default_value_t = 1.0)]
     pub grid_resolution: f64,

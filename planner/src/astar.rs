@@ -27,12 +27,13 @@ pub struct TimedPath {
     pub expanded: usize,
 }
 
+/// An entry of the open list; shared with Theta*.
 #[derive(Clone, Copy, Debug)]
-struct Open {
-    f: f64,
-    h: f64,
-    seq: u64,
-    cell: usize,
+pub(crate) struct Open {
+    pub f: f64,
+    pub h: f64,
+    pub seq: u64,
+    pub cell: usize,
 }
 
 impl PartialEq for Open {

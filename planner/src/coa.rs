@@ -36,7 +36,9 @@ pub enum Init {
 }
 
 /// Whether r and K of Eq. 6, 8 and 11 are drawn once per dimension or once per coati
-/// and phase (the paper writes r_j-free symbols; the MATLAB reference draws per coati).
+/// and phase. The paper's symbols carry no dimension index; the MATLAB reference draws
+/// them per coati. Measured here (README): per coati is better with the paper objective,
+/// per dimension with the sound one, so each objective gets that as its default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Randomness {
     PerDimension,
@@ -60,6 +62,16 @@ pub struct CoaOptions {
     /// with the line noise added; the rest are drawn as `init` says.
     pub warm_paths: Option<Vec<Vec<Vec2>>>,
     pub warm_members: usize,
+}
+
+impl Randomness {
+    /// The measured better choice for an objective (see [`Randomness`]).
+    pub fn default_for(kind: crate::ObjectiveKind) -> Randomness {
+        match kind {
+            crate::ObjectiveKind::Paper => Randomness::PerCoati,
+            crate::ObjectiveKind::Sound => Randomness::PerDimension,
+        }
+    }
 }
 
 impl Default for CoaOptions {

@@ -5,7 +5,9 @@
 //! - [`geom`] is the exact geometry, [`timing`] the execution timing model and
 //!   [`DynamicObstacle::position_at`] the one motion model of dynamic obstacles: the
 //!   simulator and the validator call the same functions.
-//! - [`plan`](fn@plan) runs a planner: the paper's [`coa`] and grid [`astar`].
+//! - [`plan`](fn@plan) runs a planner: the paper's [`coa`] and grid [`astar`], and two
+//!   stronger ones, any-angle [`thetastar`] and space-time [`prioritized`]; [`tangent`]
+//!   gives exact shortest paths and the lower bounds on the total distance.
 //!
 //! Data flows in one direction: `&Scenario -> Plan`. This crate reads text through serde
 //! only; it knows nothing of files, physics, recordings or the command line.
@@ -16,8 +18,10 @@ pub mod geom;
 pub mod grid;
 pub mod objective;
 pub mod plan;
+pub mod prioritized;
 pub mod scenario;
 pub mod tangent;
+pub mod thetastar;
 pub mod timing;
 
 #[cfg(test)]
@@ -49,17 +53,26 @@ pub enum PlanError {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum PlannerKind {
+    /// The paper's Coati Optimization Algorithm ([`coa`]).
     Coa,
+    /// The paper's grid A* baseline ([`astar`]).
     Astar,
+    /// Any-angle Theta* on the same grid ([`thetastar`]).
+    Thetastar,
+    /// Robots one after another in space and time ([`prioritized`]).
+    Prioritized,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 2] = [PlannerKind::Coa, PlannerKind::Astar];
+    pub const ALL: [PlannerKind; 4] =
+        [PlannerKind::Coa, PlannerKind::Astar, PlannerKind::Thetastar, PlannerKind::Prioritized];
 
     pub fn name(self) -> &'static str {
         match self {
             PlannerKind::Coa => "coa",
             PlannerKind::Astar => "astar",
+            PlannerKind::Thetastar => "thetastar",
+            PlannerKind::Prioritized => "prioritized",
         }
     }
 
@@ -80,7 +93,10 @@ pub struct PlanRequest {
     pub seed: u64,
     pub objective: ObjectiveSettings,
     pub coa: coa::CoaOptions,
+    /// COA: members of the initial population seeded from the `thetastar` paths.
+    pub warm_start: usize,
     pub grid: grid::GridOptions,
+    pub prioritized: prioritized::PrioritizedOptions,
 }
 
 impl PlanRequest {
@@ -90,7 +106,9 @@ impl PlanRequest {
             seed,
             objective: ObjectiveSettings::sound(DEFAULT_SOUND_MARGIN),
             coa: coa::CoaOptions::default(),
+            warm_start: 0,
             grid: grid::GridOptions::default(),
+            prioritized: prioritized::PrioritizedOptions::default(),
         }
     }
 }
@@ -119,6 +137,19 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
                 });
             }
             let evaluator = Evaluator::new(scenario, c.waypoints, req.objective);
+            let mut c = c.clone();
+            if req.warm_start > 0 {
+                if req.warm_start > c.population {
+                    return Err(PlanError::Option {
+                        option: "--warm-start".into(),
+                        message: format!("seeds {} members but the population has {}", req.warm_start, c.population),
+                    });
+                }
+                c.warm_paths = Some(thetastar::plan_all(scenario, &req.grid)?);
+                c.warm_members = req.warm_start;
+                options.insert("warm_start".into(), json!(req.warm_start));
+            }
+            let c = &c;
             let result = coa::run(scenario, &evaluator, c, req.seed);
             options.insert("objective".into(), json!(req.objective.kind.name()));
             options.insert("waypoints".into(), json!(c.waypoints));
@@ -164,6 +195,31 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
                 .iter()
                 .zip(paths)
                 .map(|(r, p)| RobotPlan { id: r.id.clone(), waypoints: p.points, times: Some(p.times) })
+                .collect();
+            (robots, None, None)
+        }
+        PlannerKind::Thetastar => {
+            options.insert("grid_resolution".into(), json!(req.grid.resolution));
+            let paths = thetastar::plan_all(scenario, &req.grid)?;
+            let robots = scenario
+                .robots
+                .iter()
+                .zip(paths)
+                .map(|(r, p)| RobotPlan { id: r.id.clone(), waypoints: p, times: None })
+                .collect();
+            (robots, None, None)
+        }
+        PlannerKind::Prioritized => {
+            let p = &req.prioritized;
+            options.insert("margin".into(), json!(p.margin));
+            options.insert("max_wait".into(), json!(p.max_wait));
+            options.insert("retries".into(), json!(p.retries));
+            let paths = prioritized::plan_all(scenario, p)?;
+            let robots = scenario
+                .robots
+                .iter()
+                .zip(paths)
+                .map(|(r, (pts, times))| RobotPlan { id: r.id.clone(), waypoints: pts, times: Some(times) })
                 .collect();
             (robots, None, None)
         }

@@ -56,21 +56,78 @@ impl ObjectiveSettings {
     }
 }
 
-#[derive(Clone, Copy, Debug)]
+/// A dynamic obstacle sampled once on the objective's clock (it holds at its goal after
+/// the last sample).
+#[derive(Clone, Debug)]
 struct Dyn {
-    start: Vec2,
-    vel: Vec2,
     arrival: f64,
     radius: f64,
     bbox: Aabb,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    blocks: Vec<Aabb>,
 }
 
-impl Dyn {
-    /// Same motion as `DynamicObstacle::position_at`, without its square root per call.
-    #[inline]
-    fn at(&self, t: f64) -> Vec2 {
-        self.start + self.vel * t.min(self.arrival).max(0.0)
+/// Samples per block: pairs whose blocks are far apart skip the block's samples.
+const BLOCK: usize = 16;
+
+/// Bounding boxes of consecutive blocks of `BLOCK` samples.
+fn blocks_into(xs: &[f64], ys: &[f64], out: &mut Vec<Aabb>) {
+    out.clear();
+    for start in (0..xs.len()).step_by(BLOCK) {
+        let end = (start + BLOCK).min(xs.len());
+        let (mut lo, mut hi) = (Vec2::new(xs[start], ys[start]), Vec2::new(xs[start], ys[start]));
+        for k in start + 1..end {
+            lo = Vec2::new(lo.x.min(xs[k]), lo.y.min(ys[k]));
+            hi = Vec2::new(hi.x.max(xs[k]), hi.y.max(ys[k]));
+        }
+        out.push(Aabb::new(lo, hi));
     }
+}
+
+/// Block `b` of a sampled track; past its end the track holds at its last point.
+#[inline]
+fn block(blocks: &[Aabb], xs: &[f64], ys: &[f64], b: usize) -> Aabb {
+    match blocks.get(b) {
+        Some(bx) => *bx,
+        None => {
+            let last = Vec2::new(xs[xs.len() - 1], ys[ys.len() - 1]);
+            Aabb::new(last, last)
+        }
+    }
+}
+
+/// Whether two boxes are more than `gap` apart on some axis.
+#[inline]
+fn apart(a: &Aabb, b: &Aabb, gap: f64) -> bool {
+    a.min.x - gap > b.max.x || b.min.x - gap > a.max.x || a.min.y - gap > b.max.y || b.min.y - gap > a.max.y
+}
+
+/// Sum over the samples `0..count` of two tracks of max(0, thr − distance), visiting only
+/// the blocks where the tracks come within `thr` of each other.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn depth_sum(a: (&[f64], &[f64], &[Aabb]), b: (&[f64], &[f64], &[Aabb]), count: usize, thr: f64) -> f64 {
+    let thr2 = thr * thr;
+    let (ax, ay, ab) = a;
+    let (bx, by, bb) = b;
+    let (la, lb) = (ax.len() - 1, bx.len() - 1);
+    let mut acc = 0.0;
+    for blk in 0..count.div_ceil(BLOCK) {
+        if apart(&block(ab, ax, ay, blk), &block(bb, bx, by, blk), thr) {
+            continue;
+        }
+        for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
+            let (i, j) = (k.min(la), k.min(lb));
+            let dx = ax[i] - bx[j];
+            let dy = ay[i] - by[j];
+            let d2 = dx * dx + dy * dy;
+            if d2 < thr2 {
+                acc += thr - d2.sqrt();
+            }
+        }
+    }
+    acc
 }
 
 /// The objective over one scenario, prepared once and evaluated many times.
@@ -102,6 +159,7 @@ pub struct Scratch {
     ys: Vec<Vec<f64>>,
     end_times: Vec<f64>,
     boxes: Vec<Aabb>,
+    blocks: Vec<Vec<Aabb>>,
 }
 
 impl Evaluator {
@@ -124,15 +182,19 @@ impl Evaluator {
                 Shape::Rect { min, max } => Aabb::new(min, max),
             })
             .collect();
+        let dt = settings.sample_dt;
         let dyns = scenario
             .dynamic_obstacles
             .iter()
             .map(|d| {
-                let len = d.start.dist(d.goal);
-                let vel = if len > 0.0 { (d.goal - d.start) * (d.speed / len) } else { Vec2::ZERO };
                 let lo = Vec2::new(d.start.x.min(d.goal.x), d.start.y.min(d.goal.y));
                 let hi = Vec2::new(d.start.x.max(d.goal.x), d.start.y.max(d.goal.y));
-                Dyn { start: d.start, vel, arrival: d.arrival_time(), radius: d.radius, bbox: Aabb::new(lo, hi) }
+                let count = (d.arrival_time() / dt).ceil() as usize + 1;
+                let (xs, ys): (Vec<f64>, Vec<f64>) =
+                    (0..count).map(|k| d.position_at(k as f64 * dt)).map(|p| (p.x, p.y)).unzip();
+                let mut blocks = Vec::new();
+                blocks_into(&xs, &ys, &mut blocks);
+                Dyn { arrival: d.arrival_time(), radius: d.radius, bbox: Aabb::new(lo, hi), xs, ys, blocks }
             })
             .collect();
         Evaluator {
@@ -295,11 +357,13 @@ impl Evaluator {
             if sc.xs.len() <= i {
                 sc.xs.push(Vec::new());
                 sc.ys.push(Vec::new());
+                sc.blocks.push(Vec::new());
             }
             sc.xs[i].clear();
             sc.ys[i].clear();
             let count = (end / dt).ceil() as usize + 1;
             sc.traj.sample_into(dt, count, &mut sc.xs[i], &mut sc.ys[i]);
+            blocks_into(&sc.xs[i], &sc.ys[i], &mut sc.blocks[i]);
         }
         let samples = |t_end: f64| (t_end / dt).ceil() as usize + 1;
 
@@ -308,28 +372,12 @@ impl Evaluator {
         for i in 0..m {
             for j in (i + 1)..m {
                 let thr = self.pair_thr[i * m + j];
-                let (bi, bj) = (&sc.boxes[i], &sc.boxes[j]);
-                if bi.min.x - thr > bj.max.x
-                    || bj.min.x - thr > bi.max.x
-                    || bi.min.y - thr > bj.max.y
-                    || bj.min.y - thr > bi.max.y
-                {
+                if apart(&sc.boxes[i], &sc.boxes[j], thr) {
                     continue;
                 }
                 let count = samples(sc.end_times[i].max(sc.end_times[j]));
-                let (xi, yi, xj, yj) = (&sc.xs[i], &sc.ys[i], &sc.xs[j], &sc.ys[j]);
-                let thr2 = thr * thr;
-                let mut acc = 0.0;
-                for k in 0..count {
-                    let a = k.min(xi.len() - 1);
-                    let b = k.min(xj.len() - 1);
-                    let dx = xi[a] - xj[b];
-                    let dy = yi[a] - yj[b];
-                    let d2 = dx * dx + dy * dy;
-                    if d2 < thr2 {
-                        acc += thr - d2.sqrt();
-                    }
-                }
+                let acc =
+                    depth_sum((&sc.xs[i], &sc.ys[i], &sc.blocks[i]), (&sc.xs[j], &sc.ys[j], &sc.blocks[j]), count, thr);
                 robot += acc * s.w_coll * dt;
             }
             if length + stat + robot >= cutoff {
@@ -343,28 +391,11 @@ impl Evaluator {
             let bi = &sc.boxes[i];
             for d in &self.dyns {
                 let thr = self.params[i].radius + d.radius + self.d_safe;
-                let bd = &d.bbox;
-                if bi.min.x - thr > bd.max.x
-                    || bd.min.x - thr > bi.max.x
-                    || bi.min.y - thr > bd.max.y
-                    || bd.min.y - thr > bi.max.y
-                {
+                if apart(bi, &d.bbox, thr) {
                     continue;
                 }
                 let count = samples(sc.end_times[i].max(d.arrival));
-                let (xi, yi) = (&sc.xs[i], &sc.ys[i]);
-                let thr2 = thr * thr;
-                let mut acc = 0.0;
-                for k in 0..count {
-                    let a = k.min(xi.len() - 1);
-                    let q = d.at(k as f64 * dt);
-                    let dx = xi[a] - q.x;
-                    let dy = yi[a] - q.y;
-                    let d2 = dx * dx + dy * dy;
-                    if d2 < thr2 {
-                        acc += thr - d2.sqrt();
-                    }
-                }
+                let acc = depth_sum((&sc.xs[i], &sc.ys[i], &sc.blocks[i]), (&d.xs, &d.ys, &d.blocks), count, thr);
                 dynamic += acc * s.w_coll * dt;
             }
         }

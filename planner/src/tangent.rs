@@ -219,8 +219,9 @@ impl Map {
                     sweep += 2.0 * std::f64::consts::PI;
                 }
                 // An arc of half a circle or more between neighbours is left out: a shortest
-                // path wraps a single convex obstacle by less than half a turn.
-                if sweep <= 0.0 || sweep >= std::f64::consts::PI {
+                // path wraps a single convex obstacle by less than half a turn. Points that
+                // coincide (tangents of collinear circles) are joined at no cost.
+                if sweep < 0.0 || sweep >= std::f64::consts::PI {
                     continue;
                 }
                 let (pa, pb) = (nodes[ia].0, nodes[ib].0);
@@ -378,6 +379,24 @@ mod tests {
         assert!((p.length - expected).abs() < 1e-6, "{} vs {expected}", p.length);
         // Not the bounding circle's way: that would be longer.
         assert!(p.points.iter().all(|q| sc.static_obstacles[0].shape.sdf(*q) >= 2.0 - 1e-6));
+    }
+
+    #[test]
+    fn collinear_circles_share_their_tangent_points() {
+        // Regression: three circles on one line give coincident tangent points on the middle
+        // one; they must stay connected, or the path around the first two is lost.
+        let sc = with_world(
+            200.0,
+            200.0,
+            "[[robots]]\nid = \"R1\"\nstart = [70.0, 170.0]\ngoal = [70.0, 90.0]\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [70.0, 110.0]\nradius = 3.0\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [70.0, 150.0]\nradius = 3.0\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [70.0, 20.0]\nradius = 3.0\n",
+        );
+        let r = &sc.robots[0];
+        let p = Map::new(&sc, 1.0, 2.0, &[r.start, r.goal]).shortest(r.start, r.goal).unwrap();
+        // Tangent from the start to the first circle (√(20² − 5²)), half its way round to the
+        // shared side line, 40 along it, and the same at the second circle to the goal.
+        let t = (400.0f64 - 25.0).sqrt();
+        let arc = 5.0 * (std::f64::consts::FRAC_PI_2 - (5.0f64 / 20.0).acos());
+        assert!((p.length - (2.0 * t + 2.0 * arc + 40.0)).abs() < 1e-9, "{}", p.length);
     }
 
     #[test]

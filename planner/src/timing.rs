@@ -154,6 +154,82 @@ impl Trajectory {
         self.end_time = t;
     }
 
+    /// The timing model with stops: the robot waits `duration` steps at waypoint `index` for
+    /// each `(index, duration)` in `waits` (index 0 delays the start), coming to rest there
+    /// first; between stops each leg is profiled as by [`Trajectory::profiled`].
+    pub fn profiled_with_waits(path: &[Vec2], waits: &[(usize, f64)], params: &RobotParams) -> Trajectory {
+        let n = path.len();
+        let mut out = Trajectory {
+            pieces: Vec::new(),
+            start: path[0],
+            end: path[n - 1],
+            end_time: 0.0,
+            knot_times: Vec::with_capacity(n),
+        };
+        let mut leg = Trajectory::default();
+        let mut speeds = Vec::new();
+        let mut t = 0.0;
+        let mut from = 0;
+        let mut stops: Vec<(usize, f64)> = waits.iter().copied().filter(|&(k, w)| k < n && w > 0.0).collect();
+        stops.sort_by(|a, b| a.0.cmp(&b.0));
+        stops.push((n - 1, 0.0));
+        for (k, wait) in stops {
+            if k > from {
+                leg.set_profiled(&path[from..=k], params, &TimingModel::DEFAULT, &mut speeds);
+                for p in &leg.pieces {
+                    out.pieces.push(Piece { t0: p.t0 + t, ..*p });
+                }
+                let skip = usize::from(!out.knot_times.is_empty());
+                out.knot_times.extend(leg.knot_times.iter().skip(skip).map(|x| x + t));
+                t += leg.end_time;
+            } else if out.knot_times.is_empty() {
+                out.knot_times.push(t);
+            }
+            if wait > 0.0 {
+                out.pieces.push(Piece { t0: t, p0: path[k], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
+                t += wait;
+                if let Some(last) = out.knot_times.last_mut() {
+                    *last = t; // the robot leaves the waypoint after the wait
+                }
+            }
+            from = k;
+        }
+        out.end_time = t;
+        out
+    }
+
+    /// Waypoints and times whose constant-velocity interpolation (the meaning of a plan's
+    /// `times`) follows this trajectory: every piece's ends, and points every `max_dt`
+    /// steps inside the pieces that accelerate. A repeated point with a later time waits.
+    pub fn densified(&self, max_dt: f64) -> (Vec<Vec2>, Vec<f64>) {
+        let mut pts = Vec::new();
+        let mut times: Vec<f64> = Vec::new();
+        let push = |p: Vec2, t: f64, pts: &mut Vec<Vec2>, times: &mut Vec<f64>| {
+            if times.last().is_some_and(|&last| t <= last) {
+                return;
+            }
+            pts.push(p);
+            times.push(t);
+        };
+        for (i, piece) in self.pieces.iter().enumerate() {
+            let t1 = self.pieces.get(i + 1).map_or(self.end_time, |n| n.t0);
+            push(piece.at(piece.t0).0, piece.t0, &mut pts, &mut times);
+            if piece.a != 0.0 {
+                let n = ((t1 - piece.t0) / max_dt).ceil() as usize;
+                for k in 1..n {
+                    let t = piece.t0 + (t1 - piece.t0) * k as f64 / n as f64;
+                    push(piece.at(t).0, t, &mut pts, &mut times);
+                }
+            }
+        }
+        push(self.end, self.end_time, &mut pts, &mut times);
+        if pts.len() == 1 {
+            pts.push(self.end);
+            times.push(times[0] + 1.0);
+        }
+        (pts, times)
+    }
+
     /// Constant velocity between consecutive waypoints at the given times; before the first
     /// time the robot waits at its start. `times` must be increasing, one per waypoint.
     pub fn timed(path: &[Vec2], times: &[f64]) -> Trajectory {
@@ -339,6 +415,37 @@ mod tests {
         assert_eq!(t.position(7.0), Vec2::new(4.0, 0.0));
         assert_eq!(t.state(11.0).1, Vec2::new(0.0, 1.0));
         assert_eq!(t.end_time(), 13.0);
+    }
+
+    #[test]
+    fn waits_stop_the_robot_and_shift_the_rest() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(10.0, 10.0)];
+        let plain = Trajectory::profiled(&path, &P);
+        let t = Trajectory::profiled_with_waits(&path, &[(0, 5.0), (1, 3.0)], &P);
+        assert_eq!(t.position(4.9), path[0]);
+        // Each leg is a plain trapezoid of 10 units: 2 + 10.5 + 2 = 14.5 steps.
+        let leg = Trajectory::profiled(&path[..2], &P).end_time();
+        assert!((leg - 14.5).abs() < 1e-9);
+        assert_eq!(t.position(5.0 + leg + 1.0), path[1]);
+        assert!((t.end_time() - (5.0 + 2.0 * leg + 3.0)).abs() < 1e-9);
+        assert_eq!(t.knot_times().len(), 3);
+        assert!((t.knot_times()[1] - (5.0 + leg + 3.0)).abs() < 1e-9);
+        assert!(plain.end_time() < t.end_time());
+    }
+
+    #[test]
+    fn densified_times_follow_the_profile() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(10.0, 10.0)];
+        let t = Trajectory::profiled_with_waits(&path, &[(0, 2.0), (1, 3.0)], &P);
+        let (pts, times) = t.densified(0.5);
+        assert!(times.windows(2).all(|w| w[1] > w[0]));
+        let lin = Trajectory::timed(&pts, &times);
+        for k in 0..400 {
+            let s = k as f64 * 0.1;
+            // Linear interpolation of a quarter-step sampled parabola: error a·dt²/8.
+            assert!(lin.position(s).dist(t.position(s)) < 0.4 * 0.25 / 8.0 + 1e-9, "t = {s}");
+        }
+        assert_eq!(lin.end_time(), t.end_time());
     }
 
     #[test]

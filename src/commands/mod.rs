@@ -25,13 +25,20 @@ pub fn planner_kind(p: PlannerName) -> PlannerKind {
     match p {
         PlannerName::Coa => PlannerKind::Coa,
         PlannerName::Astar => PlannerKind::Astar,
+        PlannerName::Thetastar => PlannerKind::Thetastar,
+        PlannerName::Prioritized => PlannerKind::Prioritized,
     }
 }
 
 /// The planner request the options describe, after checking them.
 pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
-    if !(o.margin.is_finite() && o.margin >= 0.0) {
-        bail!("--margin must be a non-negative number, got {}", o.margin);
+    if let Some(m) = o.margin {
+        if !(m.is_finite() && m >= 0.0) {
+            bail!("--margin must be a non-negative number, got {m}");
+        }
+    }
+    if !(o.max_wait.is_finite() && o.max_wait >= 0.0) {
+        bail!("--max-wait must be a non-negative number of steps, got {}", o.max_wait);
     }
     if !(o.line_noise.is_finite() && o.line_noise >= 0.0) {
         bail!("--line-noise must be a non-negative number, got {}", o.line_noise);
@@ -39,8 +46,14 @@ pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
     let mut req = PlanRequest::new(planner, o.seed);
     req.objective = match o.objective {
         ObjectiveName::Paper => ObjectiveSettings::paper(),
-        ObjectiveName::Sound => ObjectiveSettings::sound(o.margin),
+        ObjectiveName::Sound => ObjectiveSettings::sound(o.margin.unwrap_or(coati_planner::DEFAULT_SOUND_MARGIN)),
     };
+    req.warm_start = o.warm_start;
+    if let Some(m) = o.margin {
+        req.prioritized.margin = m;
+    }
+    req.prioritized.max_wait = o.max_wait;
+    req.prioritized.retries = o.retries;
     req.coa.waypoints = o.waypoints;
     req.coa.iterations = o.iterations;
     req.coa.population = o.population;
@@ -50,8 +63,9 @@ pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
     };
     req.coa.line_noise = o.line_noise;
     req.coa.randomness = match o.randomness {
-        RandomnessName::PerDimension => Randomness::PerDimension,
-        RandomnessName::PerCoati => Randomness::PerCoati,
+        Some(RandomnessName::PerDimension) => Randomness::PerDimension,
+        Some(RandomnessName::PerCoati) => Randomness::PerCoati,
+        None => Randomness::default_for(req.objective.kind),
     };
     req.grid.resolution = o.grid_resolution;
     req.grid.max_cells = o.max_cells;

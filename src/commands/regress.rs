@@ -6,8 +6,8 @@
 //! are only ever written by `--bless`, each atomically.
 
 use super::Outcome;
-use super::sim::{execute, sim_options};
 use super::request;
+use super::sim::{execute, sim_options};
 use crate::cli::{MergeArgs, PlannerOpts, RegressArgs, SimOpts};
 use crate::files;
 use anyhow::{Context, Result, anyhow, bail};
@@ -56,7 +56,8 @@ fn entry_options(run: &SuiteRun) -> Result<(PlanRequest, SimOptions)> {
             other => other.to_string(),
         });
     }
-    let o = EntryOpts::try_parse_from(&argv).map_err(|e| anyhow!("{}", e.to_string().lines().next().unwrap_or("").trim_start_matches("error: ")))?;
+    let o = EntryOpts::try_parse_from(&argv)
+        .map_err(|e| anyhow!("{}", e.to_string().lines().next().unwrap_or("").trim_start_matches("error: ")))?;
     Ok((request(run.planner, &o.planner)?, sim_options(&o.sim)?))
 }
 
@@ -91,7 +92,12 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         } else if args.bless {
             None
         } else {
-            bail!("{}: no baseline for run {} ({}); create the baselines with coati regress --bless", baseline_path.display(), run.index, run.id);
+            bail!(
+                "{}: no baseline for run {} ({}); create the baselines with coati regress --bless",
+                baseline_path.display(),
+                run.index,
+                run.id
+            );
         };
         prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path });
     }

@@ -37,7 +37,11 @@ pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Findi
     let mut worse = Vec::new();
     let mut better = Vec::new();
     let mut note = |regression: bool, message: String| {
-        if regression { worse.push(Finding { regression, message }) } else { better.push(Finding { regression, message }) }
+        if regression {
+            worse.push(Finding { regression, message })
+        } else {
+            better.push(Finding { regression, message })
+        }
     };
     for ((kind, b), (_, c)) in baseline.contacts.by_kind().into_iter().zip(current.contacts.by_kind()) {
         if c != b {
@@ -60,7 +64,8 @@ pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Findi
             continue;
         };
         if rb.arrived != rc.arrived {
-            let step = |s: Option<u64>| s.map(|s| format!("arrived at step {s}")).unwrap_or_else(|| "never arrived".into());
+            let step =
+                |s: Option<u64>| s.map(|s| format!("arrived at step {s}")).unwrap_or_else(|| "never arrived".into());
             note(rb.arrived, format!("robot {}: {} -> {}", rb.id, step(rb.arrival_step), step(rc.arrival_step)));
         }
     }
@@ -127,22 +132,37 @@ impl Results {
     }
 
     pub fn parse(text: &str, source: &str) -> Result<Results, InputError> {
-        let one = |entry: &str, message: String| InputError { source: source.into(), problems: vec![Problem { position: None, entry: entry.into(), message }] };
+        let one = |entry: &str, message: String| InputError {
+            source: source.into(),
+            problems: vec![Problem { position: None, entry: entry.into(), message }],
+        };
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
             let what = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "malformed JSON" };
             InputError {
                 source: source.into(),
-                problems: vec![Problem { position: Some((e.line(), e.column())), entry: String::new(), message: format!("{what}: {}", coati_planner::plan::json_error_text(&e)) }],
+                problems: vec![Problem {
+                    position: Some((e.line(), e.column())),
+                    entry: String::new(),
+                    message: format!("{what}: {}", coati_planner::plan::json_error_text(&e)),
+                }],
             }
         })?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(RESULTS_FORMAT) => {}
-            Some(other) => return Err(one("format", format!("is {other:?}; expected {RESULTS_FORMAT:?} (the --results file of coati regress)"))),
+            Some(other) => {
+                return Err(one(
+                    "format",
+                    format!("is {other:?}; expected {RESULTS_FORMAT:?} (the --results file of coati regress)"),
+                ));
+            }
             None => return Err(one("format", format!("missing; expected {RESULTS_FORMAT:?}"))),
         }
         let r: Results = serde_json::from_value(value).map_err(|e| one("", e.to_string()))?;
         if let Some(bad) = r.runs.iter().find(|x| x.report.format != REPORT_FORMAT) {
-            return Err(one(&format!("runs[{}].report.format", bad.index), format!("is {:?}; expected {REPORT_FORMAT:?}", bad.report.format)));
+            return Err(one(
+                &format!("runs[{}].report.format", bad.index),
+                format!("is {:?}; expected {REPORT_FORMAT:?}", bad.report.format),
+            ));
         }
         Ok(r)
     }
@@ -151,23 +171,37 @@ impl Results {
 /// Combines shard results into the results of the whole suite: every run exactly once,
 /// in suite order, identical to a single-machine run.
 pub fn merge(parts: &[(String, Results)]) -> Result<Results, String> {
-    let Some((_, first)) = parts.first() else { return Err("nothing to merge: give the --results files of the shards".into()) };
+    let Some((_, first)) = parts.first() else {
+        return Err("nothing to merge: give the --results files of the shards".into());
+    };
     let mut runs: Vec<RunResult> = Vec::new();
     for (source, p) in parts {
         if p.suite_digest != first.suite_digest || p.suite_runs != first.suite_runs {
-            return Err(format!("{source}: comes from a different suite than {} (suite digest or size differs)", parts[0].0));
+            return Err(format!(
+                "{source}: comes from a different suite than {} (suite digest or size differs)",
+                parts[0].0
+            ));
         }
         runs.extend(p.runs.iter().cloned());
     }
     runs.sort_by_key(|r| r.index);
     for w in runs.windows(2) {
         if w[0].index == w[1].index {
-            return Err(format!("run {} ({}) is in more than one of the files; merge each shard once", w[0].index, w[0].id));
+            return Err(format!(
+                "run {} ({}) is in more than one of the files; merge each shard once",
+                w[0].index, w[0].id
+            ));
         }
     }
-    let missing: Vec<usize> = (0..first.suite_runs).filter(|i| runs.binary_search_by_key(i, |r| r.index).is_err()).collect();
+    let missing: Vec<usize> =
+        (0..first.suite_runs).filter(|i| runs.binary_search_by_key(i, |r| r.index).is_err()).collect();
     if !missing.is_empty() {
-        return Err(format!("{} of {} runs are missing (first: run {}); merge the results of every shard", missing.len(), first.suite_runs, missing[0]));
+        return Err(format!(
+            "{} of {} runs are missing (first: run {}); merge the results of every shard",
+            missing.len(),
+            first.suite_runs,
+            missing[0]
+        ));
     }
     Ok(Results {
         format: RESULTS_FORMAT.into(),
@@ -193,11 +227,20 @@ pub fn junit(results: &Results, times: bool) -> String {
         t = results.runs.len()
     ));
     for r in &results.runs {
-        x.push_str(&format!("    <testcase classname=\"{}\" name=\"{}\" time=\"{:.3}\">", xml(&r.report.scenario), xml(&r.id), secs(r)));
+        x.push_str(&format!(
+            "    <testcase classname=\"{}\" name=\"{}\" time=\"{:.3}\">",
+            xml(&r.report.scenario),
+            xml(&r.id),
+            secs(r)
+        ));
         match r.status {
             Status::Regressed => {
                 let text: Vec<String> = r.findings.iter().filter(|f| f.regression).map(|f| f.message.clone()).collect();
-                x.push_str(&format!("\n      <failure message=\"{}\">{}</failure>\n    ", xml(&text.join("; ")), xml(&text.join("\n"))));
+                x.push_str(&format!(
+                    "\n      <failure message=\"{}\">{}</failure>\n    ",
+                    xml(&text.join("; ")),
+                    xml(&text.join("\n"))
+                ));
             }
             Status::Pass | Status::Improved => {
                 if !r.findings.is_empty() {
@@ -286,14 +329,31 @@ mod tests {
     fn results(indices: &[usize], shard: Option<&str>) -> Results {
         let runs = indices
             .iter()
-            .map(|&i| RunResult { index: i, id: format!("r{i}"), status: Status::Pass, findings: vec![], report: report(Contacts::default(), 2.0, true) })
+            .map(|&i| RunResult {
+                index: i,
+                id: format!("r{i}"),
+                status: Status::Pass,
+                findings: vec![],
+                report: report(Contacts::default(), 2.0, true),
+            })
             .collect();
-        Results { format: RESULTS_FORMAT.into(), suite: "nightly".into(), suite_digest: "d".into(), shard: shard.map(String::from), suite_runs: 5, runs }
+        Results {
+            format: RESULTS_FORMAT.into(),
+            suite: "nightly".into(),
+            suite_digest: "d".into(),
+            shard: shard.map(String::from),
+            suite_runs: 5,
+            runs,
+        }
     }
 
     #[test]
     fn merged_shards_equal_the_whole_suite() {
-        let parts = vec![("a".to_string(), results(&[0, 3], Some("1/3"))), ("b".into(), results(&[1, 4], Some("2/3"))), ("c".into(), results(&[2], Some("3/3")))];
+        let parts = vec![
+            ("a".to_string(), results(&[0, 3], Some("1/3"))),
+            ("b".into(), results(&[1, 4], Some("2/3"))),
+            ("c".into(), results(&[2], Some("3/3"))),
+        ];
         let merged = merge(&parts).unwrap();
         assert_eq!(merged.to_json(), results(&[0, 1, 2, 3, 4], None).to_json());
         assert_eq!(junit(&merged, false), junit(&results(&[0, 1, 2, 3, 4], None), false));
@@ -310,6 +370,11 @@ mod tests {
         r.runs[0].findings = vec![Finding { regression: true, message: "contacts robot_static: 0 -> 2".into() }];
         let x = junit(&r, false);
         assert!(x.contains("<testsuite name=\"nightly\" tests=\"1\" failures=\"1\" time=\"0.000\">"), "{x}");
-        assert!(x.contains("<failure message=\"contacts robot_static: 0 -&gt; 2\">contacts robot_static: 0 -&gt; 2</failure>"), "{x}");
+        assert!(
+            x.contains(
+                "<failure message=\"contacts robot_static: 0 -&gt; 2\">contacts robot_static: 0 -&gt; 2</failure>"
+            ),
+            "{x}"
+        );
     }
 }

@@ -51,6 +51,8 @@ pub const OPTION_KEYS: &[&str] = &[
     "randomness",
     "margin",
     "warm_start",
+    "max_wait",
+    "retries",
     "grid_resolution",
     "max_cells",
     "substeps",
@@ -84,22 +86,38 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
     let mut runs = Vec::new();
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     if raw.run.is_empty() {
-        problems.push(Problem { position: None, entry: "run".into(), message: "no runs: add at least one [[run]] entry".into() });
+        problems.push(Problem {
+            position: None,
+            entry: "run".into(),
+            message: "no runs: add at least one [[run]] entry".into(),
+        });
     }
     for (i, e) in raw.run.iter().enumerate() {
         let entry = format!("run[{i}]");
         let Some(planner) = PlannerKind::from_name(&e.planner) else {
             let known: Vec<&str> = PlannerKind::ALL.iter().map(|p| p.name()).collect();
-            problems.push(Problem { position: None, entry: format!("{entry}.planner"), message: format!("unknown planner {:?}; use one of {}", e.planner, known.join(", ")) });
+            problems.push(Problem {
+                position: None,
+                entry: format!("{entry}.planner"),
+                message: format!("unknown planner {:?}; use one of {}", e.planner, known.join(", ")),
+            });
             continue;
         };
         for key in e.options.keys() {
             if !OPTION_KEYS.contains(&key.as_str()) {
-                problems.push(Problem { position: None, entry: format!("{entry}.options.{key}"), message: format!("unknown option; the options are {}", OPTION_KEYS.join(", ")) });
+                problems.push(Problem {
+                    position: None,
+                    entry: format!("{entry}.options.{key}"),
+                    message: format!("unknown option; the options are {}", OPTION_KEYS.join(", ")),
+                });
             }
         }
         if e.seeds.is_empty() {
-            problems.push(Problem { position: None, entry: format!("{entry}.seeds"), message: "is empty; give at least one seed".into() });
+            problems.push(Problem {
+                position: None,
+                entry: format!("{entry}.seeds"),
+                message: "is empty; give at least one seed".into(),
+            });
         }
         let stem = e.name.clone().unwrap_or_else(|| {
             let file = e.scenario.rsplit('/').next().unwrap_or(&e.scenario);
@@ -108,9 +126,20 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
         for &seed in &e.seeds {
             let id = format!("{stem}-{}-s{seed}", planner.name());
             if let Some(first) = seen.insert(id.clone(), i) {
-                problems.push(Problem { position: None, entry: entry.clone(), message: format!("run {id} is also made by run[{first}]; give one of them a different `name`") });
+                problems.push(Problem {
+                    position: None,
+                    entry: entry.clone(),
+                    message: format!("run {id} is also made by run[{first}]; give one of them a different `name`"),
+                });
             }
-            runs.push(SuiteRun { index: runs.len(), id, scenario: e.scenario.clone(), planner, seed, options: e.options.clone() });
+            runs.push(SuiteRun {
+                index: runs.len(),
+                id,
+                scenario: e.scenario.clone(),
+                planner,
+                seed,
+                options: e.options.clone(),
+            });
         }
     }
     if problems.is_empty() { Ok(runs) } else { Err(InputError { source: source.into(), problems }) }
@@ -170,12 +199,20 @@ mod tests {
     #[test]
     fn bad_suites_name_the_entry() {
         let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"rrt\"\n", "suite.toml").unwrap_err();
-        assert_eq!(e.to_string(), "suite.toml: 1 problem\n  suite.toml: run[0].planner: unknown planner \"rrt\"; use one of coa, astar");
-        let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"coa\"\noptions = { iteration = 3 }\n", "suite.toml").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "suite.toml: 1 problem\n  suite.toml: run[0].planner: unknown planner \"rrt\"; use one of coa, astar, thetastar, prioritized"
+        );
+        let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"coa\"\noptions = { iteration = 3 }\n", "suite.toml")
+            .unwrap_err();
         assert!(e.to_string().contains("run[0].options.iteration: unknown option"), "{e}");
         let e = parse("[[run]]\nscenario = \"a.toml\"\nplaner = \"coa\"\n", "suite.toml").unwrap_err();
         assert!(e.to_string().contains("suite.toml:3:1: unknown field `planer`"), "{e}");
-        let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"coa\"\n[[run]]\nscenario = \"b/a.toml\"\nplanner = \"coa\"\n", "s").unwrap_err();
+        let e = parse(
+            "[[run]]\nscenario = \"a.toml\"\nplanner = \"coa\"\n[[run]]\nscenario = \"b/a.toml\"\nplanner = \"coa\"\n",
+            "s",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("run[1]: run a-coa-s1 is also made by run[0]"), "{e}");
     }
 
