@@ -26,6 +26,10 @@ pub enum Command {
     Regress(RegressArgs),
     /// Combine the results of `regress --shard` runs into one results file and JUnit file.
     Merge(MergeArgs),
+    /// Many runs of many planners on many scenarios, executed and summarised.
+    Compare(CompareArgs),
+    /// Write a random valid scenario.
+    Gen(GenArgs),
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -217,4 +221,54 @@ pub struct MergeArgs {
     /// Write zeros for the timings in the JUnit file.
     #[arg(long)]
     pub no_timings: bool,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompareFormat {
+    Table,
+    Markdown,
+    Csv,
+    Json,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Scenario files.
+    #[arg(required = true)]
+    pub scenarios: Vec<PathBuf>,
+    /// Planners, each NAME or NAME:key=value,... with the options of `coati run`, e.g.
+    /// coa:warm-start=5 (repeat the option) [default: every planner].
+    #[arg(long = "planner")]
+    pub planners: Vec<String>,
+    /// Runs (seeds) of each stochastic planner; deterministic ones run once.
+    #[arg(long, default_value_t = 30)]
+    pub runs: usize,
+    /// The first seed; runs use consecutive seeds from it.
+    #[arg(long, default_value_t = 1)]
+    pub first_seed: u64,
+    #[arg(long, value_enum, default_value_t = CompareFormat::Table)]
+    pub format: CompareFormat,
+    /// Also draw the figures (paths, distance per robot, convergence) as SVG here.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct GenArgs {
+    #[arg(long)]
+    pub robots: usize,
+    /// Static obstacles (two circles for every rectangle).
+    #[arg(long = "static", default_value_t = 0)]
+    pub statics: usize,
+    /// Dynamic obstacles.
+    #[arg(long = "dynamic", default_value_t = 0)]
+    pub dynamics: usize,
+    /// Side of the square world, map units.
+    #[arg(long, default_value_t = 100.0)]
+    pub world: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the scenario here instead of standard output.
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
 }

@@ -7,6 +7,8 @@
 mod cli;
 mod commands;
 mod files;
+mod plot;
+mod progress;
 mod table;
 
 use clap::Parser;
@@ -21,6 +23,8 @@ fn main() -> ExitCode {
         cli::Command::Run(a) => commands::run::run(a),
         cli::Command::Regress(a) => commands::regress::run(a),
         cli::Command::Merge(a) => commands::regress::merge(a),
+        cli::Command::Compare(a) => commands::compare::run(a),
+        cli::Command::Gen(a) => commands::generate::run(a),
     };
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,

@@ -14,6 +14,7 @@
 
 pub mod astar;
 pub mod coa;
+pub mod generate;
 pub mod geom;
 pub mod grid;
 pub mod objective;

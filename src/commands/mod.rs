@@ -1,6 +1,8 @@
 //! One module per subcommand. Each returns the process's outcome; errors (bad input,
 //! unwritable output) become exit code 2 in `main`.
 
+pub mod compare;
+pub mod generate;
 pub mod plan;
 pub mod regress;
 pub mod run;
@@ -75,4 +77,30 @@ pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
 /// `DIR/<scenario>-<planner>-s<seed>.<ext>`: the name of every output of one run.
 pub fn output_path(dir: &Path, scenario: &Scenario, planner: PlannerKind, seed: u64, ext: &str) -> PathBuf {
     dir.join(format!("{}-{}-s{seed}.{ext}", scenario.name, planner.name()))
+}
+
+/// Planner and simulator options given as `key = value` pairs (a suite entry, a
+/// `compare --planner NAME:key=value,...` spec), read with the command line's own parser:
+/// the same names, defaults and checks as `coati run`.
+pub fn options_from_pairs(
+    planner: PlannerKind,
+    seed: u64,
+    pairs: &[(String, String)],
+) -> Result<(PlanRequest, coati_sim::SimOptions)> {
+    #[derive(clap::Parser, Debug)]
+    #[command(no_binary_name = true)]
+    struct Pairs {
+        #[command(flatten)]
+        planner: PlannerOpts,
+        #[command(flatten)]
+        sim: crate::cli::SimOpts,
+    }
+    let mut argv = vec!["--seed".to_string(), seed.to_string()];
+    for (k, v) in pairs {
+        argv.push(format!("--{}", k.replace('_', "-")));
+        argv.push(v.clone());
+    }
+    let o = <Pairs as clap::Parser>::try_parse_from(&argv)
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("").trim_start_matches("error: ")))?;
+    Ok((request(planner, &o.planner)?, sim::sim_options(&o.sim)?))
 }

@@ -6,36 +6,22 @@
 //! are only ever written by `--bless`, each atomically.
 
 use super::Outcome;
-use super::request;
-use super::sim::{execute, sim_options};
-use crate::cli::{MergeArgs, PlannerOpts, RegressArgs, SimOpts};
+use super::options_from_pairs;
+use super::sim::execute;
+use crate::cli::{MergeArgs, RegressArgs};
 use crate::files;
+use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow, bail};
-use clap::Parser;
 use coati_planner::{PlanRequest, Scenario};
 use coati_sim::SimOptions;
 use coati_validate::Report;
 use coati_validate::regress::{self, Results, RunResult, Status};
 use coati_validate::report::digest;
 use coati_validate::suite::{self, Shard, SuiteRun};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// A suite entry's options, read with the command line's own parser: the same names,
-/// defaults and checks as `coati run`.
-#[derive(Parser, Debug)]
-#[command(no_binary_name = true)]
-struct EntryOpts {
-    #[command(flatten)]
-    planner: PlannerOpts,
-    #[command(flatten)]
-    sim: SimOpts,
-}
 
 /// One run, ready to go: every input loaded and checked.
 struct Prepared {
@@ -48,17 +34,18 @@ struct Prepared {
 }
 
 fn entry_options(run: &SuiteRun) -> Result<(PlanRequest, SimOptions)> {
-    let mut argv = vec!["--seed".to_string(), run.seed.to_string()];
-    for (k, v) in &run.options {
-        argv.push(format!("--{}", k.replace('_', "-")));
-        argv.push(match v {
-            toml::Value::String(s) => s.clone(),
-            other => other.to_string(),
-        });
-    }
-    let o = EntryOpts::try_parse_from(&argv)
-        .map_err(|e| anyhow!("{}", e.to_string().lines().next().unwrap_or("").trim_start_matches("error: ")))?;
-    Ok((request(run.planner, &o.planner)?, sim_options(&o.sim)?))
+    let pairs: Vec<(String, String)> = run
+        .options
+        .iter()
+        .map(|(k, v)| {
+            let v = match v {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            };
+            (k.clone(), v)
+        })
+        .collect();
+    options_from_pairs(run.planner, run.seed, &pairs)
 }
 
 pub fn run(args: &RegressArgs) -> Result<Outcome> {
@@ -109,7 +96,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         .par_iter()
         .map(|p| {
             let r = execute_one(p, &scenarios[p.scenario], args);
-            progress.done(&p.run.id, r.as_ref().map(|x| x.status).ok());
+            progress.done(&p.run.id, r.as_ref().map(|x| status_name(x.status)).unwrap_or("error"));
             r
         })
         .collect();
@@ -204,44 +191,6 @@ fn status_name(s: Status) -> &'static str {
         Status::Pass => "pass",
         Status::Improved => "improved",
         Status::Regressed => "REGRESSED",
-    }
-}
-
-/// A progress bar on a terminal, a plain line per finished run otherwise.
-struct Progress {
-    bar: Option<ProgressBar>,
-    done: AtomicUsize,
-    total: usize,
-}
-
-impl Progress {
-    fn new(total: usize) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let b = ProgressBar::new(total as u64);
-            if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {msg}") {
-                b.set_style(style);
-            }
-            b
-        });
-        Progress { bar, done: AtomicUsize::new(0), total }
-    }
-
-    fn done(&self, id: &str, status: Option<Status>) {
-        let n = self.done.fetch_add(1, Ordering::SeqCst) + 1;
-        let what = status.map(status_name).unwrap_or("error");
-        match &self.bar {
-            Some(b) => {
-                b.set_message(format!("{id} {what}"));
-                b.inc(1);
-            }
-            None => eprintln!("[{n}/{}] {id} {what}", self.total),
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
     }
 }
 

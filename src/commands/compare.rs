@@ -1,0 +1,326 @@
+//! `coati compare`: many runs of many planners on many scenarios, each executed in
+//! physics, summarised per scenario and planner.
+//!
+//! A stochastic planner runs once per seed (30 by default, the metaheuristic literature's
+//! convention), a deterministic one once. A planner is given as `NAME` or
+//! `NAME:key=value,key=value` with the options of `coati run` (`coa:warm-start=5`), so
+//! variants of one planner can stand side by side.
+
+use super::options_from_pairs;
+use super::sim::execute;
+use crate::cli::{CompareArgs, CompareFormat};
+use crate::files;
+use crate::plot;
+use crate::progress::Progress;
+use crate::table::fixed;
+use anyhow::{Result, anyhow, bail};
+use coati_planner::tangent::{Bounds, bounds};
+use coati_planner::{Plan, PlanRequest, PlannerKind, Scenario};
+use coati_sim::SimOptions;
+use coati_validate::Report;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// A planner with its options, as named on the command line.
+pub struct Spec {
+    pub label: String,
+    pub kind: PlannerKind,
+    pairs: Vec<(String, String)>,
+}
+
+impl Spec {
+    pub fn parse(s: &str) -> Result<Spec> {
+        let (name, rest) = s.split_once(':').unwrap_or((s, ""));
+        let kind = PlannerKind::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = PlannerKind::ALL.iter().map(|p| p.name()).collect();
+            anyhow!(
+                "--planner {s:?}: unknown planner {name:?}; use one of {} (optionally NAME:key=value,...)",
+                known.join(", ")
+            )
+        })?;
+        let mut pairs = Vec::new();
+        for kv in rest.split(',').filter(|x| !x.is_empty()) {
+            let (k, v) = kv.split_once('=').ok_or_else(|| anyhow!("--planner {s:?}: {kv:?} is not key=value"))?;
+            pairs.push((k.trim().to_string(), v.trim().to_string()));
+        }
+        Ok(Spec { label: s.to_string(), kind, pairs })
+    }
+
+    fn request(&self, seed: u64) -> Result<(PlanRequest, SimOptions)> {
+        options_from_pairs(self.kind, seed, &self.pairs).map_err(|e| anyhow!("--planner {:?}: {e}", self.label))
+    }
+}
+
+/// One executed run.
+pub struct RunOutcome {
+    pub seed: u64,
+    pub plan: Plan,
+    pub report: Report,
+}
+
+/// The summary of one scenario and planner over its runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub scenario: String,
+    pub planner: String,
+    pub runs: usize,
+    pub seeds: Vec<u64>,
+    pub distance_mean: f64,
+    pub distance_std: f64,
+    pub distance_best: f64,
+    pub distance_worst: f64,
+    /// Mean gap to the shortest-paths bound, percent; `None` when the bound does not exist.
+    pub gap_percent: Option<f64>,
+    /// Mean over the runs where every robot arrived.
+    pub makespan_mean: Option<f64>,
+    pub arrival_steps_mean: f64,
+    /// Contact episodes per run, by kind.
+    pub contacts_mean: [f64; 4],
+    /// Share of runs with no contact, margins kept and every robot arrived.
+    pub clean_share: f64,
+    /// Smallest clearance to anything (robots, static, dynamic) over all runs.
+    pub min_clearance: Option<f64>,
+    pub plan_ms_mean: f64,
+}
+
+pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    let names: Vec<String> = if args.planners.is_empty() {
+        PlannerKind::ALL.iter().map(|p| p.name().to_string()).collect()
+    } else {
+        args.planners.clone()
+    };
+    let specs = names.iter().map(|s| Spec::parse(s)).collect::<Result<Vec<_>>>()?;
+    let scenarios = args.scenarios.iter().map(|p| files::load_scenario(p)).collect::<Result<Vec<_>>>()?;
+    // Every option checked before the first run.
+    let mut tasks = Vec::new();
+    for (si, _) in scenarios.iter().enumerate() {
+        for (pi, spec) in specs.iter().enumerate() {
+            let runs = if spec.kind.is_stochastic() { args.runs } else { 1 };
+            for k in 0..runs {
+                let seed = args.first_seed + k as u64;
+                let (req, sim) = spec.request(seed)?;
+                tasks.push((si, pi, seed, req, sim));
+            }
+        }
+    }
+    let progress = Progress::new(tasks.len());
+    let outcomes: Vec<Result<RunOutcome>> = tasks
+        .par_iter()
+        .map(|(si, pi, seed, req, sim)| {
+            let sc = &scenarios[*si];
+            let id = format!("{} {} s{seed}", sc.name, specs[*pi].label);
+            let r = one_run(sc, req, sim, *seed).map_err(|e| anyhow!("{id}: {e:#}"));
+            progress.done(
+                &id,
+                r.as_ref().map(|o| if o.report.verdict.clean() { "clean" } else { "violation" }).unwrap_or("error"),
+            );
+            r
+        })
+        .collect();
+    progress.finish();
+    let mut results: Vec<Vec<Vec<RunOutcome>>> =
+        scenarios.iter().map(|_| specs.iter().map(|_| Vec::new()).collect()).collect();
+    for ((si, pi, ..), o) in tasks.iter().zip(outcomes) {
+        results[*si][*pi].push(o?);
+    }
+    let mut rows = Vec::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        let b = bounds(sc);
+        for (pi, spec) in specs.iter().enumerate() {
+            rows.push(summarise(sc, &b, &spec.label, &results[si][pi]));
+        }
+        if let Some(dir) = &args.plot {
+            files::ensure_dir(dir)?;
+            let per: Vec<(&str, &[RunOutcome])> =
+                specs.iter().zip(&results[si]).map(|(s, r)| (s.label.as_str(), r.as_slice())).collect();
+            for (path, svg) in plot::figures(sc, &per)? {
+                files::write_atomic(&dir.join(path), svg.as_bytes())?;
+            }
+        }
+    }
+    let out = match args.format {
+        CompareFormat::Table => table(&scenarios, &rows),
+        CompareFormat::Markdown => markdown(&rows),
+        CompareFormat::Csv => csv(&rows),
+        CompareFormat::Json => serde_json::to_string_pretty(&rows).map_err(|e| anyhow!("{e}"))? + "\n",
+    };
+    print!("{out}");
+    if let Some(dir) = &args.plot {
+        eprintln!("figures written to {}", dir.display());
+    }
+    Ok(super::Outcome::Clean)
+}
+
+fn one_run(sc: &Scenario, req: &PlanRequest, sim: &SimOptions, seed: u64) -> Result<RunOutcome> {
+    let started = Instant::now();
+    let plan = coati_planner::plan(sc, req)?;
+    let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+    let json = plan.to_json();
+    let (_, report) = execute(sc, &plan, json.as_bytes(), sim, &mut [], plan_ms)?;
+    Ok(RunOutcome { seed, plan, report })
+}
+
+fn mean(xs: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = xs.collect();
+    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+}
+
+fn summarise(sc: &Scenario, b: &Bounds, label: &str, runs: &[RunOutcome]) -> Row {
+    let d: Vec<f64> = runs.iter().map(|r| r.report.totals.planned_length).collect();
+    let m = mean(d.iter().copied());
+    let var = if d.len() > 1 { d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (d.len() - 1) as f64 } else { 0.0 };
+    let arrived: Vec<f64> = runs.iter().filter_map(|r| r.report.makespan).map(|x| x as f64).collect();
+    let mut contacts = [0.0; 4];
+    for r in runs {
+        for (k, (_, n)) in r.report.contacts.by_kind().iter().enumerate() {
+            contacts[k] += *n as f64 / runs.len() as f64;
+        }
+    }
+    let min_clearance = runs
+        .iter()
+        .flat_map(|r| r.report.min_clearance.by_kind().into_iter().filter_map(|(_, v)| v))
+        .fold(None, |acc: Option<f64>, v| Some(acc.map_or(v, |a| a.min(v))));
+    Row {
+        scenario: sc.name.clone(),
+        planner: label.to_string(),
+        runs: runs.len(),
+        seeds: runs.iter().map(|r| r.seed).collect(),
+        distance_mean: m,
+        distance_std: var.sqrt(),
+        distance_best: d.iter().copied().fold(f64::INFINITY, f64::min),
+        distance_worst: d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        gap_percent: b.shortest.map(|sp| 100.0 * (m - sp) / sp),
+        makespan_mean: (arrived.len() == runs.len()).then(|| mean(arrived.iter().copied())),
+        arrival_steps_mean: mean(runs.iter().map(|r| r.report.totals.arrival_steps as f64)),
+        contacts_mean: contacts,
+        clean_share: runs.iter().filter(|r| r.report.verdict.clean()).count() as f64 / runs.len() as f64,
+        min_clearance,
+        plan_ms_mean: mean(runs.iter().map(|r| r.report.timing_ms.plan)),
+    }
+}
+
+/// `1-30` for a run of consecutive seeds, the list otherwise.
+fn seeds_text(seeds: &[u64]) -> String {
+    match seeds {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [first, .., last] if seeds.windows(2).all(|w| w[1] == w[0] + 1) => format!("{first}-{last}"),
+        _ => seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(" "),
+    }
+}
+
+const HEADERS: [&str; 14] = [
+    "scenario",
+    "planner",
+    "runs",
+    "seeds",
+    "distance mean",
+    "std",
+    "best",
+    "worst",
+    "gap %",
+    "makespan",
+    "arrival steps",
+    "contacts r/s/d/w",
+    "clean",
+    "min clearance",
+];
+
+fn cells(r: &Row) -> Vec<String> {
+    let c = r.contacts_mean;
+    vec![
+        r.scenario.clone(),
+        r.planner.clone(),
+        r.runs.to_string(),
+        seeds_text(&r.seeds),
+        fixed(r.distance_mean, 2),
+        fixed(r.distance_std, 2),
+        fixed(r.distance_best, 2),
+        fixed(r.distance_worst, 2),
+        r.gap_percent.map(|g| fixed(g, 2)).unwrap_or_else(|| "-".into()),
+        r.makespan_mean.map(|m| fixed(m, 1)).unwrap_or_else(|| "not all arrived".into()),
+        fixed(r.arrival_steps_mean, 1),
+        format!("{}/{}/{}/{}", fixed(c[0], 1), fixed(c[1], 1), fixed(c[2], 1), fixed(c[3], 1)),
+        format!("{}%", fixed(100.0 * r.clean_share, 0)),
+        r.min_clearance.map(|m| fixed(m, 3)).unwrap_or_else(|| "-".into()),
+    ]
+}
+
+fn table(scenarios: &[Scenario], rows: &[Row]) -> String {
+    let mut all: Vec<Vec<String>> = vec![HEADERS.iter().map(|s| s.to_string()).collect()];
+    all.extend(rows.iter().map(cells));
+    let widths: Vec<usize> = (0..HEADERS.len()).map(|c| all.iter().map(|r| r[c].len()).max().unwrap_or(0)).collect();
+    let mut out = String::new();
+    for (i, r) in all.iter().enumerate() {
+        let line: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(c, (s, w))| if c < 2 { format!("{s:<w$}") } else { format!("{s:>w$}") })
+            .collect();
+        out.push_str(line.join("  ").trim_end());
+        out.push('\n');
+        if i == 0 {
+            out.push_str(&"-".repeat(widths.iter().sum::<usize>() + 2 * (widths.len() - 1)));
+            out.push('\n');
+        }
+    }
+    for sc in scenarios {
+        let b = bounds(sc);
+        out.push_str(&format!(
+            "{}: lower bounds {} (straight lines), {} (shortest paths among the inflated static obstacles)\n",
+            sc.name,
+            fixed(b.straight, 2),
+            b.shortest.map(|x| fixed(x, 2)).unwrap_or_else(|| "none".into())
+        ));
+    }
+    out.push_str(
+        "contacts: episodes per run, robot-robot/static/dynamic/wall; clean: no contact, margins kept, all arrived\n",
+    );
+    out
+}
+
+fn markdown(rows: &[Row]) -> String {
+    let mut out =
+        format!("| {} |\n|{}|\n", HEADERS.join(" | "), HEADERS.iter().map(|_| "---").collect::<Vec<_>>().join("|"));
+    for r in rows {
+        out.push_str(&format!("| {} |\n", cells(r).join(" | ")));
+    }
+    out
+}
+
+fn csv(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "scenario,planner,runs,seeds,distance_mean,distance_std,distance_best,distance_worst,gap_percent,makespan_mean,arrival_steps_mean,contacts_robot_robot,contacts_robot_static,contacts_robot_dynamic,contacts_robot_wall,clean_share,min_clearance,plan_ms_mean\n",
+    );
+    let opt = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
+    for r in rows {
+        let c = r.contacts_mean;
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.scenario,
+            r.planner.replace(',', ";"),
+            r.runs,
+            seeds_text(&r.seeds),
+            r.distance_mean,
+            r.distance_std,
+            r.distance_best,
+            r.distance_worst,
+            opt(r.gap_percent),
+            opt(r.makespan_mean),
+            r.arrival_steps_mean,
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            r.clean_share,
+            opt(r.min_clearance),
+            r.plan_ms_mean
+        ));
+    }
+    out
+}
