@@ -128,6 +128,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     println!("results written to {}", results_path.display());
 
     if args.bless {
+        files::ensure_dir(&args.baseline)?;
         for (p, r) in prepared.iter().zip(&results.runs) {
             files::write_atomic(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?;
         }

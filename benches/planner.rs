@@ -1,0 +1,118 @@
+//! Planning cost: objective evaluations per second (both objectives, seed12 and
+//! akay2023-s2), whole COA runs with the paper's settings (30 × 1000) on seed12, and the
+//! grid, any-angle and prioritized planners on the bundled scenarios.
+//!
+//! `cargo bench --bench planner`. Files are parsed outside the timed loops, and every
+//! benchmark checks its answer, so a fast wrong result cannot pass.
+
+use coati_planner::coa::{CoaOptions, Randomness};
+use coati_planner::objective::Scratch;
+use coati_planner::{Evaluator, ObjectiveKind, ObjectiveSettings, PlanRequest, PlannerKind, Scenario, Vec2};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
+
+fn load(name: &str) -> Scenario {
+    let file = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}"));
+    Scenario::parse(&text, &file).unwrap_or_else(|e| panic!("{e}")).scenario
+}
+
+/// A team of 10 waypoints per robot, evenly spaced on each start–goal segment with a
+/// deterministic wiggle, like a member of the line-initialised population.
+fn team(sc: &Scenario, n: usize) -> Vec<Vec2> {
+    let mut out = Vec::new();
+    for (i, r) in sc.robots.iter().enumerate() {
+        for k in 0..n {
+            let s = k as f64 / (n - 1) as f64;
+            let wiggle = if k == 0 || k == n - 1 { 0.0 } else { ((i * 7 + k * 3) % 5) as f64 - 2.0 };
+            out.push(r.start.lerp(r.goal, s) + Vec2::new(wiggle, -wiggle));
+        }
+    }
+    out
+}
+
+fn evaluations(c: &mut Criterion) {
+    let mut g = c.benchmark_group("objective");
+    g.sample_size(20).measurement_time(Duration::from_secs(3)).throughput(Throughput::Elements(1));
+    for name in ["seed12", "akay2023-s2"] {
+        let sc = load(name);
+        let t = team(&sc, 10);
+        for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(coati_planner::DEFAULT_SOUND_MARGIN)] {
+            let ev = Evaluator::new(&sc, 10, settings);
+            let mut scratch = Scratch::default();
+            let expected = ev.evaluate(&t, &mut scratch).total;
+            assert!(expected.is_finite() && expected > 0.0);
+            g.bench_function(format!("{name}/{}", settings.kind.name()), |b| {
+                b.iter(|| {
+                    let f = ev.evaluate(black_box(&t), &mut scratch).total;
+                    assert_eq!(f, expected);
+                    f
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn coa_runs(c: &mut Criterion) {
+    let sc = load("seed12");
+    let mut g = c.benchmark_group("coa_30x1000");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    for kind in [ObjectiveKind::Paper, ObjectiveKind::Sound] {
+        let settings = if kind == ObjectiveKind::Paper {
+            ObjectiveSettings::paper()
+        } else {
+            ObjectiveSettings::sound(coati_planner::DEFAULT_SOUND_MARGIN)
+        };
+        let opts = CoaOptions { randomness: Randomness::default_for(kind), ..CoaOptions::default() };
+        let ev = Evaluator::new(&sc, opts.waypoints, settings);
+        let expected = coati_planner::coa::run(&sc, &ev, &opts, 1).objective.total;
+        g.bench_function(format!("seed12/{}", kind.name()), |b| {
+            b.iter(|| {
+                let r = coati_planner::coa::run(&sc, &ev, &opts, 1);
+                assert_eq!(r.objective.total, expected, "same seed, same result");
+                r.objective.total
+            })
+        });
+    }
+    g.finish();
+}
+
+fn other_planners(c: &mut Criterion) {
+    let mut g = c.benchmark_group("planners");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for (name, kind) in [
+        ("akay2023-s2", PlannerKind::Astar),
+        ("akay2023-s2", PlannerKind::Thetastar),
+        ("seed12", PlannerKind::Astar),
+        ("seed12", PlannerKind::Thetastar),
+        ("seed12", PlannerKind::Prioritized),
+        ("akay2023-s2", PlannerKind::Prioritized),
+    ] {
+        let sc = load(name);
+        let req = PlanRequest::new(kind, 1);
+        let expected = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}")).to_json();
+        g.bench_function(format!("{name}/{}", kind.name()), |b| {
+            b.iter(|| {
+                let p = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}"));
+                assert_eq!(p.robots.len(), sc.robots.len());
+                p
+            })
+        });
+        // The answer does not change between iterations either.
+        assert_eq!(coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}")).to_json(), expected);
+    }
+    let sc = load("akay2023-s2");
+    g.bench_function("akay2023-s2/bounds", |b| {
+        b.iter(|| {
+            let bd = coati_planner::tangent::bounds(&sc);
+            assert!(bd.shortest.is_some());
+            bd
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, evaluations, coa_runs, other_planners);
+criterion_main!(benches);
