@@ -108,6 +108,9 @@ pub struct PlannerOpts {
     /// Grid planners: map units per cell.
     #[arg(long, default_value_t = 1.0)]
     pub grid_resolution: f64,
+    /// The memory COA may plan to use, MB.
+    #[arg(long, default_value_t = 4096)]
+    pub max_memory: u64,
     /// Grid planners: the most grid nodes a search may allocate.
     #[arg(long, default_value_t = 16_000_000)]
     pub max_cells: usize,

@@ -35,18 +35,47 @@ pub fn load_plan(path: &Path, scenario: &Scenario) -> Result<Plan> {
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced,
 /// then renamed over the final name. On any failure the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    stage(path, bytes)?.commit()
+}
+
+/// A file written under its temporary name, waiting to be renamed to its final one.
+/// Dropping it without [`Staged::commit`] removes it.
+pub struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+    done: bool,
+}
+
+/// Writes `bytes` under the temporary name of `path` (flushed and synced), to be committed
+/// later: writing several files first and renaming them all at the end keeps a set of
+/// files (the baselines) whole when something fails or an interrupt arrives in between.
+pub fn stage(path: &Path, bytes: &[u8]) -> Result<Staged> {
     let tmp = temp_path(path);
+    let staged = Staged { tmp: tmp.clone(), path: path.to_path_buf(), done: false };
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        f.sync_all()
     })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(anyhow!("{}: cannot write: {e}", path.display()));
+    result.map_err(|e| anyhow!("{}: cannot write: {e}", path.display()))?;
+    Ok(staged)
+}
+
+impl Staged {
+    /// Renames the file to its final name.
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| anyhow!("{}: cannot write: {e}", self.path.display()))?;
+        self.done = true;
+        Ok(())
     }
-    Ok(())
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// The temporary name used while `path` is being written: hidden, in the same directory

@@ -2,7 +2,7 @@
 //! and writes the results. The work itself is done by the library crates.
 //!
 //! Exit codes: 0 done and clean, 1 a gate found a violation, 2 bad input, bad usage or an
-//! output that could not be written.
+//! output that could not be written, 130 interrupted.
 
 mod cli;
 mod commands;
@@ -29,6 +29,10 @@ fn main() -> ExitCode {
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,
         Ok(Outcome::Violation) => ExitCode::from(1),
+        Ok(Outcome::Interrupted(what)) => {
+            eprintln!("coati: {what}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)

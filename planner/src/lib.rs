@@ -50,6 +50,10 @@ pub enum PlanError {
     NoFreeCell { robot: String, which: &'static str, point: [f64; 2], resolution: f64 },
     #[error("{option}: {message}")]
     Option { option: String, message: String },
+    #[error(
+        "COA would need about {needed_mb} MB ({population} members of {robots} robots x {waypoints} waypoints, and the sampled trajectories), more than --max-memory {limit_mb} MB; lower --population or --waypoints, or raise --max-memory"
+    )]
+    Memory { needed_mb: u64, population: usize, robots: usize, waypoints: usize, limit_mb: u64 },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -98,6 +102,8 @@ pub struct PlanRequest {
     pub warm_start: usize,
     pub grid: grid::GridOptions,
     pub prioritized: prioritized::PrioritizedOptions,
+    /// The memory a planner may plan to use, MB (checked before it allocates).
+    pub max_memory_mb: u64,
 }
 
 impl PlanRequest {
@@ -110,6 +116,7 @@ impl PlanRequest {
             warm_start: 0,
             grid: grid::GridOptions::default(),
             prioritized: prioritized::PrioritizedOptions::default(),
+            max_memory_mb: 4096,
         }
     }
 }
@@ -135,6 +142,16 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
                 return Err(PlanError::Option {
                     option: "--population".into(),
                     message: format!("must be at least 2, got {}", c.population),
+                });
+            }
+            let needed_mb = coa_memory_mb(scenario, c, rayon::current_num_threads());
+            if needed_mb > req.max_memory_mb {
+                return Err(PlanError::Memory {
+                    needed_mb,
+                    population: c.population,
+                    robots: scenario.robots.len(),
+                    waypoints: c.waypoints,
+                    limit_mb: req.max_memory_mb,
                 });
             }
             let evaluator = Evaluator::new(scenario, c.waypoints, req.objective);
@@ -235,4 +252,21 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
         objective,
         convergence,
     })
+}
+
+/// What COA will allocate, MB, rounded up: three teams per member (current, candidate,
+/// ground iguana) and, per thread, the sound objective's samples of the longest trajectory
+/// the world allows (every segment a diagonal, at cruise speed, stopping at each waypoint).
+pub fn coa_memory_mb(scenario: &Scenario, c: &coa::CoaOptions, threads: usize) -> u64 {
+    let (m, n) = (scenario.robots.len() as f64, c.waypoints as f64);
+    let team = m * n * 16.0;
+    let slowest =
+        scenario.robots.iter().map(|r| r.params).fold(f64::INFINITY, |a, p| a.min(p.max_speed.min(p.max_accel)));
+    let cruise = timing::TimingModel::DEFAULT.cruise_fraction * slowest;
+    let horizon =
+        (n - 1.0) * (scenario.world.size().norm() / cruise + 2.0 / timing::TimingModel::DEFAULT.accel_fraction);
+    let samples = horizon / ObjectiveSettings::paper().sample_dt + 1.0;
+    let scratch = m * samples * 16.0 * 1.1;
+    let bytes = c.population as f64 * 3.0 * team + threads as f64 * scratch;
+    (bytes / 1e6).ceil() as u64
 }

@@ -22,6 +22,8 @@ pub mod trace;
 mod world;
 
 #[cfg(test)]
+mod robustness;
+#[cfg(test)]
 mod tests;
 
 pub use controller::{Controller, Target};
@@ -72,10 +74,16 @@ impl Default for SimOptions {
 pub const MIN_MAX_STEPS: u64 = 50;
 
 /// Three times the longest nominal arrival (the last reference trajectory's end, rounded
-/// up to a step), and at least [`MIN_MAX_STEPS`].
-pub fn default_max_steps<'a>(trajectories: impl IntoIterator<Item = &'a Trajectory>) -> u64 {
+/// up to a step), and at least [`MIN_MAX_STEPS`]; never before the last dynamic obstacle
+/// (arriving at `dynamic_end`) has stopped, so a robot it hits after arriving is seen.
+pub fn default_max_steps<'a>(trajectories: impl IntoIterator<Item = &'a Trajectory>, dynamic_end: f64) -> u64 {
     let longest = trajectories.into_iter().map(Trajectory::end_time).fold(0.0, f64::max);
-    (longest.ceil() as u64).saturating_mul(3).max(MIN_MAX_STEPS)
+    (longest.ceil() as u64).saturating_mul(3).max(MIN_MAX_STEPS).max(dynamic_end.ceil() as u64 + 1)
+}
+
+/// When the last dynamic obstacle reaches its goal and stops.
+fn dynamic_end(scenario: &Scenario) -> f64 {
+    scenario.dynamic_obstacles.iter().map(|d| d.arrival_time()).fold(0.0, f64::max)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -245,7 +253,9 @@ impl<'a> Run<'a> {
                 margins: [None, None, None],
             });
         }
-        let max_steps = opts.max_steps.unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory)));
+        let max_steps = opts
+            .max_steps
+            .unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory), dynamic_end(scenario)));
         Run {
             scenario,
             opts: *opts,
@@ -286,7 +296,7 @@ impl<'a> Run<'a> {
     }
 
     /// Steps from time `step - 1` to `step`. Returns the record and whether the run is
-    /// finished (every robot arrived and at rest).
+    /// finished (every robot arrived and at rest, every dynamic obstacle stopped).
     fn step(&mut self, step: u64) -> (StepRecord, bool) {
         let n = self.opts.substeps as u64;
         let dt = 1.0 / n as f64;
@@ -462,11 +472,14 @@ impl<'a> Run<'a> {
             nearest.push(others);
         }
 
-        let finished = self
-            .robots
-            .iter()
-            .zip(&states)
-            .all(|(r, s)| r.arrival_step.is_some() && s.velocity.norm() < self.opts.rest_speed);
+        // Everything has come to rest: the robots, and the scripted obstacles, which could
+        // still hit a robot parked at its goal.
+        let finished = step as f64 >= dynamic_end(self.scenario)
+            && self
+                .robots
+                .iter()
+                .zip(&states)
+                .all(|(r, s)| r.arrival_step.is_some() && s.velocity.norm() < self.opts.rest_speed);
         let last = finished || step >= self.max_steps;
 
         // Separations that can no longer be undone (or the run is over).

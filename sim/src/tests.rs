@@ -444,7 +444,8 @@ fn a_robot_against_a_wall_is_a_wall_contact_and_the_run_stops_at_rest() {
     // A wall is not held to d_safe.
     assert!(s.margin_episodes.is_empty(), "{:?}", s.margin_episodes);
     assert!(
-        s.steps_simulated < default_max_steps(&[Trajectory::for_plan(&straight(&sc).robots[0], &sc.robots[0].params)])
+        s.steps_simulated
+            < default_max_steps(&[Trajectory::for_plan(&straight(&sc).robots[0], &sc.robots[0].params)], 0.0)
     );
 }
 

@@ -15,12 +15,14 @@ use coati_planner::{ObjectiveSettings, PlanRequest, PlannerKind, Scenario};
 use std::path::{Path, PathBuf};
 
 /// What a finished command tells the shell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Outcome {
     /// Exit 0: done, nothing to report.
     Clean,
     /// Exit 1: a gate found a violation (or a regression).
     Violation,
+    /// Exit 130: stopped by an interrupt (Ctrl-C), with what was and was not written.
+    Interrupted(String),
 }
 
 pub fn planner_kind(p: PlannerName) -> PlannerKind {
@@ -69,6 +71,7 @@ pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
         Some(RandomnessName::PerCoati) => Randomness::PerCoati,
         None => Randomness::default_for(req.objective.kind),
     };
+    req.max_memory_mb = o.max_memory;
     req.grid.resolution = o.grid_resolution;
     req.grid.max_cells = o.max_cells;
     Ok(req)

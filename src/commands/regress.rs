@@ -21,6 +21,8 @@ use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// One run, ready to go: every input loaded and checked.
@@ -90,19 +92,33 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     }
     files::ensure_dir(&args.out)?;
 
-    // The runs, in parallel; results keep suite order.
+    // The runs, in parallel; results keep suite order. An interrupt lets the runs under
+    // way finish, starts no other, and writes no results, JUnit file or baseline.
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     let progress = Progress::new(prepared.len());
-    let outcomes: Vec<Result<RunResult>> = prepared
+    let outcomes: Vec<Option<Result<RunResult>>> = prepared
         .par_iter()
         .map(|p| {
+            if interrupted.load(Ordering::SeqCst) {
+                return None;
+            }
             let r = execute_one(p, &scenarios[p.scenario], args);
             progress.done(&p.run.id, r.as_ref().map(|x| status_name(x.status)).unwrap_or("error"));
-            r
+            Some(r)
         })
         .collect();
     progress.finish();
+    if interrupted.load(Ordering::SeqCst) {
+        let done = outcomes.iter().filter(|o| o.is_some()).count();
+        return Ok(Outcome::Interrupted(format!(
+            "interrupted after {done} of {} runs; no results, JUnit file or baseline was written",
+            prepared.len()
+        )));
+    }
     let mut results = Vec::with_capacity(outcomes.len());
-    for o in outcomes {
+    for o in outcomes.into_iter().flatten() {
         results.push(o?);
     }
     let results = Results {
@@ -128,9 +144,20 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     println!("results written to {}", results_path.display());
 
     if args.bless {
+        // Every baseline is written under its temporary name first and renamed only when
+        // all are written, so a failure or an interrupt leaves the old set whole.
         files::ensure_dir(&args.baseline)?;
+        let mut staged = Vec::with_capacity(prepared.len());
         for (p, r) in prepared.iter().zip(&results.runs) {
-            files::write_atomic(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?;
+            staged.push(files::stage(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?);
+        }
+        if interrupted.load(Ordering::SeqCst) {
+            return Ok(Outcome::Interrupted(
+                "interrupted before the baselines were renamed into place; they are unchanged".into(),
+            ));
+        }
+        for s in staged {
+            s.commit()?;
         }
         println!("blessed {} baselines in {}", prepared.len(), args.baseline.display());
         return Ok(Outcome::Clean);

@@ -55,6 +55,7 @@ pub const OPTION_KEYS: &[&str] = &[
     "retries",
     "grid_resolution",
     "max_cells",
+    "max_memory",
     "substeps",
     "max_steps",
     "arrival_tolerance",
