@@ -3,5 +3,7 @@
 
 mod cli;
 mod common;
+mod degenerate;
+mod faults;
 mod physics_reports;
 mod regress;

@@ -247,6 +247,7 @@ fn cells(r: &Row) -> Vec<String> {
         format!("{}/{}/{}/{}", fixed(c[0], 1), fixed(c[1], 1), fixed(c[2], 1), fixed(c[3], 1)),
         format!("{}%", fixed(100.0 * r.clean_share, 0)),
         r.min_clearance.map(|m| fixed(m, 3)).unwrap_or_else(|| "-".into()),
+        fixed(r.plan_ms_mean, 1),
     ]
 }
 
