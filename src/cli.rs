@@ -115,6 +115,28 @@ pub struct SimOpts {
     pub arrival_tolerance: f64,
 }
 
+/// Where the Rerun recording of each executed plan goes.
+#[derive(Args, Debug, Clone)]
+pub struct RecordOpts {
+    /// Write the recording here instead of the default name; a directory (existing, or
+    /// ending in /) takes the default names, which `run` needs for more than one planner.
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["no_rrd", "connect"])]
+    pub rrd: Option<PathBuf>,
+    /// Write no recording.
+    #[arg(long, conflicts_with = "connect")]
+    pub no_rrd: bool,
+    /// Stream the recording live to a running Rerun viewer instead of writing a file;
+    /// `--connect=HOST:PORT` (or a rerun+http:// URL) names another viewer.
+    #[arg(
+        long,
+        value_name = "ADDR",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = crate::record::DEFAULT_VIEWER
+    )]
+    pub connect: Option<String>,
+}
+
 #[derive(Args, Debug)]
 pub struct SimArgs {
     /// Scenario file (format v1, TOML).
@@ -130,6 +152,11 @@ pub struct SimArgs {
     /// Write the whole trace (every step) as JSON here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    // The recording goes beside the report (`X.report.json` gives `X.rrd`), without
+    // `--report` to recordings/<scenario>-<planner>-s<seed>.rrd (`external` for a plan
+    // without a planner, no `-s<seed>` for one without a seed).
+    #[command(flatten)]
+    pub record: RecordOpts,
 }
 
 #[derive(Args, Debug)]
@@ -149,4 +176,7 @@ pub struct RunArgs {
     /// Exit 1 when any plan is not clean in physics (contact, margin, not arrived).
     #[arg(long)]
     pub check: bool,
+    // Recordings: OUT/<scenario>-<planner>-s<seed>.rrd, beside the report.
+    #[command(flatten)]
+    pub record: RecordOpts,
 }

@@ -3,12 +3,13 @@
 //! paper could not show.
 
 use super::plan::plan_table;
-use super::sim::{execute, sim_options, verdict_text};
+use super::sim::{destination, execute, rrd_is_dir, sim_options, verdict_text};
 use super::{Outcome, output_path, planner_kind, request};
 use crate::cli::{PlannerName, RunArgs};
 use crate::files;
+use crate::record::Recorder;
 use crate::table::{PaperTable, fixed};
-use anyhow::Result;
+use anyhow::{Result, bail};
 use coati_planner::{Plan, PlannerKind, Scenario};
 use coati_validate::Report;
 use std::time::Instant;
@@ -23,6 +24,16 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let planners: Vec<PlannerKind> =
         if args.planners.is_empty() { vec![PlannerKind::Coa, PlannerKind::Astar] } else { dedup(&args.planners) };
     let sim_opts = sim_options(&args.sim)?;
+    if let Some(p) = &args.record.rrd
+        && planners.len() > 1
+        && !rrd_is_dir(p)
+    {
+        bail!(
+            "--rrd {} names one file, but {} planners are run: give a directory (ending in /) or one --planner",
+            p.display(),
+            planners.len()
+        );
+    }
     files::ensure_dir(&args.out)?;
     let mut results: Vec<(Plan, Report)> = Vec::new();
     for &kind in &planners {
@@ -33,10 +44,23 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         let json = plan.to_json();
         let plan_path = output_path(&args.out, &scenario, kind, req.seed, "plan.json");
         files::write_atomic(&plan_path, json.as_bytes())?;
-        let (_, report) = execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [], plan_ms)?;
+        let rrd = destination(&args.record, output_path(&args.out, &scenario, kind, req.seed, "rrd"))?;
+        let mut recorder = match rrd {
+            Some(d) => Some(Recorder::new(d, &scenario, &plan)?),
+            None => None,
+        };
+        let (_, report) = match recorder.as_mut() {
+            Some(r) => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [r], plan_ms)?,
+            None => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [], plan_ms)?,
+        };
         let report_path = output_path(&args.out, &scenario, kind, req.seed, "report.json");
         files::write_atomic(&report_path, report.to_json().as_bytes())?;
         eprintln!("{}: wrote {} and {}", kind.name(), plan_path.display(), report_path.display());
+        if let Some(r) = recorder {
+            let done = r.destination().done_text();
+            r.close(&report)?;
+            eprintln!("{}: {done}", kind.name());
+        }
         results.push((plan, report));
     }
     print!("{}", comparison(&scenario, &results, args.opts.seed));

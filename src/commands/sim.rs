@@ -1,15 +1,63 @@
 //! `coati sim`: execute a plan from anywhere, print what happened, write the report.
 
 use super::Outcome;
-use crate::cli::{SimArgs, SimOpts};
+use crate::cli::{RecordOpts, SimArgs, SimOpts};
 use crate::files;
+use crate::record::{Destination, Recorder, recording_name};
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
 use coati_planner::{Plan, Scenario};
 use coati_sim::{Observer, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Where the options send the recording of one plan, whose default file is `default`:
+/// `None` for `--no-rrd`. A `--rrd` directory (existing, or ending in a slash) takes the
+/// default file name; directories are created, explicit files' parents are not.
+pub fn destination(o: &RecordOpts, default: PathBuf) -> Result<Option<Destination>> {
+    if let Some(addr) = &o.connect {
+        return Ok(Some(Destination::Viewer(addr.clone())));
+    }
+    if o.no_rrd {
+        return Ok(None);
+    }
+    let path = match &o.rrd {
+        Some(p) if rrd_is_dir(p) => {
+            files::ensure_dir(p)?;
+            p.join(default.file_name().unwrap_or_default())
+        }
+        Some(p) => p.clone(),
+        None => {
+            if let Some(dir) = default.parent().filter(|d| !d.as_os_str().is_empty()) {
+                files::ensure_dir(dir)?;
+            }
+            default
+        }
+    };
+    Ok(Some(Destination::File(path)))
+}
+
+/// `--rrd` names a directory: an existing one, or a path ending in a separator.
+pub fn rrd_is_dir(p: &Path) -> bool {
+    let s = p.as_os_str().to_string_lossy();
+    p.is_dir() || s.ends_with('/') || s.ends_with(std::path::MAIN_SEPARATOR)
+}
+
+/// `coati sim`'s default recording: beside the report (`X.report.json` or `X.json` gives
+/// `X.rrd`), else `recordings/<scenario>-<planner>-s<seed>.rrd`.
+fn default_recording(report: Option<&Path>, scenario: &Scenario, plan: &Plan) -> PathBuf {
+    match report {
+        Some(r) => {
+            let name = r.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let stem = name.strip_suffix(".json").unwrap_or(&name);
+            let stem = stem.strip_suffix(".report").unwrap_or(stem);
+            r.with_file_name(format!("{stem}.rrd"))
+        }
+        None => Path::new("recordings").join(format!("{}.rrd", recording_name(scenario, plan))),
+    }
+}
 
 /// The simulator's options from the command line, checked.
 pub fn sim_options(o: &SimOpts) -> Result<SimOptions> {
@@ -44,10 +92,18 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     let plan = files::load_plan(&args.plan, &scenario)?;
     let bytes = files::read_text(&args.plan)?.into_bytes();
     let opts = sim_options(&args.sim)?;
+    let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
+    let mut recorder = match destination(&args.record, default_rrd)? {
+        Some(d) => Some(Recorder::new(d, &scenario, &plan)?),
+        None => None,
+    };
     let mut collector = TraceCollector::new();
     let mut observers: Vec<&mut dyn Observer> = Vec::new();
     if args.trace.is_some() {
         observers.push(&mut collector);
+    }
+    if let Some(r) = recorder.as_mut() {
+        observers.push(r);
     }
     let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0)?;
     print!("{}", robot_table(&report));
@@ -59,6 +115,11 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
         let json = serde_json::to_string(&collector.into_trace()).map_err(|e| anyhow!("trace: {e}"))?;
         files::write_atomic(path, json.as_bytes())?;
         println!("trace written to {}", path.display());
+    }
+    if let Some(r) = recorder {
+        let done = r.destination().done_text();
+        r.close(&report)?;
+        println!("{done}");
     }
     Ok(if report.verdict.clean() { Outcome::Clean } else { Outcome::Violation })
 }

@@ -1,0 +1,824 @@
+//! Rerun recordings of executed plans: the [`Recorder`] observer.
+//!
+//! One recording per executed plan, on the `step` sequence timeline (one step is one unit
+//! of simulated time, so no second clock is logged). What it holds, by entity path:
+//!
+//! | path | what | when |
+//! | --- | --- | --- |
+//! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
+//! | `world/bounds` | the world's rectangle | static |
+//! | `world/static/<id>` | each static obstacle, exact circle (`Ellipses2D`) or rectangle (`Boxes2D`) | static |
+//! | `world/starts`, `world/goals` | start disks and goal squares, labelled with robot ids | static |
+//! | `world/plans/<robot>` | the planned path (line strip) | static |
+//! | `world/robots/<robot>` | the robot, a disk of its true radius labelled with its id | position every step |
+//! | `world/trails/<robot>/<k>` | the path driven so far, in pieces of [`TRAIL_PIECE`] points | every step it moved |
+//! | `world/dynamic/<id>` | each dynamic obstacle, a disk of its radius | position every step |
+//! | `world/contacts/<n>` | a marker where contact episode `n` (from 1) started | its start step |
+//! | `events/contacts` | one WARN entry per contact episode, an INFO entry at its end | |
+//! | `events/margins` | clearance below d_safe: INFO entries at start and end | |
+//! | `events/arrivals` | INFO entries | |
+//! | `metrics/clearance/<robot>/robot\|static\|dynamic` | clearance to the nearest thing of that kind (absent when there is none) | every step |
+//! | `metrics/clearance/d_safe` | the threshold, as a series | every step |
+//! | `metrics/arrived` | how many robots have arrived | every step |
+//! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
+//!
+//! Each robot has one colour ([`PALETTE`], by scenario order) for its disk, markers, paths
+//! and clearance series. A default blueprint comes with the recording: the map large on
+//! the left, clearance plot, event log and report on the right.
+//!
+//! Per-step data is buffered and sent as columns every [`FILE_FLUSH_STEPS`] steps to a
+//! file, every [`VIEWER_FLUSH_STEPS`] to a live viewer: one log call per entity and flush
+//! instead of one per entity and step keeps the recorder's cost a fraction of the
+//! simulation's, and few chunks keep the file small. Trails are cut into pieces so that the data grows with
+//! the number of steps, not with its square.
+//!
+//! A file is written through a temporary name beside it and renamed when complete (the
+//! stream flushed and dropped, the footer written and synced), so an interrupted run never
+//! leaves a truncated recording under the final name; [`Recorder::close`] reports any
+//! write error with the file's name, and a recorder dropped without it removes its file.
+
+use anyhow::{Context, Result, anyhow};
+use coati_planner::{Plan, Scenario, Shape, Vec2};
+use coati_sim::{ClearanceKind, ContactKind, Event, EventKind, Observer, StepRecord, Summary};
+use coati_validate::Report;
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::components::PlayState;
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView, TextDocumentView,
+    TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+use rerun::external::re_build_info::CrateVersion;
+use rerun::log::LogMsg;
+use rerun::sink::{LogSink, SinkFlushError};
+use rerun::{
+    Boxes2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
+    TextDocument, TextLog, TextLogLevel, TimeColumn, Transform3D,
+};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+/// The application id every recording carries (the viewer keys its blueprints on it).
+pub const APPLICATION_ID: &str = "coati";
+/// The sequence timeline.
+pub const TIMELINE: &str = "step";
+/// Per-step data goes to a file every this many steps (and at the end).
+pub const FILE_FLUSH_STEPS: usize = 256;
+/// Per-step data goes to a live viewer every this many steps (and at the end).
+pub const VIEWER_FLUSH_STEPS: usize = 4;
+/// Points per piece of a trail; consecutive pieces share their end point.
+pub const TRAIL_PIECE: usize = 64;
+/// The address `--connect` uses when none is given.
+pub const DEFAULT_VIEWER: &str = "127.0.0.1:9876";
+
+/// One colour per robot, by scenario order (repeating after the twelfth). None is red,
+/// which marks contacts.
+pub const PALETTE: [[u8; 3]; 12] = [
+    [78, 121, 167],
+    [242, 142, 43],
+    [89, 161, 79],
+    [118, 183, 178],
+    [237, 201, 72],
+    [176, 122, 161],
+    [255, 157, 167],
+    [156, 117, 95],
+    [140, 210, 255],
+    [180, 230, 100],
+    [255, 120, 220],
+    [160, 140, 255],
+];
+const CONTACT: [u8; 3] = [255, 40, 40];
+const STATIC_GREY: [u8; 3] = [175, 175, 175];
+const BOUNDS_GREY: [u8; 3] = [110, 110, 110];
+const DYNAMIC: [u8; 4] = [220, 220, 235, 120];
+/// A robot has moved when it is this far from the last point of its trail (map units).
+const MOVED: f64 = 1e-3;
+/// How long closing waits for a viewer to take the rest of a live stream.
+const VIEWER_FLUSH: Duration = Duration::from_secs(10);
+
+/// The colour of the robot at index `i` in the scenario.
+pub fn robot_color(i: usize) -> Color {
+    let [r, g, b] = PALETTE[i % PALETTE.len()];
+    Color::from_rgb(r, g, b)
+}
+
+/// Where a recording goes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Destination {
+    /// An `.rrd` file.
+    File(PathBuf),
+    /// A running viewer, streamed live over gRPC: `host:port` or a `rerun+http://…/proxy` URL.
+    Viewer(String),
+}
+
+impl Destination {
+    /// What the messages call it.
+    pub fn describe(&self) -> String {
+        match self {
+            Destination::File(p) => p.display().to_string(),
+            Destination::Viewer(a) => format!("the viewer at {}", viewer_url(a)),
+        }
+    }
+
+    /// What to print once it is done.
+    pub fn done_text(&self) -> String {
+        match self {
+            Destination::File(p) => format!("recording written to {}", p.display()),
+            Destination::Viewer(_) => format!("recording streamed to {}", self.describe()),
+        }
+    }
+}
+
+/// The gRPC URL of a viewer address: `host:port` becomes `rerun+http://host:port/proxy`.
+pub fn viewer_url(addr: &str) -> String {
+    if addr.contains("://") { addr.to_string() } else { format!("rerun+http://{addr}/proxy") }
+}
+
+/// Records one executed plan. Create it before the run, pass it to the simulator as an
+/// observer, then [`close`](Recorder::close) it with the report.
+pub struct Recorder {
+    rec: Option<RecordingStream>,
+    file: Option<RrdFile>,
+    destination: Destination,
+    robot_ids: Vec<String>,
+    dynamic_ids: Vec<String>,
+    d_safe: f64,
+    // Per-step data waiting to be sent.
+    steps: Vec<i64>,
+    robot_positions: Vec<Vec<[f32; 2]>>,
+    dynamic_positions: Vec<Vec<[f32; 2]>>,
+    clearances: Vec<[ScalarBuffer; 3]>,
+    arrived: Vec<f64>,
+    trails: Vec<Trail>,
+    contacts: u32,
+    /// Open contact episodes: (a, b, start step), to name the start in the end entry.
+    open_contacts: Vec<(String, String, u64)>,
+    /// The first logging error; reported by `close`.
+    error: Option<anyhow::Error>,
+}
+
+/// The name a recording is given: `<scenario>-<planner>-s<seed>`, as the other outputs.
+pub fn recording_name(scenario: &Scenario, plan: &Plan) -> String {
+    let planner = plan.planner.as_deref().unwrap_or("external");
+    match plan.seed {
+        Some(s) => format!("{}-{planner}-s{s}", scenario.name),
+        None => format!("{}-{planner}", scenario.name),
+    }
+}
+
+impl Recorder {
+    /// Opens the destination and logs everything known before the run: the map, the
+    /// planned paths, the series' styles and the blueprint.
+    pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder> {
+        let name = recording_name(scenario, plan);
+        let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name);
+        let (rec, file) = match &destination {
+            Destination::File(path) => {
+                let file = RrdFile::create(path)?;
+                let (_, store_info, properties, batcher, hooks, _) = builder.into_args();
+                let sink = Box::new(SharedSink(file.state.clone()));
+                let rec = RecordingStream::new(store_info, properties, batcher, hooks, sink)
+                    .with_context(|| format!("{}: cannot start the recording", path.display()))?;
+                (rec, Some(file))
+            }
+            Destination::Viewer(addr) => {
+                let url = viewer_url(addr);
+                let rec = builder
+                    .enabled(true)
+                    .connect_grpc_opts(url.clone())
+                    .with_context(|| format!("cannot stream to the viewer at {url}"))?;
+                (rec, None)
+            }
+        };
+        rec.set_log_time_enabled(false);
+        let n = scenario.robots.len();
+        let mut recorder = Recorder {
+            rec: Some(rec),
+            file,
+            destination,
+            robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
+            dynamic_ids: scenario.dynamic_obstacles.iter().map(|d| d.id.clone()).collect(),
+            d_safe: scenario.d_safe,
+            steps: Vec::new(),
+            robot_positions: vec![Vec::new(); n],
+            dynamic_positions: vec![Vec::new(); scenario.dynamic_obstacles.len()],
+            clearances: (0..n).map(|_| Default::default()).collect(),
+            arrived: Vec::new(),
+            trails: (0..n).map(|_| Trail::default()).collect(),
+            contacts: 0,
+            open_contacts: Vec::new(),
+            error: None,
+        };
+        let result = recorder.log_before_run(scenario, plan);
+        recorder.keep(result);
+        if let Some(e) = recorder.error.take() {
+            return Err(e.context(format!("{}: cannot record", recorder.destination.describe())));
+        }
+        Ok(recorder)
+    }
+
+    /// Where this recording goes.
+    pub fn destination(&self) -> &Destination {
+        &self.destination
+    }
+
+    fn rec(&self) -> &RecordingStream {
+        self.rec.as_ref().expect("the stream lives until close")
+    }
+
+    fn keep(&mut self, result: Result<()>) {
+        if let Err(e) = result
+            && self.error.is_none()
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn log_before_run(&self, scenario: &Scenario, plan: &Plan) -> Result<()> {
+        let rec = self.rec();
+        send_blueprint(rec)?;
+        // Image convention has y down: flip it, so the map reads as drawn.
+        rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+        let w = scenario.world;
+        rec.log_static(
+            "world/bounds",
+            &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
+                .with_colors([rgb(BOUNDS_GREY)])
+                .with_radii([Radius::new_ui_points(1.0)])
+                .with_draw_order(0.0),
+        )?;
+        for o in &scenario.static_obstacles {
+            let path = format!("world/static/{}", o.id);
+            match o.shape {
+                Shape::Circle { center, radius } => rec.log_static(
+                    path,
+                    &rerun::Ellipses2D::from_centers_and_half_sizes([xy(center)], [[radius as f32; 2]])
+                        .with_colors([rgb(STATIC_GREY)])
+                        .with_line_radii([Radius::new_ui_points(1.5)])
+                        .with_labels([o.id.as_str()])
+                        .with_draw_order(10.0),
+                )?,
+                Shape::Rect { min, max } => rec.log_static(
+                    path,
+                    &Boxes2D::from_mins_and_sizes([xy(min)], [xy(max - min)])
+                        .with_colors([rgb(STATIC_GREY)])
+                        .with_radii([Radius::new_ui_points(1.5)])
+                        .with_labels([o.id.as_str()])
+                        .with_draw_order(10.0),
+                )?,
+            }
+        }
+        let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
+        let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+        rec.log_static(
+            "world/starts",
+            &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+                .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+                .with_colors(colors.iter().copied())
+                .with_labels(ids.iter().copied())
+                .with_draw_order(25.0),
+        )?;
+        rec.log_static(
+            "world/goals",
+            &Boxes2D::from_centers_and_half_sizes(
+                scenario.robots.iter().map(|r| xy(r.goal)),
+                scenario.robots.iter().map(|r| [r.params.radius as f32; 2]),
+            )
+            .with_colors(colors.iter().copied())
+            .with_radii([Radius::new_ui_points(1.5)])
+            .with_labels(ids.iter().copied())
+            .with_draw_order(25.0),
+        )?;
+        for (i, (robot, rp)) in scenario.robots.iter().zip(plan.ordered(scenario)).enumerate() {
+            let [r, g, b] = PALETTE[i % PALETTE.len()];
+            rec.log_static(
+                format!("world/plans/{}", robot.id),
+                &LineStrips2D::new([rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()])
+                    .with_colors([Color::from_unmultiplied_rgba(r, g, b, 150)])
+                    .with_radii([Radius::new_ui_points(1.0)])
+                    .with_draw_order(20.0),
+            )?;
+            // The disk's looks are static; its position comes every step.
+            rec.log_static(
+                format!("world/robots/{}", robot.id),
+                &Points2D::update_fields()
+                    .with_radii([robot.params.radius as f32])
+                    .with_colors([colors[i]])
+                    .with_labels([robot.id.as_str()])
+                    .with_show_labels(true)
+                    .with_draw_order(50.0),
+            )?;
+            for (kind, what) in [("robot", "robots"), ("static", "static"), ("dynamic", "dynamic")] {
+                rec.log_static(
+                    format!("metrics/clearance/{}/{kind}", robot.id),
+                    &SeriesLines::new()
+                        .with_names([format!("{} to {what}", robot.id)])
+                        .with_colors([colors[i]])
+                        .with_widths([1.5]),
+                )?;
+            }
+        }
+        for d in &scenario.dynamic_obstacles {
+            rec.log_static(
+                format!("world/dynamic/{}", d.id),
+                &Points2D::update_fields()
+                    .with_radii([d.radius as f32])
+                    .with_colors([Color::from_unmultiplied_rgba(DYNAMIC[0], DYNAMIC[1], DYNAMIC[2], DYNAMIC[3])])
+                    .with_labels([d.id.as_str()])
+                    .with_show_labels(true)
+                    .with_draw_order(40.0),
+            )?;
+        }
+        rec.log_static(
+            "metrics/clearance/d_safe",
+            &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
+        )?;
+        rec.log_static(
+            "metrics/arrived",
+            &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
+        )?;
+        Ok(())
+    }
+
+    fn record_step(&mut self, r: &StepRecord) -> Result<()> {
+        let step = r.step as i64;
+        self.steps.push(step);
+        for (i, s) in r.robots.iter().enumerate() {
+            self.robot_positions[i].push(xy(s.position));
+            for (k, kind) in ClearanceKind::MARGIN.into_iter().enumerate() {
+                let v = s.clearance.get(kind);
+                if v.is_finite() {
+                    self.clearances[i][k].push(step, v);
+                }
+            }
+            self.trails[i].visit(step, s.position);
+        }
+        for (j, &p) in r.dynamic.iter().enumerate() {
+            self.dynamic_positions[j].push(xy(p));
+        }
+        self.arrived.push(r.robots.iter().filter(|s| s.arrived).count() as f64);
+        for e in &r.events {
+            self.log_event(e)?;
+        }
+        let every = if self.file.is_some() { FILE_FLUSH_STEPS } else { VIEWER_FLUSH_STEPS };
+        if self.steps.len() >= every {
+            self.flush_steps()?;
+        }
+        Ok(())
+    }
+
+    fn log_event(&mut self, e: &Event) -> Result<()> {
+        let rec = self.rec.as_ref().expect("the stream lives until close");
+        rec.set_time_sequence(TIMELINE, e.step as i64);
+        let b = e.b.as_deref().unwrap_or("?");
+        match e.kind {
+            EventKind::ContactStarted => {
+                self.contacts += 1;
+                let n = self.contacts;
+                let at = e.point.map(|p| format!(" at ({:.2}, {:.2})", p.x, p.y)).unwrap_or_default();
+                let kind = e.contact.map(contact_text).unwrap_or("contact");
+                if let Some(p) = e.point {
+                    rec.log(
+                        format!("world/contacts/{n}"),
+                        &Points2D::new([xy(p)])
+                            .with_radii([Radius::new_ui_points(5.0)])
+                            .with_colors([rgb(CONTACT)])
+                            .with_labels([format!("{}–{b} @{}", e.a, e.step)])
+                            .with_draw_order(60.0),
+                    )?;
+                }
+                rec.log(
+                    "events/contacts",
+                    &TextLog::new(format!("step {}: contact {} – {b} ({kind}){at}", e.step, e.a))
+                        .with_level(TextLogLevel::WARN),
+                )?;
+                self.open_contacts.push((e.a.clone(), b.to_string(), e.step));
+            }
+            EventKind::ContactEnded => {
+                let start = self.open_contacts.iter().position(|(a, bb, _)| *a == e.a && bb == b);
+                let since = start.map(|k| self.open_contacts.remove(k).2);
+                let since = since.map(|s| format!(" (began at step {s})")).unwrap_or_default();
+                rec.log(
+                    "events/contacts",
+                    &TextLog::new(format!("step {}: contact {} – {b} ended{since}", e.step, e.a))
+                        .with_level(TextLogLevel::INFO),
+                )?;
+            }
+            EventKind::MarginStarted | EventKind::MarginEnded => {
+                let what = match e.margin {
+                    Some(ClearanceKind::Robot) => "robot",
+                    Some(ClearanceKind::Static) => "static obstacle",
+                    Some(ClearanceKind::Dynamic) => "dynamic obstacle",
+                    Some(ClearanceKind::Wall) => "wall",
+                    None => "?",
+                };
+                let v = e.value.map(|v| format!("{v:.3}")).unwrap_or_else(|| "?".into());
+                let text = if e.kind == EventKind::MarginStarted {
+                    format!("step {}: {} within d_safe = {} of {what} {b}: clearance {v}", e.step, e.a, self.d_safe)
+                } else {
+                    format!("step {}: {} clear of {what} {b} again; smallest clearance {v}", e.step, e.a)
+                };
+                rec.log("events/margins", &TextLog::new(text).with_level(TextLogLevel::INFO))?;
+            }
+            EventKind::Arrived => {
+                rec.log(
+                    "events/arrivals",
+                    &TextLog::new(format!("step {}: {} arrived", e.step, e.a)).with_level(TextLogLevel::INFO),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered per-step data as columns.
+    fn flush_steps(&mut self) -> Result<()> {
+        if self.steps.is_empty() {
+            return Ok(());
+        }
+        let rec = self.rec.as_ref().expect("the stream lives until close");
+        let steps = std::mem::take(&mut self.steps);
+        let index = || [TimeColumn::new_sequence(TIMELINE, steps.iter().copied())];
+        for (id, positions) in self.robot_ids.iter().zip(&mut self.robot_positions) {
+            let cols = Points2D::update_fields().with_positions(std::mem::take(positions)).columns_of_unit_batches()?;
+            rec.send_columns(format!("world/robots/{id}"), index(), cols)?;
+        }
+        for (id, positions) in self.dynamic_ids.iter().zip(&mut self.dynamic_positions) {
+            let cols = Points2D::update_fields().with_positions(std::mem::take(positions)).columns_of_unit_batches()?;
+            rec.send_columns(format!("world/dynamic/{id}"), index(), cols)?;
+        }
+        for (id, series) in self.robot_ids.iter().zip(&mut self.clearances) {
+            for (kind, buf) in ["robot", "static", "dynamic"].into_iter().zip(series.iter_mut()) {
+                if !buf.steps.is_empty() {
+                    let (s, v) = (std::mem::take(&mut buf.steps), std::mem::take(&mut buf.values));
+                    rec.send_columns(
+                        format!("metrics/clearance/{id}/{kind}"),
+                        [TimeColumn::new_sequence(TIMELINE, s)],
+                        Scalars::new(v).columns_of_unit_batches()?,
+                    )?;
+                }
+            }
+        }
+        rec.send_columns(
+            "metrics/clearance/d_safe",
+            index(),
+            Scalars::new(std::iter::repeat_n(self.d_safe, steps.len())).columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            "metrics/arrived",
+            index(),
+            Scalars::new(std::mem::take(&mut self.arrived)).columns_of_unit_batches()?,
+        )?;
+        for (k, (id, trail)) in self.robot_ids.iter().zip(&mut self.trails).enumerate() {
+            for (piece, rows) in trail.take_rows() {
+                let (s, strips): (Vec<i64>, Vec<Vec<[f32; 2]>>) = rows.into_iter().unzip();
+                // The style rides along in every row: cheaper than a static chunk per piece.
+                let n = strips.len();
+                let cols = LineStrips2D::update_fields()
+                    .with_strips(strips)
+                    .with_colors(std::iter::repeat_n(robot_color(k), n))
+                    .with_radii(std::iter::repeat_n(Radius::new_ui_points(2.0), n))
+                    .with_many_draw_order(std::iter::repeat_n(30.0, n))
+                    .columns_of_unit_batches()?;
+                rec.send_columns(format!("world/trails/{id}/{piece}"), [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Logs the report, then finishes the recording: a file is flushed, completed, synced
+    /// and renamed to its final name; a live stream is flushed to the viewer.
+    pub fn close(mut self, report: &Report) -> Result<()> {
+        let what = self.destination.describe();
+        let doc = report_markdown(report);
+        if let Some(rec) = &self.rec {
+            let result = rec.log_static("report", &TextDocument::from_markdown(doc)).map_err(anyhow::Error::from);
+            self.keep(result);
+        }
+        if let Some(e) = self.error.take() {
+            return Err(e.context(format!("{what}: cannot record")));
+        }
+        let rec = self.rec.take().expect("the stream lives until close");
+        match self.file.take() {
+            Some(file) => {
+                // Flushing reaches the sink; dropping the last handle joins the stream's
+                // threads, after which nothing more can arrive.
+                let flushed = rec.flush_blocking();
+                drop(rec);
+                file.finish(flushed.err())
+            }
+            None => {
+                let flushed = rec.flush_with_timeout(VIEWER_FLUSH);
+                drop(rec);
+                flushed.map_err(|e| anyhow!("{what}: the recording did not get through: {e}"))
+            }
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn step(&mut self, record: &StepRecord) {
+        if self.error.is_none() {
+            let result = self.record_step(record);
+            self.keep(result);
+        }
+    }
+
+    fn finish(&mut self, _summary: &Summary) {
+        if self.error.is_none() {
+            let result = self.flush_steps();
+            self.keep(result);
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// A recorder that was not closed (an error elsewhere, a panic) leaves no file.
+    fn drop(&mut self) {
+        if let Some(rec) = self.rec.take() {
+            drop(rec);
+        }
+        if let Some(file) = self.file.take() {
+            file.abandon();
+        }
+    }
+}
+
+/// One clearance series waiting to be sent.
+#[derive(Default)]
+struct ScalarBuffer {
+    steps: Vec<i64>,
+    values: Vec<f64>,
+}
+
+impl ScalarBuffer {
+    fn push(&mut self, step: i64, v: f64) {
+        self.steps.push(step);
+        self.values.push(v);
+    }
+}
+
+/// A robot's path so far, as pieces of at most [`TRAIL_PIECE`] points; each row logged
+/// is the current piece as it stands at that step.
+#[derive(Default)]
+struct Trail {
+    last: Option<Vec2>,
+    piece: usize,
+    points: Vec<[f32; 2]>,
+    /// Rows waiting to be sent: (piece, step, points of the piece then).
+    rows: Vec<(usize, i64, Vec<[f32; 2]>)>,
+}
+
+impl Trail {
+    fn visit(&mut self, step: i64, p: Vec2) {
+        if self.last.is_some_and(|q| q.dist(p) < MOVED) {
+            return;
+        }
+        self.last = Some(p);
+        if self.points.len() >= TRAIL_PIECE {
+            let end = *self.points.last().expect("a full piece has points");
+            self.points = vec![end];
+            self.piece += 1;
+        }
+        self.points.push(xy(p));
+        // A piece of one point draws nothing; it waits for its second.
+        if self.points.len() >= 2 {
+            self.rows.push((self.piece, step, self.points.clone()));
+        }
+    }
+
+    /// The waiting rows grouped by piece, in order.
+    fn take_rows(&mut self) -> Vec<(usize, Vec<(i64, Vec<[f32; 2]>)>)> {
+        let mut out: Vec<(usize, Vec<(i64, Vec<[f32; 2]>)>)> = Vec::new();
+        for (piece, step, pts) in self.rows.drain(..) {
+            match out.last_mut() {
+                Some((p, rows)) if *p == piece => rows.push((step, pts)),
+                _ => out.push((piece, vec![(step, pts)])),
+            }
+        }
+        out
+    }
+}
+
+fn xy(p: Vec2) -> [f32; 2] {
+    [p.x as f32, p.y as f32]
+}
+
+fn rgb([r, g, b]: [u8; 3]) -> Color {
+    Color::from_rgb(r, g, b)
+}
+
+fn contact_text(k: ContactKind) -> &'static str {
+    match k {
+        ContactKind::RobotRobot => "robot-robot",
+        ContactKind::RobotStatic => "robot-static",
+        ContactKind::RobotDynamic => "robot-dynamic",
+        ContactKind::RobotWall => "robot-wall",
+    }
+}
+
+/// The default layout: the map large on the left; on the right the clearance plot, the
+/// event log, and the report beside the arrivals.
+fn send_blueprint(rec: &RecordingStream) -> Result<()> {
+    let map = Spatial2DView::new("map").with_origin("/").with_contents(["world/**"]);
+    let clearance = TimeSeriesView::new("clearance (surface to surface)").with_origin("metrics/clearance");
+    let events = TextLogView::new("events").with_origin("events");
+    let report = TextDocumentView::new("report").with_origin("report");
+    let arrived = TimeSeriesView::new("arrived").with_origin("metrics/arrived");
+    let right = Vertical::new([
+        clearance.into(),
+        events.into(),
+        Horizontal::new([report.into(), arrived.into()]).with_column_shares([3.0, 2.0]).into(),
+    ])
+    .with_row_shares([3.0, 2.0, 2.0]);
+    let blueprint = Blueprint::new(Horizontal::new([map.into(), right.into()]).with_column_shares([3.0, 2.0]))
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_state(PanelState::Collapsed)
+                .with_timeline(TIMELINE)
+                .with_play_state(PlayState::Following),
+        );
+    blueprint.send(rec, BlueprintActivation { make_active: true, make_default: true })?;
+    Ok(())
+}
+
+/// The report's verdict and totals as markdown.
+pub fn report_markdown(r: &Report) -> String {
+    let yes = |b: bool| if b { "yes" } else { "**NO**" };
+    let opt = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
+    let v = &r.verdict;
+    let mut s = format!(
+        "# {} · {} · seed {}\n\n## Verdict: {}\n\n| collision-free | margins kept | all arrived |\n| --- | --- | --- |\n| {} | {} | {} |\n\n",
+        r.scenario,
+        r.planner,
+        r.seed.map(|s| s.to_string()).unwrap_or_else(|| "–".into()),
+        if v.clean() { "clean" } else { "VIOLATION" },
+        yes(v.collision_free),
+        yes(v.margins_ok),
+        yes(v.all_arrived),
+    );
+    let c = r.contacts;
+    s.push_str(&format!(
+        "**Contact episodes:** {} (robot-robot {}, robot-static {}, robot-dynamic {}, robot-wall {})\n\n",
+        c.total(),
+        c.robot_robot,
+        c.robot_static,
+        c.robot_dynamic,
+        c.robot_wall
+    ));
+    let m = r.min_clearance;
+    s.push_str(&format!(
+        "**Minimum clearance:** to robots {}, to static {}, to dynamic {}\n\n",
+        opt(m.robot_robot),
+        opt(m.robot_static),
+        opt(m.robot_dynamic)
+    ));
+    s.push_str(&format!(
+        "**Totals:** planned length {:.3}, travelled {:.3}, arrival steps {}; makespan {}; {} steps simulated\n\n",
+        r.totals.planned_length,
+        r.totals.travelled_length,
+        r.totals.arrival_steps,
+        r.makespan.map(|m| m.to_string()).unwrap_or_else(|| "– (not all arrived)".into()),
+        r.steps_simulated
+    ));
+    s.push_str(
+        "| robot | arrival | planned | travelled | contacts | min to robots | min to static | min to dynamic |\n",
+    );
+    s.push_str("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for rr in &r.robots {
+        s.push_str(&format!(
+            "| {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |\n",
+            rr.id,
+            rr.arrival_step.map(|a| a.to_string()).unwrap_or_else(|| "never".into()),
+            rr.planned_length,
+            rr.travelled_length,
+            rr.contacts.total(),
+            opt(rr.min_clearance.robot_robot),
+            opt(rr.min_clearance.robot_static),
+            opt(rr.min_clearance.robot_dynamic)
+        ));
+    }
+    s
+}
+
+// ---- The file: a sink that writes through our own file handle, so errors are ours. ----
+
+/// What the sink writes to, shared between the sink (the stream's thread) and the
+/// recorder, which finishes the file once the stream is gone.
+struct FileState {
+    encoder: Option<re_log_encoding::Encoder<BufWriter<File>>>,
+    /// The first write error; nothing more is written after it.
+    error: Option<String>,
+}
+
+fn lock(state: &Mutex<FileState>) -> MutexGuard<'_, FileState> {
+    state.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn encode_error_text(e: &re_log_encoding::EncodeError) -> String {
+    match e {
+        re_log_encoding::EncodeError::Write(io) => io.to_string(),
+        other => other.to_string(),
+    }
+}
+
+struct SharedSink(Arc<Mutex<FileState>>);
+
+impl LogSink for SharedSink {
+    fn send(&self, msg: LogMsg) {
+        let mut st = lock(&self.0);
+        if st.error.is_some() {
+            return;
+        }
+        if let Some(enc) = st.encoder.as_mut()
+            && let Err(e) = enc.append(&msg)
+        {
+            st.error = Some(encode_error_text(&e));
+        }
+    }
+
+    fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
+        let mut st = lock(&self.0);
+        if let Some(e) = &st.error {
+            return Err(SinkFlushError::failed(e.clone()));
+        }
+        if let Some(enc) = st.encoder.as_mut()
+            && let Err(e) = enc.flush_blocking()
+        {
+            let text = encode_error_text(&e);
+            st.error = Some(text.clone());
+            return Err(SinkFlushError::failed(text));
+        }
+        Ok(())
+    }
+}
+
+/// A recording file being written under a temporary name.
+struct RrdFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    state: Arc<Mutex<FileState>>,
+}
+
+impl RrdFile {
+    fn create(path: &Path) -> Result<RrdFile> {
+        let tmp = crate::files::temp_path(path);
+        let file = File::create(&tmp).map_err(|e| anyhow!("{}: cannot create the recording: {e}", path.display()))?;
+        let encoder = re_log_encoding::Encoder::new_eager(
+            CrateVersion::LOCAL,
+            re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED,
+            BufWriter::new(file),
+        );
+        let encoder = match encoder {
+            Ok(enc) => enc,
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(anyhow!("{}: cannot write the recording: {}", path.display(), encode_error_text(&e)));
+            }
+        };
+        Ok(RrdFile {
+            path: path.to_path_buf(),
+            tmp,
+            state: Arc::new(Mutex::new(FileState { encoder: Some(encoder), error: None })),
+        })
+    }
+
+    /// Writes the footer, syncs and renames; on any failure removes the temporary file.
+    fn finish(self, flush_error: Option<SinkFlushError>) -> Result<()> {
+        let result = (|| -> Result<(), String> {
+            let mut st = lock(&self.state);
+            if let Some(e) = st.error.take() {
+                return Err(e);
+            }
+            if let Some(e) = flush_error {
+                return Err(e.to_string());
+            }
+            let mut enc = st.encoder.take().ok_or("the recording was already finished")?;
+            enc.finish().map_err(|e| encode_error_text(&e))?;
+            let writer = enc.into_inner().map_err(|e| encode_error_text(&e))?;
+            let file = writer.into_inner().map_err(|e| e.error().to_string())?;
+            file.sync_all().map_err(|e| e.to_string())?;
+            drop(file);
+            std::fs::rename(&self.tmp, &self.path).map_err(|e| e.to_string())
+        })();
+        match result {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                self.abandon();
+                Err(anyhow!("{}: cannot write the recording: {e}", self.path.display()))
+            }
+        }
+    }
+
+    /// Removes the temporary file (the final name is never touched).
+    fn abandon(&self) {
+        if let Some(enc) = lock(&self.state).encoder.take() {
+            // Unwrapped, it writes nothing more when dropped.
+            let _ = enc.into_inner();
+        }
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
