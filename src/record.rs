@@ -7,30 +7,31 @@
 //! | --- | --- | --- |
 //! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
 //! | `world/bounds` | the world's rectangle | static |
-//! | `world/static/<id>` | each static obstacle, exact circle (`Ellipses2D`) or rectangle (`Boxes2D`) | static |
+//! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`), labelled with their ids | static |
 //! | `world/starts`, `world/goals` | start disks and goal squares, labelled with robot ids | static |
-//! | `world/plans/<robot>` | the planned path (line strip) | static |
-//! | `world/robots/<robot>` | the robot, a disk of its true radius labelled with its id | position every step |
-//! | `world/trails/<robot>/<k>` | the path driven so far, in pieces of [`TRAIL_PIECE`] points | every step it moved |
-//! | `world/dynamic/<id>` | each dynamic obstacle, a disk of its radius | position every step |
+//! | `world/plans` | one line strip per robot: its planned path | static |
+//! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
+//! | `world/trails/<k>` | the paths driven during steps `64k ..< 64(k+1)`, one strip per robot | every step someone moved |
+//! | `world/dynamic` | one disk per dynamic obstacle, of its radius | positions every step |
 //! | `world/contacts/<n>` | a marker where contact episode `n` (from 1) started | its start step |
-//! | `events/contacts` | one WARN entry per contact episode, an INFO entry at its end | |
+//! | `events/contacts` | one WARN entry per contact episode; an INFO entry at its end | |
 //! | `events/margins` | clearance below d_safe: INFO entries at start and end | |
 //! | `events/arrivals` | INFO entries | |
-//! | `metrics/clearance/<robot>/robot\|static\|dynamic` | clearance to the nearest thing of that kind (absent when there is none) | every step |
+//! | `metrics/clearance/<robot>/robot\|static\|dynamic` | surface-to-surface clearance to the nearest thing of that kind (absent when there is none) | every step |
 //! | `metrics/clearance/d_safe` | the threshold, as a series | every step |
 //! | `metrics/arrived` | how many robots have arrived | every step |
 //! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
 //!
-//! Each robot has one colour ([`PALETTE`], by scenario order) for its disk, markers, paths
-//! and clearance series. A default blueprint comes with the recording: the map large on
-//! the left, clearance plot, event log and report on the right.
+//! Instances are in scenario order (robot `i` is instance `i` of `world/robots`, of each
+//! trail window and of `world/plans`). Each robot has one colour ([`PALETTE`], by scenario
+//! order) for its disk, markers, paths and clearance series. A default blueprint comes
+//! with the recording: the map large on the left; clearance plot, event log and report on
+//! the right.
 //!
-//! Per-step data is buffered and sent as columns every [`FILE_FLUSH_STEPS`] steps to a
-//! file, every [`VIEWER_FLUSH_STEPS`] to a live viewer: one log call per entity and flush
-//! instead of one per entity and step keeps the recorder's cost a fraction of the
-//! simulation's, and few chunks keep the file small. Trails are cut into pieces so that the data grows with
-//! the number of steps, not with its square.
+//! Per-step data is buffered and sent as columns, one chunk per entity, every
+//! [`FILE_FLUSH_STEPS`] steps to a file and every [`VIEWER_FLUSH_STEPS`] to a live viewer:
+//! rerun's cost is mostly per chunk (encoding, and the file's footer, which indexes every
+//! chunk), so few chunks keep both the recorder's time and the file small.
 //!
 //! A file is written through a temporary name beside it and renamed when complete (the
 //! stream flushed and dropped, the footer written and synced), so an interrupted run never
@@ -51,8 +52,8 @@ use rerun::external::re_build_info::CrateVersion;
 use rerun::log::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
 use rerun::{
-    Boxes2D, Color, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
-    TextDocument, TextLog, TextLogLevel, TimeColumn, Transform3D,
+    Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
+    SeriesLines, TextDocument, TextLog, TextLogLevel, TimeColumn, Transform3D,
 };
 use std::fs::File;
 use std::io::BufWriter;
@@ -68,8 +69,8 @@ pub const TIMELINE: &str = "step";
 pub const FILE_FLUSH_STEPS: usize = 256;
 /// Per-step data goes to a live viewer every this many steps (and at the end).
 pub const VIEWER_FLUSH_STEPS: usize = 4;
-/// Points per piece of a trail; consecutive pieces share their end point.
-pub const TRAIL_PIECE: usize = 64;
+/// Steps per trail window (`world/trails/<k>`).
+pub const TRAIL_WINDOW: usize = 64;
 /// The address `--connect` uses when none is given.
 pub const DEFAULT_VIEWER: &str = "127.0.0.1:9876";
 
@@ -143,15 +144,14 @@ pub struct Recorder {
     file: Option<RrdFile>,
     destination: Destination,
     robot_ids: Vec<String>,
-    dynamic_ids: Vec<String>,
     d_safe: f64,
-    // Per-step data waiting to be sent.
+    /// Steps whose data waits to be sent, and that data.
     steps: Vec<i64>,
-    robot_positions: Vec<Vec<[f32; 2]>>,
-    dynamic_positions: Vec<Vec<[f32; 2]>>,
+    robot_positions: Vec<[f32; 2]>,
+    dynamic_positions: Vec<[f32; 2]>,
     clearances: Vec<[ScalarBuffer; 3]>,
     arrived: Vec<f64>,
-    trails: Vec<Trail>,
+    trails: Trails,
     contacts: u32,
     /// Open contact episodes: (a, b, start step), to name the start in the end entry.
     open_contacts: Vec<(String, String, u64)>,
@@ -169,8 +169,8 @@ pub fn recording_name(scenario: &Scenario, plan: &Plan) -> String {
 }
 
 impl Recorder {
-    /// Opens the destination and logs everything known before the run: the map, the
-    /// planned paths, the series' styles and the blueprint.
+    /// Opens the destination and logs everything known before the run: the blueprint,
+    /// the map and the planned paths.
     pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder> {
         let name = recording_name(scenario, plan);
         let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name);
@@ -199,20 +199,21 @@ impl Recorder {
             file,
             destination,
             robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
-            dynamic_ids: scenario.dynamic_obstacles.iter().map(|d| d.id.clone()).collect(),
             d_safe: scenario.d_safe,
             steps: Vec::new(),
-            robot_positions: vec![Vec::new(); n],
-            dynamic_positions: vec![Vec::new(); scenario.dynamic_obstacles.len()],
+            robot_positions: Vec::new(),
+            dynamic_positions: Vec::new(),
             clearances: (0..n).map(|_| Default::default()).collect(),
             arrived: Vec::new(),
-            trails: (0..n).map(|_| Trail::default()).collect(),
+            trails: Trails::new(n),
             contacts: 0,
             open_contacts: Vec::new(),
             error: None,
         };
         let result = recorder.log_before_run(scenario, plan);
         recorder.keep(result);
+        // Hand the map to the sink now: it is encoded while the run goes on.
+        let _ = recorder.rec().flush_async();
         if let Some(e) = recorder.error.take() {
             return Err(e.context(format!("{}: cannot record", recorder.destination.describe())));
         }
@@ -246,29 +247,41 @@ impl Recorder {
             "world/bounds",
             &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
                 .with_colors([rgb(BOUNDS_GREY)])
-                .with_radii([Radius::new_ui_points(1.0)])
-                .with_draw_order(0.0),
+                .with_radii([Radius::new_ui_points(1.0)]),
         )?;
+        let mut circles = (Vec::new(), Vec::new(), Vec::new());
+        let mut rects = (Vec::new(), Vec::new(), Vec::new());
         for o in &scenario.static_obstacles {
-            let path = format!("world/static/{}", o.id);
             match o.shape {
-                Shape::Circle { center, radius } => rec.log_static(
-                    path,
-                    &rerun::Ellipses2D::from_centers_and_half_sizes([xy(center)], [[radius as f32; 2]])
-                        .with_colors([rgb(STATIC_GREY)])
-                        .with_line_radii([Radius::new_ui_points(1.5)])
-                        .with_labels([o.id.as_str()])
-                        .with_draw_order(10.0),
-                )?,
-                Shape::Rect { min, max } => rec.log_static(
-                    path,
-                    &Boxes2D::from_mins_and_sizes([xy(min)], [xy(max - min)])
-                        .with_colors([rgb(STATIC_GREY)])
-                        .with_radii([Radius::new_ui_points(1.5)])
-                        .with_labels([o.id.as_str()])
-                        .with_draw_order(10.0),
-                )?,
+                Shape::Circle { center, radius } => {
+                    circles.0.push(xy(center));
+                    circles.1.push([radius as f32; 2]);
+                    circles.2.push(o.id.as_str());
+                }
+                Shape::Rect { min, max } => {
+                    rects.0.push(xy(min));
+                    rects.1.push(xy(max - min));
+                    rects.2.push(o.id.as_str());
+                }
             }
+        }
+        if !circles.0.is_empty() {
+            rec.log_static(
+                "world/static/circles",
+                &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_line_radii([Radius::new_ui_points(1.5)])
+                    .with_labels(circles.2),
+            )?;
+        }
+        if !rects.0.is_empty() {
+            rec.log_static(
+                "world/static/rects",
+                &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_radii([Radius::new_ui_points(1.5)])
+                    .with_labels(rects.2),
+            )?;
         }
         let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
         let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
@@ -288,48 +301,30 @@ impl Recorder {
             )
             .with_colors(colors.iter().copied())
             .with_radii([Radius::new_ui_points(1.5)])
-            .with_labels(ids.iter().copied())
-            .with_draw_order(25.0),
+            .with_labels(ids.iter().copied()),
         )?;
-        for (i, (robot, rp)) in scenario.robots.iter().zip(plan.ordered(scenario)).enumerate() {
-            let [r, g, b] = PALETTE[i % PALETTE.len()];
-            rec.log_static(
-                format!("world/plans/{}", robot.id),
-                &LineStrips2D::new([rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()])
-                    .with_colors([Color::from_unmultiplied_rgba(r, g, b, 150)])
-                    .with_radii([Radius::new_ui_points(1.0)])
-                    .with_draw_order(20.0),
-            )?;
-            // The disk's looks are static; its position comes every step.
-            rec.log_static(
-                format!("world/robots/{}", robot.id),
-                &Points2D::update_fields()
-                    .with_radii([robot.params.radius as f32])
-                    .with_colors([colors[i]])
-                    .with_labels([robot.id.as_str()])
-                    .with_show_labels(true)
-                    .with_draw_order(50.0),
-            )?;
+        rec.log_static(
+            "world/plans",
+            &LineStrips2D::new(
+                plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
+            )
+            .with_colors((0..scenario.robots.len()).map(|i| {
+                let [r, g, b] = PALETTE[i % PALETTE.len()];
+                Color::from_unmultiplied_rgba(r, g, b, 150)
+            }))
+            .with_radii([Radius::new_ui_points(1.0)])
+            .with_draw_order(15.0),
+        )?;
+        for (i, id) in ids.iter().enumerate() {
             for (kind, what) in [("robot", "robots"), ("static", "static"), ("dynamic", "dynamic")] {
                 rec.log_static(
-                    format!("metrics/clearance/{}/{kind}", robot.id),
+                    format!("metrics/clearance/{id}/{kind}"),
                     &SeriesLines::new()
-                        .with_names([format!("{} to {what}", robot.id)])
+                        .with_names([format!("{id} to {what}")])
                         .with_colors([colors[i]])
                         .with_widths([1.5]),
                 )?;
             }
-        }
-        for d in &scenario.dynamic_obstacles {
-            rec.log_static(
-                format!("world/dynamic/{}", d.id),
-                &Points2D::update_fields()
-                    .with_radii([d.radius as f32])
-                    .with_colors([Color::from_unmultiplied_rgba(DYNAMIC[0], DYNAMIC[1], DYNAMIC[2], DYNAMIC[3])])
-                    .with_labels([d.id.as_str()])
-                    .with_show_labels(true)
-                    .with_draw_order(40.0),
-            )?;
         }
         rec.log_static(
             "metrics/clearance/d_safe",
@@ -339,6 +334,26 @@ impl Recorder {
             "metrics/arrived",
             &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
         )?;
+        // The disks' looks are static; their positions come every step.
+        rec.log_static(
+            "world/robots",
+            &Points2D::update_fields()
+                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+                .with_colors(colors.iter().copied())
+                .with_labels(ids.iter().copied())
+                .with_draw_order(50.0),
+        )?;
+        if !scenario.dynamic_obstacles.is_empty() {
+            let [r, g, b, a] = DYNAMIC;
+            rec.log_static(
+                "world/dynamic",
+                &Points2D::update_fields()
+                    .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
+                    .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
+                    .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
+                    .with_draw_order(40.0),
+            )?;
+        }
         Ok(())
     }
 
@@ -346,18 +361,16 @@ impl Recorder {
         let step = r.step as i64;
         self.steps.push(step);
         for (i, s) in r.robots.iter().enumerate() {
-            self.robot_positions[i].push(xy(s.position));
+            self.robot_positions.push(xy(s.position));
             for (k, kind) in ClearanceKind::MARGIN.into_iter().enumerate() {
                 let v = s.clearance.get(kind);
                 if v.is_finite() {
                     self.clearances[i][k].push(step, v);
                 }
             }
-            self.trails[i].visit(step, s.position);
         }
-        for (j, &p) in r.dynamic.iter().enumerate() {
-            self.dynamic_positions[j].push(xy(p));
-        }
+        self.trails.visit(step, r.robots.iter().map(|s| s.position));
+        self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
         self.arrived.push(r.robots.iter().filter(|s| s.arrived).count() as f64);
         for e in &r.events {
             self.log_event(e)?;
@@ -432,57 +445,74 @@ impl Recorder {
         Ok(())
     }
 
-    /// Sends the buffered per-step data as columns.
+    /// Sends the buffered per-step data as columns: one chunk per entity.
     fn flush_steps(&mut self) -> Result<()> {
         if self.steps.is_empty() {
             return Ok(());
         }
         let rec = self.rec.as_ref().expect("the stream lives until close");
         let steps = std::mem::take(&mut self.steps);
+        let rows = steps.len();
         let index = || [TimeColumn::new_sequence(TIMELINE, steps.iter().copied())];
-        for (id, positions) in self.robot_ids.iter().zip(&mut self.robot_positions) {
-            let cols = Points2D::update_fields().with_positions(std::mem::take(positions)).columns_of_unit_batches()?;
-            rec.send_columns(format!("world/robots/{id}"), index(), cols)?;
+        let per_row = |n: usize| std::iter::repeat_n(n, rows);
+
+        let robots = std::mem::take(&mut self.robot_positions);
+        let n = robots.len() / rows;
+        rec.send_columns(
+            "world/robots",
+            index(),
+            Points2D::update_fields().with_positions(robots).columns(per_row(n))?,
+        )?;
+        let dynamic = std::mem::take(&mut self.dynamic_positions);
+        if !dynamic.is_empty() {
+            let n = dynamic.len() / rows;
+            rec.send_columns(
+                "world/dynamic",
+                index(),
+                Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?,
+            )?;
         }
-        for (id, positions) in self.dynamic_ids.iter().zip(&mut self.dynamic_positions) {
-            let cols = Points2D::update_fields().with_positions(std::mem::take(positions)).columns_of_unit_batches()?;
-            rec.send_columns(format!("world/dynamic/{id}"), index(), cols)?;
-        }
+
         for (id, series) in self.robot_ids.iter().zip(&mut self.clearances) {
             for (kind, buf) in ["robot", "static", "dynamic"].into_iter().zip(series.iter_mut()) {
-                if !buf.steps.is_empty() {
-                    let (s, v) = (std::mem::take(&mut buf.steps), std::mem::take(&mut buf.values));
-                    rec.send_columns(
-                        format!("metrics/clearance/{id}/{kind}"),
-                        [TimeColumn::new_sequence(TIMELINE, s)],
-                        Scalars::new(v).columns_of_unit_batches()?,
-                    )?;
+                if buf.steps.is_empty() {
+                    continue;
                 }
+                let (s, v) = (std::mem::take(&mut buf.steps), std::mem::take(&mut buf.values));
+                rec.send_columns(
+                    format!("metrics/clearance/{id}/{kind}"),
+                    [TimeColumn::new_sequence(TIMELINE, s)],
+                    Scalars::new(v).columns_of_unit_batches()?,
+                )?;
             }
         }
         rec.send_columns(
             "metrics/clearance/d_safe",
             index(),
-            Scalars::new(std::iter::repeat_n(self.d_safe, steps.len())).columns_of_unit_batches()?,
+            Scalars::new(std::iter::repeat_n(self.d_safe, rows)).columns_of_unit_batches()?,
         )?;
         rec.send_columns(
             "metrics/arrived",
             index(),
             Scalars::new(std::mem::take(&mut self.arrived)).columns_of_unit_batches()?,
         )?;
-        for (k, (id, trail)) in self.robot_ids.iter().zip(&mut self.trails).enumerate() {
-            for (piece, rows) in trail.take_rows() {
-                let (s, strips): (Vec<i64>, Vec<Vec<[f32; 2]>>) = rows.into_iter().unzip();
-                // The style rides along in every row: cheaper than a static chunk per piece.
-                let n = strips.len();
-                let cols = LineStrips2D::update_fields()
-                    .with_strips(strips)
-                    .with_colors(std::iter::repeat_n(robot_color(k), n))
-                    .with_radii(std::iter::repeat_n(Radius::new_ui_points(2.0), n))
-                    .with_many_draw_order(std::iter::repeat_n(30.0, n))
-                    .columns_of_unit_batches()?;
-                rec.send_columns(format!("world/trails/{id}/{piece}"), [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+
+        for (window, rows, new) in self.trails.take_rows() {
+            let path = format!("world/trails/{window}");
+            if new {
+                rec.log_static(
+                    path.as_str(),
+                    &LineStrips2D::update_fields()
+                        .with_colors((0..self.robot_ids.len()).map(robot_color))
+                        .with_radii([Radius::new_ui_points(2.0)])
+                        .with_draw_order(30.0),
+                )?;
             }
+            let (s, strips): (Vec<i64>, Vec<Vec<Vec<[f32; 2]>>>) = rows.into_iter().unzip();
+            let n = self.robot_ids.len();
+            let lengths = std::iter::repeat_n(n, s.len());
+            let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
+            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
         Ok(())
     }
@@ -559,43 +589,64 @@ impl ScalarBuffer {
     }
 }
 
-/// A robot's path so far, as pieces of at most [`TRAIL_PIECE`] points; each row logged
-/// is the current piece as it stands at that step.
-#[derive(Default)]
-struct Trail {
-    last: Option<Vec2>,
-    piece: usize,
-    points: Vec<[f32; 2]>,
-    /// Rows waiting to be sent: (piece, step, points of the piece then).
-    rows: Vec<(usize, i64, Vec<[f32; 2]>)>,
+/// The robots' paths so far, cut by time: entity `world/trails/<k>` holds one strip per
+/// robot for steps `k·W ..< (k+1)·W` (W = [`TRAIL_WINDOW`]), starting where the previous
+/// window's ended. Each row is every robot's strip of the window as it stands at that
+/// step, so the data grows with W times the number of steps, not with its square.
+struct Trails {
+    window: Option<usize>,
+    last: Vec<Option<Vec2>>,
+    strips: Vec<Vec<[f32; 2]>>,
+    /// Rows waiting to be sent: (window, step, one strip per robot).
+    rows: Vec<(usize, i64, Vec<Vec<[f32; 2]>>)>,
+    /// Windows that have been sent before (their style is logged once).
+    sent: usize,
 }
 
-impl Trail {
-    fn visit(&mut self, step: i64, p: Vec2) {
-        if self.last.is_some_and(|q| q.dist(p) < MOVED) {
-            return;
+impl Trails {
+    fn new(robots: usize) -> Trails {
+        Trails { window: None, last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Vec::new(), sent: 0 }
+    }
+
+    fn visit(&mut self, step: i64, positions: impl Iterator<Item = Vec2>) {
+        let window = step as usize / TRAIL_WINDOW;
+        if self.window != Some(window) {
+            self.window = Some(window);
+            for strip in &mut self.strips {
+                let end = strip.last().copied();
+                strip.clear();
+                strip.extend(end);
+            }
         }
-        self.last = Some(p);
-        if self.points.len() >= TRAIL_PIECE {
-            let end = *self.points.last().expect("a full piece has points");
-            self.points = vec![end];
-            self.piece += 1;
+        let mut moved = false;
+        for ((p, last), strip) in positions.zip(&mut self.last).zip(&mut self.strips) {
+            if last.is_some_and(|q| q.dist(p) < MOVED) {
+                continue;
+            }
+            *last = Some(p);
+            strip.push(xy(p));
+            moved = true;
         }
-        self.points.push(xy(p));
-        // A piece of one point draws nothing; it waits for its second.
-        if self.points.len() >= 2 {
-            self.rows.push((self.piece, step, self.points.clone()));
+        if moved {
+            self.rows.push((window, step, self.strips.clone()));
         }
     }
 
-    /// The waiting rows grouped by piece, in order.
-    fn take_rows(&mut self) -> Vec<(usize, Vec<(i64, Vec<[f32; 2]>)>)> {
-        let mut out: Vec<(usize, Vec<(i64, Vec<[f32; 2]>)>)> = Vec::new();
-        for (piece, step, pts) in self.rows.drain(..) {
+    /// The waiting rows by window, in order, each with whether its window is new.
+    #[allow(clippy::type_complexity)]
+    fn take_rows(&mut self) -> Vec<(usize, Vec<(i64, Vec<Vec<[f32; 2]>>)>, bool)> {
+        let mut out: Vec<(usize, Vec<(i64, Vec<Vec<[f32; 2]>>)>, bool)> = Vec::new();
+        for (window, step, strips) in self.rows.drain(..) {
             match out.last_mut() {
-                Some((p, rows)) if *p == piece => rows.push((step, pts)),
-                _ => out.push((piece, vec![(step, pts)])),
+                Some((w, rows, _)) if *w == window => rows.push((step, strips)),
+                _ => {
+                    let new = window + 1 > self.sent;
+                    out.push((window, vec![(step, strips)], new));
+                }
             }
+        }
+        if let Some((w, _, _)) = out.last() {
+            self.sent = self.sent.max(w + 1);
         }
         out
     }

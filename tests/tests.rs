@@ -2,3 +2,4 @@
 //! of the whole dependency tree), one module per area.
 
 mod common;
+mod record;
