@@ -7,8 +7,9 @@
 //! | --- | --- | --- |
 //! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
 //! | `world/bounds` | the world's rectangle | static |
-//! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`), labelled with their ids | static |
-//! | `world/starts`, `world/goals` | start disks and goal squares, labelled with robot ids | static |
+//! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`) | static |
+//! | `world/static/labels` | their ids, at their centres | static |
+//! | `world/starts`, `world/goals` | small start disks and translucent goal disks of the robot's radius, labelled with robot ids | static |
 //! | `world/plans` | one line strip per robot: its planned path | static |
 //! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
 //! | `world/trails/<k>` | the paths driven during steps `64k ..< 64(k+1)`, one strip per robot | every step someone moved |
@@ -42,13 +43,14 @@ use anyhow::{Context, Result, anyhow};
 use coati_planner::{Plan, Scenario, Shape, Vec2};
 use coati_sim::{ClearanceKind, ContactKind, Event, EventKind, Observer, StepRecord, Summary};
 use coati_validate::Report;
-use rerun::blueprint::components::PanelState;
-use rerun::blueprint::components::PlayState;
-use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView, TextDocumentView,
-    TextLogView, TimePanel, TimeSeriesView, Vertical,
+use rerun::blueprint::components::{
+    ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
+    TimelineName, ViewClass,
 };
+use rerun::components::Name;
 use rerun::external::re_build_info::CrateVersion;
+use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
 use rerun::log::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
 use rerun::{
@@ -239,7 +241,7 @@ impl Recorder {
 
     fn log_before_run(&self, scenario: &Scenario, plan: &Plan) -> Result<()> {
         let rec = self.rec();
-        send_blueprint(rec)?;
+        send_blueprint(rec, scenario.d_safe)?;
         // Image convention has y down: flip it, so the map reads as drawn.
         rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
         let w = scenario.world;
@@ -249,19 +251,20 @@ impl Recorder {
                 .with_colors([rgb(BOUNDS_GREY)])
                 .with_radii([Radius::new_ui_points(1.0)]),
         )?;
-        let mut circles = (Vec::new(), Vec::new(), Vec::new());
-        let mut rects = (Vec::new(), Vec::new(), Vec::new());
+        // Labels go on points at the centres: a 2D view places box and ellipse labels as if
+        // y pointed down, which the flip puts outside the map.
+        let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
         for o in &scenario.static_obstacles {
             match o.shape {
                 Shape::Circle { center, radius } => {
                     circles.0.push(xy(center));
                     circles.1.push([radius as f32; 2]);
-                    circles.2.push(o.id.as_str());
+                    labels.push((xy(center), o.id.as_str()));
                 }
                 Shape::Rect { min, max } => {
                     rects.0.push(xy(min));
                     rects.1.push(xy(max - min));
-                    rects.2.push(o.id.as_str());
+                    labels.push((xy((min + max) * 0.5), o.id.as_str()));
                 }
             }
         }
@@ -270,8 +273,7 @@ impl Recorder {
                 "world/static/circles",
                 &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
                     .with_colors([rgb(STATIC_GREY)])
-                    .with_line_radii([Radius::new_ui_points(1.5)])
-                    .with_labels(circles.2),
+                    .with_line_radii([Radius::new_ui_points(1.5)]),
             )?;
         }
         if !rects.0.is_empty() {
@@ -279,8 +281,17 @@ impl Recorder {
                 "world/static/rects",
                 &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
                     .with_colors([rgb(STATIC_GREY)])
+                    .with_radii([Radius::new_ui_points(1.5)]),
+            )?;
+        }
+        if !labels.is_empty() {
+            rec.log_static(
+                "world/static/labels",
+                &Points2D::new(labels.iter().map(|(p, _)| *p))
                     .with_radii([Radius::new_ui_points(1.5)])
-                    .with_labels(rects.2),
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_labels(labels.iter().map(|(_, id)| *id))
+                    .with_draw_order(12.0),
             )?;
         }
         let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
@@ -295,13 +306,14 @@ impl Recorder {
         )?;
         rec.log_static(
             "world/goals",
-            &Boxes2D::from_centers_and_half_sizes(
-                scenario.robots.iter().map(|r| xy(r.goal)),
-                scenario.robots.iter().map(|r| [r.params.radius as f32; 2]),
-            )
-            .with_colors(colors.iter().copied())
-            .with_radii([Radius::new_ui_points(1.5)])
-            .with_labels(ids.iter().copied()),
+            &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+                .with_colors((0..scenario.robots.len()).map(|i| {
+                    let [r, g, b] = PALETTE[i % PALETTE.len()];
+                    Color::from_unmultiplied_rgba(r, g, b, 90)
+                }))
+                .with_labels(ids.iter().copied())
+                .with_draw_order(24.0),
         )?;
         rec.log_static(
             "world/plans",
@@ -669,31 +681,110 @@ fn contact_text(k: ContactKind) -> &'static str {
     }
 }
 
-/// The default layout: the map large on the left; on the right the clearance plot, the
-/// event log, and the report beside the arrivals.
-fn send_blueprint(rec: &RecordingStream) -> Result<()> {
-    let map = Spatial2DView::new("map").with_origin("/").with_contents(["world/**"]);
-    let clearance = TimeSeriesView::new("clearance (surface to surface)").with_origin("metrics/clearance");
-    let events = TextLogView::new("events").with_origin("events");
-    let report = TextDocumentView::new("report").with_origin("report");
-    let arrived = TimeSeriesView::new("arrived").with_origin("metrics/arrived");
-    let right = Vertical::new([
-        clearance.into(),
-        events.into(),
-        Horizontal::new([report.into(), arrived.into()]).with_column_shares([3.0, 2.0]).into(),
-    ])
-    .with_row_shares([3.0, 2.0, 2.0]);
-    let blueprint = Blueprint::new(Horizontal::new([map.into(), right.into()]).with_column_shares([3.0, 2.0]))
-        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-        .with_time_panel(
-            TimePanel::new()
-                .with_state(PanelState::Collapsed)
-                .with_timeline(TIMELINE)
-                .with_play_state(PlayState::Following),
-        );
-    blueprint.send(rec, BlueprintActivation { make_active: true, make_default: true })?;
+/// The default layout: the map large on the left; on the right the clearance plot
+/// (zoomed on the band around d_safe, legend hidden: names show on hover), the event log,
+/// and the report beside the arrivals.
+///
+/// Built from the blueprint archetypes rather than `rerun::blueprint::Blueprint`, whose
+/// views cannot yet set properties such as a plot's axis range.
+fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<()> {
+    let (bp, storage) = RecordingStreamBuilder::new(APPLICATION_ID)
+        .enabled(true)
+        .recording_id(rerun::external::re_log_types::RecordingId::random())
+        .blueprint()
+        .memory()?;
+    bp.set_time_sequence("blueprint", 0);
+    let b = Layout(&bp);
+    let map = b.view("2D", "map", "/", "world/**")?;
+    let clearance = b.view("TimeSeries", "clearance (surface to surface)", "metrics/clearance", "$origin/**")?;
+    let top = (4.0 * d_safe).max(d_safe + 2.0);
+    bp.log(format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
+    bp.log(format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    let events = b.view("TextLog", "events", "events", "$origin/**")?;
+    let report = b.view("TextDocument", "report", "report", "$origin/**")?;
+    let arrived = b.view("TimeSeries", "arrived", "metrics/arrived", "$origin/**")?;
+    let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
+    let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
+    let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;
+    bp.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(&root))))?;
+    bp.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    bp.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    bp.log(
+        "time_panel",
+        &bpa::TimePanelBlueprint::new()
+            .with_state(PanelState::Collapsed)
+            .with_timeline(TimelineName(TIMELINE.into()))
+            .with_play_state(PlayState::Following),
+    )?;
+    bp.flush_blocking()?;
+    let msgs = storage.take();
+    drop(bp);
+    let blueprint_id = msgs
+        .iter()
+        .find_map(|m| match m {
+            LogMsg::SetStoreInfo(info) => Some(info.info.store_id.clone()),
+            _ => None,
+        })
+        .ok_or_else(|| anyhow!("the blueprint stream is empty"))?;
+    rec.send_blueprint(msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
     Ok(())
+}
+
+/// Logs views and containers to a blueprint stream; each returns its blueprint path.
+struct Layout<'a>(&'a RecordingStream);
+
+impl Layout<'_> {
+    fn view(&self, class: &str, name: &str, origin: &str, contents: &str) -> Result<String> {
+        let path = format!("view/{}", new_uuid());
+        self.0.log(format!("{path}/ViewContents"), &bpa::ViewContents::new([QueryExpression(contents.into())]))?;
+        self.0.log(
+            path.as_str(),
+            &bpa::ViewBlueprint::new(ViewClass(class.into()))
+                .with_display_name(Name(name.into()))
+                .with_space_origin(origin),
+        )?;
+        Ok(path)
+    }
+
+    fn container(
+        &self,
+        kind: ContainerKind,
+        children: &[&String],
+        col_shares: Option<&[f32]>,
+        row_shares: Option<&[f32]>,
+    ) -> Result<String> {
+        let path = format!("container/{}", new_uuid());
+        let mut arch = bpa::ContainerBlueprint::new(kind)
+            .with_contents(children.iter().map(|c| IncludedContent(c.as_str().into())));
+        if let Some(s) = col_shares {
+            arch = arch.with_col_shares(s.iter().map(|&x| ColumnShare(x.into())));
+        }
+        if let Some(s) = row_shares {
+            arch = arch.with_row_shares(s.iter().map(|&x| RowShare(x.into())));
+        }
+        self.0.log(path.as_str(), &arch)?;
+        Ok(path)
+    }
+}
+
+/// A random UUID (version 4), hyphenated, as blueprint paths spell them.
+fn new_uuid() -> String {
+    let mut b = rerun::external::re_tuid::Tuid::new().as_u128().to_be_bytes();
+    // The time-ordered id mixed through a fixed odd multiplier keeps paths unique; the
+    // version and variant bits make it a well-formed v4 UUID.
+    let x = u128::from_be_bytes(b).wrapping_mul(0x9e37_79b9_7f4a_7c15_f39c_c060_5ced_c835);
+    b = x.to_be_bytes();
+    b[6] = (b[6] & 0x0f) | 0x40;
+    b[8] = (b[8] & 0x3f) | 0x80;
+    let h: String = b.iter().map(|x| format!("{x:02x}")).collect();
+    format!("{}-{}-{}-{}-{}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+}
+
+/// The UUID at the end of a blueprint path.
+fn uuid_of(path: &str) -> rerun::datatypes::Uuid {
+    let hex: String = path.rsplit('/').next().unwrap_or_default().chars().filter(|c| *c != '-').collect();
+    let n = u128::from_str_radix(&hex, 16).unwrap_or_default();
+    rerun::datatypes::Uuid { bytes: n.to_be_bytes() }
 }
 
 /// The report's verdict and totals as markdown.

@@ -221,7 +221,7 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         rec.all("/world/static/circles", rerun::Ellipses2D::descriptor_half_sizes().component);
     assert_eq!((centers[0].x(), centers[0].y()), (11.0, 8.0));
     assert_eq!((half[0].x(), half[0].y()), (1.5, 1.5));
-    let labels: Vec<rerun::components::Text> = rec.all("/world/goals", rerun::Boxes2D::descriptor_labels().component);
+    let labels: Vec<rerun::components::Text> = rec.all("/world/goals", rerun::Points2D::descriptor_labels().component);
     assert_eq!(labels.iter().map(|t| t.as_str()).collect::<Vec<_>>(), ["R1", "R2", "R3"]);
     let radii: Vec<rerun::components::Radius> = rec.all("/world/robots", rerun::Points2D::descriptor_radii().component);
     assert_eq!(radii.iter().map(|r| r.0.0).collect::<Vec<_>>(), [0.5, 0.5, 0.5], "disks of the robots' true radius");
