@@ -139,6 +139,26 @@ pub fn viewer_url(addr: &str) -> String {
     if addr.contains("://") { addr.to_string() } else { format!("rerun+http://{addr}/proxy") }
 }
 
+/// Checks that something listens at a viewer URL's address, within a few seconds.
+fn reachable(url: &str) -> Result<()> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let rest = url.split_once("://").map(|(_, r)| r).unwrap_or(url);
+    let hostport = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> = hostport
+        .to_socket_addrs()
+        .map_err(|e| anyhow!("{url}: not a viewer address ({e}); use --connect=HOST:PORT"))?
+        .collect();
+    let mut last = None;
+    for a in addrs {
+        match TcpStream::connect_timeout(&a, Duration::from_secs(3)) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = Some(e),
+        }
+    }
+    let why = last.map(|e| e.to_string()).unwrap_or_else(|| "no address".into());
+    Err(anyhow!("cannot reach the viewer at {url}: {why} (start one with `rerun`, or write a file without --connect)"))
+}
+
 /// Records one executed plan. Create it before the run, pass it to the simulator as an
 /// observer, then [`close`](Recorder::close) it with the report.
 pub struct Recorder {
@@ -187,6 +207,9 @@ impl Recorder {
             }
             Destination::Viewer(addr) => {
                 let url = viewer_url(addr);
+                // The stream would retry, and block once its queue is full, for ever:
+                // a viewer that is not there is an error before the run, not a hang after.
+                reachable(&url)?;
                 let rec = builder
                     .enabled(true)
                     .connect_grpc_opts(url.clone())
@@ -550,11 +573,17 @@ impl Recorder {
                 drop(rec);
                 file.finish(flushed.err())
             }
-            None => {
-                let flushed = rec.flush_with_timeout(VIEWER_FLUSH);
-                drop(rec);
-                flushed.map_err(|e| anyhow!("{what}: the recording did not get through: {e}"))
-            }
+            None => match rec.flush_with_timeout(VIEWER_FLUSH) {
+                Ok(()) => {
+                    drop(rec);
+                    Ok(())
+                }
+                Err(e) => {
+                    // Dropping would wait for the lost viewer; the process is about to end.
+                    std::mem::forget(rec);
+                    Err(anyhow!("{what}: the recording did not get through: {e}"))
+                }
+            },
         }
     }
 }
