@@ -308,6 +308,12 @@ fn recordings_go_where_the_options_say() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("plain/x.rrd: cannot create the recording"), "{}", stderr(&o));
 
+    // A viewer that is not there: an error before the run, not a hang after it.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let o = sim(&[&format!("--connect=127.0.0.1:{port}")]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("cannot reach the viewer at rerun+http://127.0.0.1:"), "{}", stderr(&o));
+
     // run: beside the report in --out; --rrd FILE is refused for several planners.
     let o = coati_in(d, &["run", &scenario, "--planner", "astar", "--out", "runs", "--max-steps", "40"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
