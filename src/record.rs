@@ -605,14 +605,11 @@ impl Observer for Recorder {
 }
 
 impl Drop for Recorder {
-    /// A recorder that was not closed (an error elsewhere, a panic) leaves no file.
+    /// A recorder that was not closed (an error elsewhere, a panic) leaves no file: the
+    /// stream goes first, so nothing is written after the file is removed.
     fn drop(&mut self) {
-        if let Some(rec) = self.rec.take() {
-            drop(rec);
-        }
-        if let Some(file) = self.file.take() {
-            file.abandon();
-        }
+        drop(self.rec.take());
+        drop(self.file.take());
     }
 }
 
@@ -928,10 +925,12 @@ impl LogSink for SharedSink {
 }
 
 /// A recording file being written under a temporary name.
+/// Dropped unfinished (an error, a panic), it removes the temporary file.
 struct RrdFile {
     path: PathBuf,
     tmp: PathBuf,
     state: Arc<Mutex<FileState>>,
+    renamed: bool,
 }
 
 impl RrdFile {
@@ -954,11 +953,12 @@ impl RrdFile {
             path: path.to_path_buf(),
             tmp,
             state: Arc::new(Mutex::new(FileState { encoder: Some(encoder), error: None })),
+            renamed: false,
         })
     }
 
     /// Writes the footer, syncs and renames; on any failure removes the temporary file.
-    fn finish(self, flush_error: Option<SinkFlushError>) -> Result<()> {
+    fn finish(mut self, flush_error: Option<SinkFlushError>) -> Result<()> {
         let result = (|| -> Result<(), String> {
             let mut st = lock(&self.state);
             if let Some(e) = st.error.take() {
@@ -976,16 +976,22 @@ impl RrdFile {
             std::fs::rename(&self.tmp, &self.path).map_err(|e| e.to_string())
         })();
         match result {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                self.abandon();
-                Err(anyhow!("{}: cannot write the recording: {e}", self.path.display()))
+            Ok(()) => {
+                self.renamed = true;
+                Ok(())
             }
+            Err(e) => Err(anyhow!("{}: cannot write the recording: {e}", self.path.display())),
         }
     }
+}
 
-    /// Removes the temporary file (the final name is never touched).
-    fn abandon(&self) {
+impl Drop for RrdFile {
+    /// Removes the temporary file unless it became the recording; the final name is never
+    /// touched.
+    fn drop(&mut self) {
+        if self.renamed {
+            return;
+        }
         if let Some(enc) = lock(&self.state).encoder.take() {
             // Unwrapped, it writes nothing more when dropped.
             let _ = enc.into_inner();
