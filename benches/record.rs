@@ -1,6 +1,6 @@
-//! What a recording costs: seed12 with an A* plan, simulated and validated without and
-//! with the Rerun recorder writing an `.rrd` file (created, streamed, footer written,
-//! synced and renamed on every iteration).
+//! What a recording costs: seed12 with an A* plan (97 steps) and with a COA plan (148
+//! steps), simulated and validated without and with the Rerun recorder writing an `.rrd`
+//! file (created, streamed, footer written, synced and renamed on every iteration).
 //!
 //! `cargo bench --bench record`. The recorder lives in the binary; its source is included
 //! here as it is, so rerun stays out of the library crates.
@@ -43,38 +43,49 @@ fn run(sc: &Scenario, plan: &Plan, bytes: &[u8], opts: &SimOptions, rrd: Option<
     report
 }
 
-fn bench_record(c: &mut Criterion) {
-    let sc = seed12();
-    let plan = coati_planner::plan(&sc, &PlanRequest::new(PlannerKind::Astar, 1)).expect("A* plans seed12");
+fn bench_plan(c: &mut Criterion, sc: &Scenario, kind: PlannerKind) {
+    let plan = coati_planner::plan(sc, &PlanRequest::new(kind, 1)).expect("seed12 plans");
     let bytes = plan.to_json().into_bytes();
     let opts = SimOptions::default();
     let dir = tempfile::tempdir().expect("a temporary directory");
-    let rrd = dir.path().join("seed12-astar-s1.rrd");
+    let rrd = dir.path().join(format!("seed12-{}-s1.rrd", kind.name()));
 
-    let expected = run(&sc, &plan, &bytes, &opts, None);
-    let recorded = run(&sc, &plan, &bytes, &opts, Some(&rrd));
+    let expected = run(sc, &plan, &bytes, &opts, None);
+    let recorded = run(sc, &plan, &bytes, &opts, Some(&rrd));
     assert_eq!(recorded.trace_digest, expected.trace_digest, "recording does not change the run");
     let size = std::fs::metadata(&rrd).expect("the recording exists").len();
-    eprintln!("seed12 A*: {} steps, recording {} bytes ({:.2} MB)", expected.steps_simulated, size, size as f64 / 1e6);
+    eprintln!(
+        "seed12 {}: {} steps, recording {} bytes ({:.2} MB)",
+        kind.name(),
+        expected.steps_simulated,
+        size,
+        size as f64 / 1e6
+    );
     assert!(size < 2_000_000, "the seed12 recording stays under 2 MB");
 
-    let mut group = c.benchmark_group("record");
+    let mut group = c.benchmark_group(format!("record_seed12_{}", kind.name()));
     group.sample_size(30).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
-    group.bench_function("seed12_astar_without_recording", |b| {
+    group.bench_function("without_recording", |b| {
         b.iter(|| {
-            let r = run(black_box(&sc), &plan, &bytes, &opts, None);
+            let r = run(black_box(sc), &plan, &bytes, &opts, None);
             assert_eq!(r.trace_digest, expected.trace_digest);
             r.steps_simulated
         })
     });
-    group.bench_function("seed12_astar_with_recording", |b| {
+    group.bench_function("with_recording", |b| {
         b.iter(|| {
-            let r = run(black_box(&sc), &plan, &bytes, &opts, Some(&rrd));
+            let r = run(black_box(sc), &plan, &bytes, &opts, Some(&rrd));
             assert_eq!(r.trace_digest, expected.trace_digest);
             r.steps_simulated
         })
     });
     group.finish();
+}
+
+fn bench_record(c: &mut Criterion) {
+    let sc = seed12();
+    bench_plan(c, &sc, PlannerKind::Astar);
+    bench_plan(c, &sc, PlannerKind::Coa);
 }
 
 criterion_group!(benches, bench_record);

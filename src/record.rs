@@ -543,7 +543,7 @@ impl Recorder {
                         .with_draw_order(30.0),
                 )?;
             }
-            let (s, strips): (Vec<i64>, Vec<Vec<Vec<[f32; 2]>>>) = rows.into_iter().unzip();
+            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = rows.into_iter().unzip();
             let n = self.robot_ids.len();
             let lengths = std::iter::repeat_n(n, s.len());
             let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
@@ -627,6 +627,11 @@ impl ScalarBuffer {
     }
 }
 
+/// A line strip's points.
+type Strip = Vec<[f32; 2]>;
+/// A window's rows waiting to be sent: (step, one strip per robot).
+type WindowRows = Vec<(i64, Vec<Strip>)>;
+
 /// The robots' paths so far, cut by time: entity `world/trails/<k>` holds one strip per
 /// robot for steps `k·W ..< (k+1)·W` (W = [`TRAIL_WINDOW`]), starting where the previous
 /// window's ended. Each row is every robot's strip of the window as it stands at that
@@ -634,9 +639,9 @@ impl ScalarBuffer {
 struct Trails {
     window: Option<usize>,
     last: Vec<Option<Vec2>>,
-    strips: Vec<Vec<[f32; 2]>>,
+    strips: Vec<Strip>,
     /// Rows waiting to be sent: (window, step, one strip per robot).
-    rows: Vec<(usize, i64, Vec<Vec<[f32; 2]>>)>,
+    rows: Vec<(usize, i64, Vec<Strip>)>,
     /// Windows that have been sent before (their style is logged once).
     sent: usize,
 }
@@ -671,9 +676,8 @@ impl Trails {
     }
 
     /// The waiting rows by window, in order, each with whether its window is new.
-    #[allow(clippy::type_complexity)]
-    fn take_rows(&mut self) -> Vec<(usize, Vec<(i64, Vec<Vec<[f32; 2]>>)>, bool)> {
-        let mut out: Vec<(usize, Vec<(i64, Vec<Vec<[f32; 2]>>)>, bool)> = Vec::new();
+    fn take_rows(&mut self) -> Vec<(usize, WindowRows, bool)> {
+        let mut out: Vec<(usize, WindowRows, bool)> = Vec::new();
         for (window, step, strips) in self.rows.drain(..) {
             match out.last_mut() {
                 Some((w, rows, _)) if *w == window => rows.push((step, strips)),
