@@ -118,8 +118,10 @@ pub struct SimOpts {
 /// Where the Rerun recording of each executed plan goes.
 #[derive(Args, Debug, Clone)]
 pub struct RecordOpts {
-    /// Write the recording here instead of the default name; a directory (existing, or
-    /// ending in /) takes the default names, which `run` needs for more than one planner.
+    /// Write the Rerun recording here [default: beside the report, named like it
+    /// (X.report.json gives X.rrd); `sim` without --report:
+    /// recordings/<scenario>-<planner>-s<seed>.rrd]. A directory (existing, or ending in /)
+    /// takes the default names, which `run` needs for more than one planner.
     #[arg(long, value_name = "PATH", conflicts_with_all = ["no_rrd", "connect"])]
     pub rrd: Option<PathBuf>,
     /// Write no recording.
