@@ -49,14 +49,19 @@ use rerun::blueprint::components::{
 };
 use rerun::components::Name;
 use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_log_types::{
+    BlueprintActivationCommand, RecordingId, SetStoreInfo, StoreId, StoreInfo, StoreSource,
+};
 use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
+use rerun::external::re_tuid::Tuid;
 use rerun::log::LogMsg;
+use rerun::log::{Chunk, RowId};
 use rerun::sink::{LogSink, SinkFlushError};
 use rerun::{
     Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
     SeriesLines, TextDocument, TextLog, TextLogLevel, TimeColumn, Transform3D,
 };
+use rerun::{StoreKind, TimePoint, Timeline};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -716,59 +721,63 @@ fn contact_text(k: ContactKind) -> &'static str {
 /// and the report beside the arrivals.
 ///
 /// Built from the blueprint archetypes rather than `rerun::blueprint::Blueprint`, whose
-/// views cannot yet set properties such as a plot's axis range.
+/// views cannot yet set properties such as a plot's axis range; and as chunks of a
+/// blueprint store directly, rather than through a second stream, whose threads would
+/// outlive it.
 fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<()> {
-    let (bp, storage) = RecordingStreamBuilder::new(APPLICATION_ID)
-        .enabled(true)
-        .recording_id(rerun::external::re_log_types::RecordingId::random())
-        .blueprint()
-        .memory()?;
-    bp.set_time_sequence("blueprint", 0);
-    let b = Layout(&bp);
+    let mut b = Layout::new();
     let map = b.view("2D", "map", "/", "world/**")?;
     let clearance = b.view("TimeSeries", "clearance (surface to surface)", "metrics/clearance", "$origin/**")?;
     let top = (4.0 * d_safe).max(d_safe + 2.0);
-    bp.log(format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
-    bp.log(format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    b.log(&format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
+    b.log(&format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
     let events = b.view("TextLog", "events", "events", "$origin/**")?;
     let report = b.view("TextDocument", "report", "report", "$origin/**")?;
     let arrived = b.view("TimeSeries", "arrived", "metrics/arrived", "$origin/**")?;
     let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
     let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
     let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;
-    bp.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(&root))))?;
-    bp.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    bp.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    bp.log(
+    b.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(&root))))?;
+    b.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    b.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    b.log(
         "time_panel",
         &bpa::TimePanelBlueprint::new()
             .with_state(PanelState::Collapsed)
             .with_timeline(TimelineName(TIMELINE.into()))
             .with_play_state(PlayState::Following),
     )?;
-    bp.flush_blocking()?;
-    let msgs = storage.take();
-    drop(bp);
-    let blueprint_id = msgs
-        .iter()
-        .find_map(|m| match m {
-            LogMsg::SetStoreInfo(info) => Some(info.info.store_id.clone()),
-            _ => None,
-        })
-        .ok_or_else(|| anyhow!("the blueprint stream is empty"))?;
-    rec.send_blueprint(msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
+    let blueprint_id = b.store.clone();
+    rec.send_blueprint(b.msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
     Ok(())
 }
 
-/// Logs views and containers to a blueprint stream; each returns its blueprint path.
-struct Layout<'a>(&'a RecordingStream);
+/// The messages of a blueprint store: views and containers return their blueprint paths.
+struct Layout {
+    store: StoreId,
+    msgs: Vec<LogMsg>,
+}
 
-impl Layout<'_> {
-    fn view(&self, class: &str, name: &str, origin: &str, contents: &str) -> Result<String> {
+impl Layout {
+    fn new() -> Layout {
+        let store = StoreId::new(StoreKind::Blueprint, APPLICATION_ID, RecordingId::random());
+        let info = StoreInfo::new(store.clone(), StoreSource::Other("coati".into()));
+        let msgs = vec![LogMsg::SetStoreInfo(SetStoreInfo { row_id: Tuid::new(), info })];
+        Layout { store, msgs }
+    }
+
+    fn log(&mut self, path: &str, arch: &dyn rerun::AsComponents) -> Result<()> {
+        let time = TimePoint::default().with(Timeline::new_sequence("blueprint"), 0);
+        let chunk = Chunk::builder(path).with_archetype(RowId::new(), time, arch).build()?;
+        self.msgs.push(LogMsg::ArrowMsg(self.store.clone(), chunk.to_arrow_msg()?));
+        Ok(())
+    }
+
+    fn view(&mut self, class: &str, name: &str, origin: &str, contents: &str) -> Result<String> {
         let path = format!("view/{}", new_uuid());
-        self.0.log(format!("{path}/ViewContents"), &bpa::ViewContents::new([QueryExpression(contents.into())]))?;
-        self.0.log(
-            path.as_str(),
+        self.log(&format!("{path}/ViewContents"), &bpa::ViewContents::new([QueryExpression(contents.into())]))?;
+        self.log(
+            &path,
             &bpa::ViewBlueprint::new(ViewClass(class.into()))
                 .with_display_name(Name(name.into()))
                 .with_space_origin(origin),
@@ -777,7 +786,7 @@ impl Layout<'_> {
     }
 
     fn container(
-        &self,
+        &mut self,
         kind: ContainerKind,
         children: &[&String],
         col_shares: Option<&[f32]>,
@@ -792,14 +801,14 @@ impl Layout<'_> {
         if let Some(s) = row_shares {
             arch = arch.with_row_shares(s.iter().map(|&x| RowShare(x.into())));
         }
-        self.0.log(path.as_str(), &arch)?;
+        self.log(&path, &arch)?;
         Ok(path)
     }
 }
 
 /// A random UUID (version 4), hyphenated, as blueprint paths spell them.
 fn new_uuid() -> String {
-    let mut b = rerun::external::re_tuid::Tuid::new().as_u128().to_be_bytes();
+    let mut b = Tuid::new().as_u128().to_be_bytes();
     // The time-ordered id mixed through a fixed odd multiplier keeps paths unique; the
     // version and variant bits make it a well-formed v4 UUID.
     let x = u128::from_be_bytes(b).wrapping_mul(0x9e37_79b9_7f4a_7c15_f39c_c060_5ced_c835);
