@@ -30,9 +30,10 @@
 //! the right.
 //!
 //! Per-step data is buffered and sent as columns, one chunk per entity, every
-//! [`FILE_FLUSH_STEPS`] steps to a file and every [`VIEWER_FLUSH_STEPS`] to a live viewer:
-//! rerun's cost is mostly per chunk (encoding, and the file's footer, which indexes every
-//! chunk), so few chunks keep both the recorder's time and the file small.
+//! [`FILE_FLUSH_STEPS`] steps (and at the end; a live viewer gets it at least every
+//! [`VIEWER_FLUSH_INTERVAL`]): rerun's cost is mostly per chunk (encoding, and the file's
+//! footer, which indexes every chunk), so few chunks keep both the recorder's time and the
+//! file small.
 //!
 //! A file is written through a temporary name beside it and renamed when complete (the
 //! stream flushed and dropped, the footer written and synced), so an interrupted run never
@@ -66,7 +67,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The application id every recording carries (the viewer keys its blueprints on it).
 pub const APPLICATION_ID: &str = "coati";
@@ -74,8 +75,9 @@ pub const APPLICATION_ID: &str = "coati";
 pub const TIMELINE: &str = "step";
 /// Per-step data goes to a file every this many steps (and at the end).
 pub const FILE_FLUSH_STEPS: usize = 256;
-/// Per-step data goes to a live viewer every this many steps (and at the end).
-pub const VIEWER_FLUSH_STEPS: usize = 4;
+/// Per-step data goes to a live viewer this often, or every [`FILE_FLUSH_STEPS`] steps
+/// if that comes first (and at the end).
+pub const VIEWER_FLUSH_INTERVAL: Duration = Duration::from_millis(100);
 /// Steps per trail window (`world/trails/<k>`).
 pub const TRAIL_WINDOW: usize = 64;
 /// The address `--connect` uses when none is given.
@@ -182,6 +184,8 @@ pub struct Recorder {
     contacts: u32,
     /// Open contact episodes: (a, b, start step), to name the start in the end entry.
     open_contacts: Vec<(String, String, u64)>,
+    /// When per-step data was last sent.
+    last_flush: Instant,
     /// The first logging error; reported by `close`.
     error: Option<anyhow::Error>,
 }
@@ -238,6 +242,7 @@ impl Recorder {
             trails: Trails::new(n),
             contacts: 0,
             open_contacts: Vec::new(),
+            last_flush: Instant::now(),
             error: None,
         };
         let result = recorder.log_before_run(scenario, plan);
@@ -415,8 +420,8 @@ impl Recorder {
         for e in &r.events {
             self.log_event(e)?;
         }
-        let every = if self.file.is_some() { FILE_FLUSH_STEPS } else { VIEWER_FLUSH_STEPS };
-        if self.steps.len() >= every {
+        let live = self.file.is_none() && self.last_flush.elapsed() >= VIEWER_FLUSH_INTERVAL;
+        if self.steps.len() >= FILE_FLUSH_STEPS || live {
             self.flush_steps()?;
         }
         Ok(())
@@ -490,6 +495,7 @@ impl Recorder {
         if self.steps.is_empty() {
             return Ok(());
         }
+        self.last_flush = Instant::now();
         let rec = self.rec.as_ref().expect("the stream lives until close");
         let steps = std::mem::take(&mut self.steps);
         let rows = steps.len();
