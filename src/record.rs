@@ -360,8 +360,14 @@ impl Recorder {
             .with_radii([Radius::new_ui_points(1.0)])
             .with_draw_order(15.0),
         )?;
+        // Styles only for the series that can have values.
+        let kinds = [
+            ("robot", "robots", scenario.robots.len() > 1),
+            ("static", "static", !scenario.static_obstacles.is_empty()),
+            ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
+        ];
         for (i, id) in ids.iter().enumerate() {
-            for (kind, what) in [("robot", "robots"), ("static", "static"), ("dynamic", "dynamic")] {
+            for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
                 rec.log_static(
                     format!("metrics/clearance/{id}/{kind}"),
                     &SeriesLines::new()
