@@ -324,3 +324,26 @@ fn recordings_go_where_the_options_say() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("names one file, but 2 planners are run"), "{}", stderr(&o));
 }
+
+#[test]
+fn nothing_of_a_kind_logs_no_clearance_of_that_kind() {
+    let dir = tempdir();
+    let text = SCENARIO.split("[[dynamic_obstacles]]").next().unwrap();
+    let scenario = write(dir.path(), "rec.toml", text);
+    let plan = write(dir.path(), "plan.json", PLAN);
+    let o = coati_in(dir.path(), &["sim", &scenario, "--plan", &plan, "--max-steps", "20", "--rrd", "r.rrd"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let rec = Recording::read(&dir.path().join("r.rrd"));
+    assert!(!rec.has("/world/dynamic") && !rec.has("/metrics/clearance/R1/dynamic"), "no dynamic obstacles");
+    for path in rec.chunks.keys().filter(|p| p.starts_with("/metrics/")) {
+        let values: Vec<rerun::components::Scalar> = rec.all(path, rerun::Scalars::descriptor_scalars().component);
+        assert!(values.iter().all(|v| v.0.0.is_finite()), "{path} holds only finite values");
+    }
+    assert!(
+        !rec.temporal::<rerun::components::Scalar>(
+            "/metrics/clearance/R2/static",
+            rerun::Scalars::descriptor_scalars().component
+        )
+        .is_empty()
+    );
+}
