@@ -9,6 +9,7 @@ mod commands;
 mod files;
 mod plot;
 mod progress;
+mod record;
 mod table;
 
 use clap::Parser;

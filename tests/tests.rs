@@ -6,4 +6,5 @@ mod common;
 mod degenerate;
 mod faults;
 mod physics_reports;
+mod record;
 mod regress;

@@ -1,0 +1,1026 @@
+//! Rerun recordings of executed plans: the [`Recorder`] observer.
+//!
+//! One recording per executed plan, on the `step` sequence timeline (one step is one unit
+//! of simulated time, so no second clock is logged). What it holds, by entity path:
+//!
+//! | path | what | when |
+//! | --- | --- | --- |
+//! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
+//! | `world/bounds` | the world's rectangle | static |
+//! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`) | static |
+//! | `world/static/labels` | their ids, at their centres | static |
+//! | `world/starts`, `world/goals` | small start disks and translucent goal disks of the robot's radius, labelled with robot ids | static |
+//! | `world/plans` | one line strip per robot: its planned path | static |
+//! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
+//! | `world/trails/<k>` | the paths driven during steps `64k ..< 64(k+1)`, one strip per robot | every step someone moved |
+//! | `world/dynamic` | one disk per dynamic obstacle, of its radius | positions every step |
+//! | `world/contacts/<n>` | a marker where contact episode `n` (from 1) started | its start step |
+//! | `events/contacts` | one WARN entry per contact episode; an INFO entry at its end | |
+//! | `events/margins` | clearance below d_safe: INFO entries at start and end | |
+//! | `events/arrivals` | INFO entries | |
+//! | `metrics/clearance/<robot>/robot\|static\|dynamic` | surface-to-surface clearance to the nearest thing of that kind (absent when there is none) | every step |
+//! | `metrics/clearance/d_safe` | the threshold, as a series | every step |
+//! | `metrics/arrived` | how many robots have arrived | every step |
+//! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
+//!
+//! Instances are in scenario order (robot `i` is instance `i` of `world/robots`, of each
+//! trail window and of `world/plans`). Each robot has one colour ([`PALETTE`], by scenario
+//! order) for its disk, markers, paths and clearance series. A default blueprint comes
+//! with the recording: the map large on the left; clearance plot, event log and report on
+//! the right.
+//!
+//! Per-step data is buffered and sent as columns, one chunk per entity, every
+//! [`FILE_FLUSH_STEPS`] steps (and at the end; a live viewer gets it at least every
+//! [`VIEWER_FLUSH_INTERVAL`]): rerun's cost is mostly per chunk (encoding, and the file's
+//! footer, which indexes every chunk), so few chunks keep both the recorder's time and the
+//! file small.
+//!
+//! A file is written through a temporary name beside it and renamed when complete (the
+//! stream flushed and dropped, the footer written and synced), so an interrupted run never
+//! leaves a truncated recording under the final name; [`Recorder::close`] reports any
+//! write error with the file's name, and a recorder dropped without it removes its file.
+
+use anyhow::{Context, Result, anyhow};
+use coati_planner::{Plan, Scenario, Shape, Vec2};
+use coati_sim::{ClearanceKind, ContactKind, Event, EventKind, Observer, StepRecord, Summary};
+use coati_validate::Report;
+use rerun::blueprint::components::{
+    ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
+    TimelineName, ViewClass,
+};
+use rerun::components::Name;
+use rerun::external::re_build_info::CrateVersion;
+use rerun::external::re_log_types::{
+    BlueprintActivationCommand, RecordingId, SetStoreInfo, StoreId, StoreInfo, StoreSource,
+};
+use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
+use rerun::external::re_tuid::Tuid;
+use rerun::log::LogMsg;
+use rerun::log::{Chunk, RowId};
+use rerun::sink::{LogSink, SinkFlushError};
+use rerun::{
+    Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
+    SeriesLines, TextDocument, TextLog, TextLogLevel, TimeColumn, Transform3D,
+};
+use rerun::{StoreKind, TimePoint, Timeline};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+/// The application id every recording carries (the viewer keys its blueprints on it).
+pub const APPLICATION_ID: &str = "coati";
+/// The sequence timeline.
+pub const TIMELINE: &str = "step";
+/// Per-step data goes to a file every this many steps (and at the end).
+pub const FILE_FLUSH_STEPS: usize = 256;
+/// Per-step data goes to a live viewer this often, or every [`FILE_FLUSH_STEPS`] steps
+/// if that comes first (and at the end).
+pub const VIEWER_FLUSH_INTERVAL: Duration = Duration::from_millis(100);
+/// Steps per trail window (`world/trails/<k>`).
+pub const TRAIL_WINDOW: usize = 64;
+/// The address `--connect` uses when none is given.
+pub const DEFAULT_VIEWER: &str = "127.0.0.1:9876";
+
+/// One colour per robot, by scenario order (repeating after the twelfth). None is red,
+/// which marks contacts.
+pub const PALETTE: [[u8; 3]; 12] = [
+    [78, 121, 167],
+    [242, 142, 43],
+    [89, 161, 79],
+    [118, 183, 178],
+    [237, 201, 72],
+    [176, 122, 161],
+    [255, 157, 167],
+    [156, 117, 95],
+    [140, 210, 255],
+    [180, 230, 100],
+    [255, 120, 220],
+    [160, 140, 255],
+];
+const CONTACT: [u8; 3] = [255, 40, 40];
+const STATIC_GREY: [u8; 3] = [175, 175, 175];
+const BOUNDS_GREY: [u8; 3] = [110, 110, 110];
+const DYNAMIC: [u8; 4] = [220, 220, 235, 120];
+/// A robot has moved when it is this far from the last point of its trail (map units).
+const MOVED: f64 = 1e-3;
+/// How long closing waits for a viewer to take the rest of a live stream.
+const VIEWER_FLUSH: Duration = Duration::from_secs(10);
+
+/// The colour of the robot at index `i` in the scenario.
+pub fn robot_color(i: usize) -> Color {
+    let [r, g, b] = PALETTE[i % PALETTE.len()];
+    Color::from_rgb(r, g, b)
+}
+
+/// Where a recording goes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Destination {
+    /// An `.rrd` file.
+    File(PathBuf),
+    /// A running viewer, streamed live over gRPC: `host:port` or a `rerun+http://…/proxy` URL.
+    Viewer(String),
+}
+
+impl Destination {
+    /// What the messages call it.
+    pub fn describe(&self) -> String {
+        match self {
+            Destination::File(p) => p.display().to_string(),
+            Destination::Viewer(a) => format!("the viewer at {}", viewer_url(a)),
+        }
+    }
+
+    /// What to print once it is done.
+    pub fn done_text(&self) -> String {
+        match self {
+            Destination::File(p) => format!("recording written to {}", p.display()),
+            Destination::Viewer(_) => format!("recording streamed to {}", self.describe()),
+        }
+    }
+}
+
+/// The gRPC URL of a viewer address: `host:port` becomes `rerun+http://host:port/proxy`.
+pub fn viewer_url(addr: &str) -> String {
+    if addr.contains("://") { addr.to_string() } else { format!("rerun+http://{addr}/proxy") }
+}
+
+/// Checks that something listens at a viewer URL's address, within a few seconds.
+fn reachable(url: &str) -> Result<()> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let rest = url.split_once("://").map(|(_, r)| r).unwrap_or(url);
+    let hostport = rest.split('/').next().unwrap_or(rest);
+    let addrs: Vec<_> = hostport
+        .to_socket_addrs()
+        .map_err(|e| anyhow!("{url}: not a viewer address ({e}); use --connect=HOST:PORT"))?
+        .collect();
+    let mut last = None;
+    for a in addrs {
+        match TcpStream::connect_timeout(&a, Duration::from_secs(3)) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = Some(e),
+        }
+    }
+    let why = last.map(|e| e.to_string()).unwrap_or_else(|| "no address".into());
+    Err(anyhow!("cannot reach the viewer at {url}: {why} (start one with `rerun`, or write a file without --connect)"))
+}
+
+/// Records one executed plan. Create it before the run, pass it to the simulator as an
+/// observer, then [`close`](Recorder::close) it with the report.
+pub struct Recorder {
+    rec: Option<RecordingStream>,
+    file: Option<RrdFile>,
+    destination: Destination,
+    robot_ids: Vec<String>,
+    d_safe: f64,
+    /// Steps whose data waits to be sent, and that data.
+    steps: Vec<i64>,
+    robot_positions: Vec<[f32; 2]>,
+    dynamic_positions: Vec<[f32; 2]>,
+    clearances: Vec<[ScalarBuffer; 3]>,
+    arrived: Vec<f64>,
+    trails: Trails,
+    contacts: u32,
+    /// Open contact episodes: (a, b, start step), to name the start in the end entry.
+    open_contacts: Vec<(String, String, u64)>,
+    /// When per-step data was last sent.
+    last_flush: Instant,
+    /// The first logging error; reported by `close`.
+    error: Option<anyhow::Error>,
+}
+
+/// The name a recording is given: `<scenario>-<planner>-s<seed>`, as the other outputs.
+pub fn recording_name(scenario: &Scenario, plan: &Plan) -> String {
+    let planner = plan.planner.as_deref().unwrap_or("external");
+    match plan.seed {
+        Some(s) => format!("{}-{planner}-s{s}", scenario.name),
+        None => format!("{}-{planner}", scenario.name),
+    }
+}
+
+impl Recorder {
+    /// Opens the destination and logs everything known before the run: the blueprint,
+    /// the map and the planned paths.
+    pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder> {
+        let name = recording_name(scenario, plan);
+        let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name);
+        let (rec, file) = match &destination {
+            Destination::File(path) => {
+                let file = RrdFile::create(path)?;
+                let (_, store_info, properties, batcher, hooks, _) = builder.into_args();
+                let sink = Box::new(SharedSink(file.state.clone()));
+                let rec = RecordingStream::new(store_info, properties, batcher, hooks, sink)
+                    .with_context(|| format!("{}: cannot start the recording", path.display()))?;
+                (rec, Some(file))
+            }
+            Destination::Viewer(addr) => {
+                let url = viewer_url(addr);
+                // The stream would retry, and block once its queue is full, for ever:
+                // a viewer that is not there is an error before the run, not a hang after.
+                reachable(&url)?;
+                let rec = builder
+                    .enabled(true)
+                    .connect_grpc_opts(url.clone())
+                    .with_context(|| format!("cannot stream to the viewer at {url}"))?;
+                (rec, None)
+            }
+        };
+        rec.set_log_time_enabled(false);
+        let n = scenario.robots.len();
+        let mut recorder = Recorder {
+            rec: Some(rec),
+            file,
+            destination,
+            robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
+            d_safe: scenario.d_safe,
+            steps: Vec::new(),
+            robot_positions: Vec::new(),
+            dynamic_positions: Vec::new(),
+            clearances: (0..n).map(|_| Default::default()).collect(),
+            arrived: Vec::new(),
+            trails: Trails::new(n),
+            contacts: 0,
+            open_contacts: Vec::new(),
+            last_flush: Instant::now(),
+            error: None,
+        };
+        let result = recorder.log_before_run(scenario, plan);
+        recorder.keep(result);
+        // Hand the map to the sink now: it is encoded while the run goes on.
+        let _ = recorder.rec().flush_async();
+        if let Some(e) = recorder.error.take() {
+            return Err(e.context(format!("{}: cannot record", recorder.destination.describe())));
+        }
+        Ok(recorder)
+    }
+
+    /// Where this recording goes.
+    pub fn destination(&self) -> &Destination {
+        &self.destination
+    }
+
+    fn rec(&self) -> &RecordingStream {
+        self.rec.as_ref().expect("the stream lives until close")
+    }
+
+    fn keep(&mut self, result: Result<()>) {
+        if let Err(e) = result
+            && self.error.is_none()
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn log_before_run(&self, scenario: &Scenario, plan: &Plan) -> Result<()> {
+        let rec = self.rec();
+        send_blueprint(rec, scenario.d_safe)?;
+        // Image convention has y down: flip it, so the map reads as drawn.
+        rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+        let w = scenario.world;
+        rec.log_static(
+            "world/bounds",
+            &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
+                .with_colors([rgb(BOUNDS_GREY)])
+                .with_radii([Radius::new_ui_points(1.0)]),
+        )?;
+        // Labels go on points at the centres: a 2D view places box and ellipse labels as if
+        // y pointed down, which the flip puts outside the map.
+        let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
+        for o in &scenario.static_obstacles {
+            match o.shape {
+                Shape::Circle { center, radius } => {
+                    circles.0.push(xy(center));
+                    circles.1.push([radius as f32; 2]);
+                    labels.push((xy(center), o.id.as_str()));
+                }
+                Shape::Rect { min, max } => {
+                    rects.0.push(xy(min));
+                    rects.1.push(xy(max - min));
+                    labels.push((xy((min + max) * 0.5), o.id.as_str()));
+                }
+            }
+        }
+        if !circles.0.is_empty() {
+            rec.log_static(
+                "world/static/circles",
+                &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_line_radii([Radius::new_ui_points(1.5)]),
+            )?;
+        }
+        if !rects.0.is_empty() {
+            rec.log_static(
+                "world/static/rects",
+                &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_radii([Radius::new_ui_points(1.5)]),
+            )?;
+        }
+        if !labels.is_empty() {
+            rec.log_static(
+                "world/static/labels",
+                &Points2D::new(labels.iter().map(|(p, _)| *p))
+                    .with_radii([Radius::new_ui_points(1.5)])
+                    .with_colors([rgb(STATIC_GREY)])
+                    .with_labels(labels.iter().map(|(_, id)| *id))
+                    .with_draw_order(12.0),
+            )?;
+        }
+        let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
+        let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+        rec.log_static(
+            "world/starts",
+            &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+                .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+                .with_colors(colors.iter().copied())
+                .with_labels(ids.iter().copied())
+                .with_draw_order(25.0),
+        )?;
+        rec.log_static(
+            "world/goals",
+            &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+                .with_colors((0..scenario.robots.len()).map(|i| {
+                    let [r, g, b] = PALETTE[i % PALETTE.len()];
+                    Color::from_unmultiplied_rgba(r, g, b, 90)
+                }))
+                .with_labels(ids.iter().copied())
+                .with_draw_order(24.0),
+        )?;
+        rec.log_static(
+            "world/plans",
+            &LineStrips2D::new(
+                plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
+            )
+            .with_colors((0..scenario.robots.len()).map(|i| {
+                let [r, g, b] = PALETTE[i % PALETTE.len()];
+                Color::from_unmultiplied_rgba(r, g, b, 150)
+            }))
+            .with_radii([Radius::new_ui_points(1.0)])
+            .with_draw_order(15.0),
+        )?;
+        // Styles only for the series that can have values.
+        let kinds = [
+            ("robot", "robots", scenario.robots.len() > 1),
+            ("static", "static", !scenario.static_obstacles.is_empty()),
+            ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
+        ];
+        for (i, id) in ids.iter().enumerate() {
+            for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
+                rec.log_static(
+                    format!("metrics/clearance/{id}/{kind}"),
+                    &SeriesLines::new()
+                        .with_names([format!("{id} to {what}")])
+                        .with_colors([colors[i]])
+                        .with_widths([1.5]),
+                )?;
+            }
+        }
+        rec.log_static(
+            "metrics/clearance/d_safe",
+            &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
+        )?;
+        rec.log_static(
+            "metrics/arrived",
+            &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
+        )?;
+        // The disks' looks are static; their positions come every step.
+        rec.log_static(
+            "world/robots",
+            &Points2D::update_fields()
+                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+                .with_colors(colors.iter().copied())
+                .with_labels(ids.iter().copied())
+                .with_draw_order(50.0),
+        )?;
+        if !scenario.dynamic_obstacles.is_empty() {
+            let [r, g, b, a] = DYNAMIC;
+            rec.log_static(
+                "world/dynamic",
+                &Points2D::update_fields()
+                    .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
+                    .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
+                    .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
+                    .with_draw_order(40.0),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn record_step(&mut self, r: &StepRecord) -> Result<()> {
+        let step = r.step as i64;
+        self.steps.push(step);
+        for (i, s) in r.robots.iter().enumerate() {
+            self.robot_positions.push(xy(s.position));
+            for (k, kind) in ClearanceKind::MARGIN.into_iter().enumerate() {
+                let v = s.clearance.get(kind);
+                if v.is_finite() {
+                    self.clearances[i][k].push(step, v);
+                }
+            }
+        }
+        self.trails.visit(step, r.robots.iter().map(|s| s.position));
+        self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
+        self.arrived.push(r.robots.iter().filter(|s| s.arrived).count() as f64);
+        for e in &r.events {
+            self.log_event(e)?;
+        }
+        let live = self.file.is_none() && self.last_flush.elapsed() >= VIEWER_FLUSH_INTERVAL;
+        if self.steps.len() >= FILE_FLUSH_STEPS || live {
+            self.flush_steps()?;
+        }
+        Ok(())
+    }
+
+    fn log_event(&mut self, e: &Event) -> Result<()> {
+        let rec = self.rec.as_ref().expect("the stream lives until close");
+        rec.set_time_sequence(TIMELINE, e.step as i64);
+        let b = e.b.as_deref().unwrap_or("?");
+        match e.kind {
+            EventKind::ContactStarted => {
+                self.contacts += 1;
+                let n = self.contacts;
+                let at = e.point.map(|p| format!(" at ({:.2}, {:.2})", p.x, p.y)).unwrap_or_default();
+                let kind = e.contact.map(contact_text).unwrap_or("contact");
+                if let Some(p) = e.point {
+                    rec.log(
+                        format!("world/contacts/{n}"),
+                        &Points2D::new([xy(p)])
+                            .with_radii([Radius::new_ui_points(5.0)])
+                            .with_colors([rgb(CONTACT)])
+                            .with_labels([format!("{}–{b} @{}", e.a, e.step)])
+                            .with_draw_order(60.0),
+                    )?;
+                }
+                rec.log(
+                    "events/contacts",
+                    &TextLog::new(format!("step {}: contact {} – {b} ({kind}){at}", e.step, e.a))
+                        .with_level(TextLogLevel::WARN),
+                )?;
+                self.open_contacts.push((e.a.clone(), b.to_string(), e.step));
+            }
+            EventKind::ContactEnded => {
+                let start = self.open_contacts.iter().position(|(a, bb, _)| *a == e.a && bb == b);
+                let since = start.map(|k| self.open_contacts.remove(k).2);
+                let since = since.map(|s| format!(" (began at step {s})")).unwrap_or_default();
+                rec.log(
+                    "events/contacts",
+                    &TextLog::new(format!("step {}: contact {} – {b} ended{since}", e.step, e.a))
+                        .with_level(TextLogLevel::INFO),
+                )?;
+            }
+            EventKind::MarginStarted | EventKind::MarginEnded => {
+                let what = match e.margin {
+                    Some(ClearanceKind::Robot) => "robot",
+                    Some(ClearanceKind::Static) => "static obstacle",
+                    Some(ClearanceKind::Dynamic) => "dynamic obstacle",
+                    Some(ClearanceKind::Wall) => "wall",
+                    None => "?",
+                };
+                let v = e.value.map(|v| format!("{v:.3}")).unwrap_or_else(|| "?".into());
+                let text = if e.kind == EventKind::MarginStarted {
+                    format!("step {}: {} within d_safe = {} of {what} {b}: clearance {v}", e.step, e.a, self.d_safe)
+                } else {
+                    format!("step {}: {} clear of {what} {b} again; smallest clearance {v}", e.step, e.a)
+                };
+                rec.log("events/margins", &TextLog::new(text).with_level(TextLogLevel::INFO))?;
+            }
+            EventKind::Arrived => {
+                rec.log(
+                    "events/arrivals",
+                    &TextLog::new(format!("step {}: {} arrived", e.step, e.a)).with_level(TextLogLevel::INFO),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered per-step data as columns: one chunk per entity.
+    fn flush_steps(&mut self) -> Result<()> {
+        if self.steps.is_empty() {
+            return Ok(());
+        }
+        self.last_flush = Instant::now();
+        let rec = self.rec.as_ref().expect("the stream lives until close");
+        let steps = std::mem::take(&mut self.steps);
+        let rows = steps.len();
+        let index = || [TimeColumn::new_sequence(TIMELINE, steps.iter().copied())];
+        let per_row = |n: usize| std::iter::repeat_n(n, rows);
+
+        let robots = std::mem::take(&mut self.robot_positions);
+        let n = robots.len() / rows;
+        rec.send_columns(
+            "world/robots",
+            index(),
+            Points2D::update_fields().with_positions(robots).columns(per_row(n))?,
+        )?;
+        let dynamic = std::mem::take(&mut self.dynamic_positions);
+        if !dynamic.is_empty() {
+            let n = dynamic.len() / rows;
+            rec.send_columns(
+                "world/dynamic",
+                index(),
+                Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?,
+            )?;
+        }
+
+        for (id, series) in self.robot_ids.iter().zip(&mut self.clearances) {
+            for (kind, buf) in ["robot", "static", "dynamic"].into_iter().zip(series.iter_mut()) {
+                if buf.steps.is_empty() {
+                    continue;
+                }
+                let (s, v) = (std::mem::take(&mut buf.steps), std::mem::take(&mut buf.values));
+                rec.send_columns(
+                    format!("metrics/clearance/{id}/{kind}"),
+                    [TimeColumn::new_sequence(TIMELINE, s)],
+                    Scalars::new(v).columns_of_unit_batches()?,
+                )?;
+            }
+        }
+        rec.send_columns(
+            "metrics/clearance/d_safe",
+            index(),
+            Scalars::new(std::iter::repeat_n(self.d_safe, rows)).columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            "metrics/arrived",
+            index(),
+            Scalars::new(std::mem::take(&mut self.arrived)).columns_of_unit_batches()?,
+        )?;
+
+        for (window, rows, new) in self.trails.take_rows() {
+            let path = format!("world/trails/{window}");
+            if new {
+                rec.log_static(
+                    path.as_str(),
+                    &LineStrips2D::update_fields()
+                        .with_colors((0..self.robot_ids.len()).map(robot_color))
+                        .with_radii([Radius::new_ui_points(2.0)])
+                        .with_draw_order(30.0),
+                )?;
+            }
+            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = rows.into_iter().unzip();
+            let n = self.robot_ids.len();
+            let lengths = std::iter::repeat_n(n, s.len());
+            let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
+            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+        }
+        Ok(())
+    }
+
+    /// Logs the report, then finishes the recording: a file is flushed, completed, synced
+    /// and renamed to its final name; a live stream is flushed to the viewer.
+    pub fn close(mut self, report: &Report) -> Result<()> {
+        let what = self.destination.describe();
+        let doc = report_markdown(report);
+        if let Some(rec) = &self.rec {
+            let result = rec.log_static("report", &TextDocument::from_markdown(doc)).map_err(anyhow::Error::from);
+            self.keep(result);
+        }
+        if let Some(e) = self.error.take() {
+            return Err(e.context(format!("{what}: cannot record")));
+        }
+        let rec = self.rec.take().expect("the stream lives until close");
+        match self.file.take() {
+            Some(file) => {
+                // Flushing reaches the sink; dropping the last handle joins the stream's
+                // threads, after which nothing more can arrive.
+                let flushed = rec.flush_blocking();
+                drop(rec);
+                file.finish(flushed.err())
+            }
+            None => match rec.flush_with_timeout(VIEWER_FLUSH) {
+                Ok(()) => {
+                    drop(rec);
+                    Ok(())
+                }
+                Err(e) => {
+                    // Dropping would wait for the lost viewer; the process is about to end.
+                    std::mem::forget(rec);
+                    Err(anyhow!("{what}: the recording did not get through: {e}"))
+                }
+            },
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn step(&mut self, record: &StepRecord) {
+        if self.error.is_none() {
+            let result = self.record_step(record);
+            self.keep(result);
+        }
+    }
+
+    fn finish(&mut self, _summary: &Summary) {
+        if self.error.is_none() {
+            let result = self.flush_steps();
+            self.keep(result);
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// A recorder that was not closed (an error elsewhere, a panic) leaves no file: the
+    /// stream goes first, so nothing is written after the file is removed.
+    fn drop(&mut self) {
+        drop(self.rec.take());
+        drop(self.file.take());
+    }
+}
+
+/// One clearance series waiting to be sent.
+#[derive(Default)]
+struct ScalarBuffer {
+    steps: Vec<i64>,
+    values: Vec<f64>,
+}
+
+impl ScalarBuffer {
+    fn push(&mut self, step: i64, v: f64) {
+        self.steps.push(step);
+        self.values.push(v);
+    }
+}
+
+/// A line strip's points.
+type Strip = Vec<[f32; 2]>;
+/// A window's rows waiting to be sent: (step, one strip per robot).
+type WindowRows = Vec<(i64, Vec<Strip>)>;
+
+/// The robots' paths so far, cut by time: entity `world/trails/<k>` holds one strip per
+/// robot for steps `k·W ..< (k+1)·W` (W = [`TRAIL_WINDOW`]), starting where the previous
+/// window's ended. Each row is every robot's strip of the window as it stands at that
+/// step, so the data grows with W times the number of steps, not with its square.
+struct Trails {
+    window: Option<usize>,
+    last: Vec<Option<Vec2>>,
+    strips: Vec<Strip>,
+    /// Rows waiting to be sent: (window, step, one strip per robot).
+    rows: Vec<(usize, i64, Vec<Strip>)>,
+    /// Windows that have been sent before (their style is logged once).
+    sent: usize,
+}
+
+impl Trails {
+    fn new(robots: usize) -> Trails {
+        Trails { window: None, last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Vec::new(), sent: 0 }
+    }
+
+    fn visit(&mut self, step: i64, positions: impl Iterator<Item = Vec2>) {
+        let window = step as usize / TRAIL_WINDOW;
+        if self.window != Some(window) {
+            self.window = Some(window);
+            for strip in &mut self.strips {
+                let end = strip.last().copied();
+                strip.clear();
+                strip.extend(end);
+            }
+        }
+        let mut moved = false;
+        for ((p, last), strip) in positions.zip(&mut self.last).zip(&mut self.strips) {
+            if last.is_some_and(|q| q.dist(p) < MOVED) {
+                continue;
+            }
+            *last = Some(p);
+            strip.push(xy(p));
+            moved = true;
+        }
+        if moved {
+            self.rows.push((window, step, self.strips.clone()));
+        }
+    }
+
+    /// The waiting rows by window, in order, each with whether its window is new.
+    fn take_rows(&mut self) -> Vec<(usize, WindowRows, bool)> {
+        let mut out: Vec<(usize, WindowRows, bool)> = Vec::new();
+        for (window, step, strips) in self.rows.drain(..) {
+            match out.last_mut() {
+                Some((w, rows, _)) if *w == window => rows.push((step, strips)),
+                _ => {
+                    let new = window + 1 > self.sent;
+                    out.push((window, vec![(step, strips)], new));
+                }
+            }
+        }
+        if let Some((w, _, _)) = out.last() {
+            self.sent = self.sent.max(w + 1);
+        }
+        out
+    }
+}
+
+fn xy(p: Vec2) -> [f32; 2] {
+    [p.x as f32, p.y as f32]
+}
+
+fn rgb([r, g, b]: [u8; 3]) -> Color {
+    Color::from_rgb(r, g, b)
+}
+
+fn contact_text(k: ContactKind) -> &'static str {
+    match k {
+        ContactKind::RobotRobot => "robot-robot",
+        ContactKind::RobotStatic => "robot-static",
+        ContactKind::RobotDynamic => "robot-dynamic",
+        ContactKind::RobotWall => "robot-wall",
+    }
+}
+
+/// The default layout: the map large on the left; on the right the clearance plot
+/// (zoomed on the band around d_safe, legend hidden: names show on hover), the event log,
+/// and the report beside the arrivals.
+///
+/// Built from the blueprint archetypes rather than `rerun::blueprint::Blueprint`, whose
+/// views cannot yet set properties such as a plot's axis range; and as chunks of a
+/// blueprint store directly, rather than through a second stream, whose threads would
+/// outlive it.
+fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<()> {
+    let mut b = Layout::new();
+    let map = b.view("2D", "map", "/", "world/**")?;
+    let clearance = b.view("TimeSeries", "clearance (surface to surface)", "metrics/clearance", "$origin/**")?;
+    let top = (4.0 * d_safe).max(d_safe + 2.0);
+    b.log(&format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
+    b.log(&format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    let events = b.view("TextLog", "events", "events", "$origin/**")?;
+    let report = b.view("TextDocument", "report", "report", "$origin/**")?;
+    let arrived = b.view("TimeSeries", "arrived", "metrics/arrived", "$origin/**")?;
+    let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
+    let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
+    let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;
+    b.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(&root))))?;
+    b.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    b.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    b.log(
+        "time_panel",
+        &bpa::TimePanelBlueprint::new()
+            .with_state(PanelState::Collapsed)
+            .with_timeline(TimelineName(TIMELINE.into()))
+            .with_play_state(PlayState::Following),
+    )?;
+    let blueprint_id = b.store.clone();
+    rec.send_blueprint(b.msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
+    Ok(())
+}
+
+/// The messages of a blueprint store: views and containers return their blueprint paths.
+struct Layout {
+    store: StoreId,
+    msgs: Vec<LogMsg>,
+}
+
+impl Layout {
+    fn new() -> Layout {
+        let store = StoreId::new(StoreKind::Blueprint, APPLICATION_ID, RecordingId::random());
+        let info = StoreInfo::new(store.clone(), StoreSource::Other("coati".into()));
+        let msgs = vec![LogMsg::SetStoreInfo(SetStoreInfo { row_id: Tuid::new(), info })];
+        Layout { store, msgs }
+    }
+
+    fn log(&mut self, path: &str, arch: &dyn rerun::AsComponents) -> Result<()> {
+        let time = TimePoint::default().with(Timeline::new_sequence("blueprint"), 0);
+        let chunk = Chunk::builder(path).with_archetype(RowId::new(), time, arch).build()?;
+        self.msgs.push(LogMsg::ArrowMsg(self.store.clone(), chunk.to_arrow_msg()?));
+        Ok(())
+    }
+
+    fn view(&mut self, class: &str, name: &str, origin: &str, contents: &str) -> Result<String> {
+        let path = format!("view/{}", new_uuid());
+        self.log(&format!("{path}/ViewContents"), &bpa::ViewContents::new([QueryExpression(contents.into())]))?;
+        self.log(
+            &path,
+            &bpa::ViewBlueprint::new(ViewClass(class.into()))
+                .with_display_name(Name(name.into()))
+                .with_space_origin(origin),
+        )?;
+        Ok(path)
+    }
+
+    fn container(
+        &mut self,
+        kind: ContainerKind,
+        children: &[&String],
+        col_shares: Option<&[f32]>,
+        row_shares: Option<&[f32]>,
+    ) -> Result<String> {
+        let path = format!("container/{}", new_uuid());
+        let mut arch = bpa::ContainerBlueprint::new(kind)
+            .with_contents(children.iter().map(|c| IncludedContent(c.as_str().into())));
+        if let Some(s) = col_shares {
+            arch = arch.with_col_shares(s.iter().map(|&x| ColumnShare(x.into())));
+        }
+        if let Some(s) = row_shares {
+            arch = arch.with_row_shares(s.iter().map(|&x| RowShare(x.into())));
+        }
+        self.log(&path, &arch)?;
+        Ok(path)
+    }
+}
+
+/// A random UUID (version 4), hyphenated, as blueprint paths spell them.
+fn new_uuid() -> String {
+    let mut b = Tuid::new().as_u128().to_be_bytes();
+    // The time-ordered id mixed through a fixed odd multiplier keeps paths unique; the
+    // version and variant bits make it a well-formed v4 UUID.
+    let x = u128::from_be_bytes(b).wrapping_mul(0x9e37_79b9_7f4a_7c15_f39c_c060_5ced_c835);
+    b = x.to_be_bytes();
+    b[6] = (b[6] & 0x0f) | 0x40;
+    b[8] = (b[8] & 0x3f) | 0x80;
+    let h: String = b.iter().map(|x| format!("{x:02x}")).collect();
+    format!("{}-{}-{}-{}-{}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+}
+
+/// The UUID at the end of a blueprint path.
+fn uuid_of(path: &str) -> rerun::datatypes::Uuid {
+    let hex: String = path.rsplit('/').next().unwrap_or_default().chars().filter(|c| *c != '-').collect();
+    let n = u128::from_str_radix(&hex, 16).unwrap_or_default();
+    rerun::datatypes::Uuid { bytes: n.to_be_bytes() }
+}
+
+/// The report's verdict and totals as markdown.
+pub fn report_markdown(r: &Report) -> String {
+    let yes = |b: bool| if b { "yes" } else { "**NO**" };
+    let opt = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
+    let v = &r.verdict;
+    let mut s = format!(
+        "# {} · {} · seed {}\n\n## Verdict: {}\n\n| collision-free | margins kept | all arrived |\n| --- | --- | --- |\n| {} | {} | {} |\n\n",
+        r.scenario,
+        r.planner,
+        r.seed.map(|s| s.to_string()).unwrap_or_else(|| "–".into()),
+        if v.clean() { "clean" } else { "VIOLATION" },
+        yes(v.collision_free),
+        yes(v.margins_ok),
+        yes(v.all_arrived),
+    );
+    let c = r.contacts;
+    s.push_str(&format!(
+        "**Contact episodes:** {} (robot-robot {}, robot-static {}, robot-dynamic {}, robot-wall {})\n\n",
+        c.total(),
+        c.robot_robot,
+        c.robot_static,
+        c.robot_dynamic,
+        c.robot_wall
+    ));
+    let m = r.min_clearance;
+    s.push_str(&format!(
+        "**Minimum clearance:** to robots {}, to static {}, to dynamic {}\n\n",
+        opt(m.robot_robot),
+        opt(m.robot_static),
+        opt(m.robot_dynamic)
+    ));
+    s.push_str(&format!(
+        "**Totals:** planned length {:.3}, travelled {:.3}, arrival steps {}; makespan {}; {} steps simulated\n\n",
+        r.totals.planned_length,
+        r.totals.travelled_length,
+        r.totals.arrival_steps,
+        r.makespan.map(|m| m.to_string()).unwrap_or_else(|| "– (not all arrived)".into()),
+        r.steps_simulated
+    ));
+    s.push_str(
+        "| robot | arrival | planned | travelled | contacts | min to robots | min to static | min to dynamic |\n",
+    );
+    s.push_str("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for rr in &r.robots {
+        s.push_str(&format!(
+            "| {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |\n",
+            rr.id,
+            rr.arrival_step.map(|a| a.to_string()).unwrap_or_else(|| "never".into()),
+            rr.planned_length,
+            rr.travelled_length,
+            rr.contacts.total(),
+            opt(rr.min_clearance.robot_robot),
+            opt(rr.min_clearance.robot_static),
+            opt(rr.min_clearance.robot_dynamic)
+        ));
+    }
+    s
+}
+
+// ---- The file: a sink that writes through our own file handle, so errors are ours. ----
+
+/// What the sink writes to, shared between the sink (the stream's thread) and the
+/// recorder, which finishes the file once the stream is gone.
+struct FileState {
+    encoder: Option<re_log_encoding::Encoder<BufWriter<File>>>,
+    /// The first write error; nothing more is written after it.
+    error: Option<String>,
+}
+
+fn lock(state: &Mutex<FileState>) -> MutexGuard<'_, FileState> {
+    state.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn encode_error_text(e: &re_log_encoding::EncodeError) -> String {
+    match e {
+        re_log_encoding::EncodeError::Write(io) => io.to_string(),
+        other => other.to_string(),
+    }
+}
+
+struct SharedSink(Arc<Mutex<FileState>>);
+
+impl LogSink for SharedSink {
+    fn send(&self, msg: LogMsg) {
+        let mut st = lock(&self.0);
+        if st.error.is_some() {
+            return;
+        }
+        if let Some(enc) = st.encoder.as_mut()
+            && let Err(e) = enc.append(&msg)
+        {
+            st.error = Some(encode_error_text(&e));
+        }
+    }
+
+    fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
+        let mut st = lock(&self.0);
+        if let Some(e) = &st.error {
+            return Err(SinkFlushError::failed(e.clone()));
+        }
+        if let Some(enc) = st.encoder.as_mut()
+            && let Err(e) = enc.flush_blocking()
+        {
+            let text = encode_error_text(&e);
+            st.error = Some(text.clone());
+            return Err(SinkFlushError::failed(text));
+        }
+        Ok(())
+    }
+}
+
+/// A recording file being written under a temporary name.
+/// Dropped unfinished (an error, a panic), it removes the temporary file.
+struct RrdFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    state: Arc<Mutex<FileState>>,
+    renamed: bool,
+}
+
+impl RrdFile {
+    fn create(path: &Path) -> Result<RrdFile> {
+        let tmp = crate::files::temp_path(path);
+        let file = File::create(&tmp).map_err(|e| anyhow!("{}: cannot create the recording: {e}", path.display()))?;
+        let encoder = re_log_encoding::Encoder::new_eager(
+            CrateVersion::LOCAL,
+            re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED,
+            BufWriter::new(file),
+        );
+        let encoder = match encoder {
+            Ok(enc) => enc,
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(anyhow!("{}: cannot write the recording: {}", path.display(), encode_error_text(&e)));
+            }
+        };
+        Ok(RrdFile {
+            path: path.to_path_buf(),
+            tmp,
+            state: Arc::new(Mutex::new(FileState { encoder: Some(encoder), error: None })),
+            renamed: false,
+        })
+    }
+
+    /// Writes the footer, syncs and renames; on any failure removes the temporary file.
+    fn finish(mut self, flush_error: Option<SinkFlushError>) -> Result<()> {
+        let result = (|| -> Result<(), String> {
+            let mut st = lock(&self.state);
+            if let Some(e) = st.error.take() {
+                return Err(e);
+            }
+            if let Some(e) = flush_error {
+                return Err(e.to_string());
+            }
+            let mut enc = st.encoder.take().ok_or("the recording was already finished")?;
+            enc.finish().map_err(|e| encode_error_text(&e))?;
+            let writer = enc.into_inner().map_err(|e| encode_error_text(&e))?;
+            let file = writer.into_inner().map_err(|e| e.error().to_string())?;
+            file.sync_all().map_err(|e| e.to_string())?;
+            drop(file);
+            std::fs::rename(&self.tmp, &self.path).map_err(|e| e.to_string())
+        })();
+        match result {
+            Ok(()) => {
+                self.renamed = true;
+                Ok(())
+            }
+            Err(e) => Err(anyhow!("{}: cannot write the recording: {e}", self.path.display())),
+        }
+    }
+}
+
+impl Drop for RrdFile {
+    /// Removes the temporary file unless it became the recording; the final name is never
+    /// touched.
+    fn drop(&mut self) {
+        if self.renamed {
+            return;
+        }
+        if let Some(enc) = lock(&self.state).encoder.take() {
+            // Unwrapped, it writes nothing more when dropped.
+            let _ = enc.into_inner();
+        }
+        let _ = std::fs::remove_file(&self.tmp);
+    }
+}
