@@ -131,6 +131,24 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
     out.push_str("\nVerdict\n");
     for (_, r) in results {
         out.push_str(&format!("{:<12} {}\n", r.planner, verdict_text(&r.verdict)));
+        let missing: Vec<&str> = r.robots.iter().filter(|x| !x.arrived).map(|x| x.id.as_str()).collect();
+        if !missing.is_empty() {
+            out.push_str(&format!("             step limit {} reached: {} never arrived\n", r.steps_simulated, missing.join(", ")));
+        }
+    }
+    for (p, _) in results {
+        if let Some(o) = &p.objective {
+            let kind = p.options.get("objective").and_then(|v| v.as_str()).unwrap_or("?");
+            out.push_str(&format!(
+                "{:<12} its own objective ({kind}): {} = length {} + static {} + robot {} + dynamic {}\n",
+                p.planner.as_deref().unwrap_or("plan"),
+                fixed(o.total, 2),
+                fixed(o.length, 2),
+                fixed(o.static_, 2),
+                fixed(o.robot, 2),
+                fixed(o.dynamic, 2)
+            ));
+        }
     }
 
     let b = coati_planner::tangent::bounds(scenario);

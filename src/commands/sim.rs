@@ -178,6 +178,14 @@ pub fn robot_table(r: &Report) -> String {
         opt(r.min_clearance.robot_dynamic),
     ));
     out.push_str(&format!("verdict: {}\n", verdict_text(&r.verdict)));
+    if !r.verdict.all_arrived {
+        let missing: Vec<&str> = r.robots.iter().filter(|x| !x.arrived).map(|x| x.id.as_str()).collect();
+        out.push_str(&format!(
+            "step limit {} reached: {} never arrived; raise --max-steps if they only needed longer\n",
+            r.steps_simulated,
+            missing.join(", ")
+        ));
+    }
     for rr in &r.robots {
         for f in &rr.flags {
             out.push_str(&format!("flag: {}: the plan's times ask too much: {f}\n", rr.id));
