@@ -3,8 +3,10 @@
 # (default: a fresh recording of scenarios/seed12.toml with the A* planner).
 #
 # Installs rerun-sdk 0.36.3 (the version the recordings are written with) into a venv
-# under $HOME/.cache when it is missing. `rerun rrd verify` exits 0 even when it found
-# no file to check, so its report is checked too: one "verified without error" per file.
+# under $HOME/.cache when it is missing; exits 3 when that install fails (no network), so a
+# caller can tell "could not check" from "checked and bad" (exit 1). `rerun rrd verify`
+# exits 0 even when it found no file to check, so its report is checked too: one
+# "verified without error" per file.
 set -euo pipefail
 
 VERSION=0.36.3
@@ -13,8 +15,10 @@ RERUN="$VENV/bin/rerun"
 
 if ! "$RERUN" --version 2>/dev/null | grep -q "$VERSION"; then
     echo "installing rerun-sdk==$VERSION into $VENV" >&2
-    python3 -m venv "$VENV"
-    "$VENV/bin/pip" install --quiet "rerun-sdk==$VERSION"
+    if ! { python3 -m venv "$VENV" && "$VENV/bin/pip" install --quiet "rerun-sdk==$VERSION"; }; then
+        echo "could not install rerun-sdk==$VERSION into $VENV" >&2
+        exit 3
+    fi
 fi
 
 files=("$@")
