@@ -5,7 +5,7 @@
 //! fast wrong result cannot pass.
 
 use coati_planner::{
-    Aabb, DynamicObstacle, PLAN_FORMAT, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, StaticObstacle, Vec2,
+    Aabb, DynamicObstacle, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, StaticObstacle, Vec2,
 };
 use coati_sim::{SimOptions, simulate};
 use criterion::{BatchSize, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
@@ -97,20 +97,12 @@ fn seed12() -> Scenario {
 }
 
 fn straight(sc: &Scenario) -> Plan {
-    Plan {
-        format: PLAN_FORMAT.into(),
-        scenario: sc.name.clone(),
-        planner: None,
-        seed: None,
-        options: Default::default(),
-        robots: sc
-            .robots
-            .iter()
-            .map(|r| RobotPlan { id: r.id.clone(), waypoints: vec![r.start, r.goal], times: None })
-            .collect(),
-        objective: None,
-        convergence: None,
-    }
+    let robots = sc
+        .robots
+        .iter()
+        .map(|r| RobotPlan { id: r.id.clone(), waypoints: vec![r.start, r.goal], times: None })
+        .collect();
+    Plan::new(&sc.name, robots)
 }
 
 fn v(p: Vec2) -> Vector {

@@ -40,12 +40,29 @@ fn every_planner_handles_the_degenerate_scenario() {
     let sc = write(dir.path(), "s.toml", SCENARIO);
     let out = dir.path().join("out");
     let o = coati(&[
-        "run", &sc, "--planner", "coa", "--planner", "astar", "--planner", "thetastar", "--planner", "prioritized",
-        "--iterations", "30", "--out", out.to_str().unwrap(), "--no-rrd", "--check",
+        "run",
+        &sc,
+        "--planner",
+        "coa",
+        "--planner",
+        "astar",
+        "--planner",
+        "thetastar",
+        "--planner",
+        "prioritized",
+        "--iterations",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-rrd",
+        "--check",
     ]);
     let text = stdout(&o);
     for planner in ["coa", "astar", "thetastar", "prioritized"] {
-        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join(format!("degenerate-{planner}-s1.report.json"))).unwrap()).unwrap();
+        let r: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("degenerate-{planner}-s1.report.json"))).unwrap(),
+        )
+        .unwrap();
         if planner == "coa" {
             // COA moves every intermediate waypoint, R1's too: after 30 iterations its path
             // still wanders a little, but it comes back.
@@ -66,13 +83,31 @@ fn a_single_segment_and_a_plan_that_waits_are_executed() {
     let sc = write(dir.path(), "s.toml", SCENARIO);
     let cases = [
         ("single", r#"[{"id": "R1", "waypoints": [[5, 25]]}, {"id": "R2", "waypoints": [[5, 5], [35, 5]]}]"#, 0),
-        ("waiting", r#"[{"id": "R1", "waypoints": [[5, 25], [5, 25]], "times": [0, 5]}, {"id": "R2", "waypoints": [[5, 5], [5, 5], [35, 5]], "times": [0, 20, 60]}]"#, 20),
+        (
+            "waiting",
+            r#"[{"id": "R1", "waypoints": [[5, 25], [5, 25]], "times": [0, 5]}, {"id": "R2", "waypoints": [[5, 5], [5, 5], [35, 5]], "times": [0, 20, 60]}]"#,
+            20,
+        ),
     ];
     for (name, robots, leave) in cases {
-        let plan = write(dir.path(), &format!("{name}.json"), &format!("{{\"format\": \"coati-plan/1\", \"scenario\": \"degenerate\", \"robots\": {robots}}}"));
+        let plan = write(
+            dir.path(),
+            &format!("{name}.json"),
+            &format!("{{\"format\": \"coati-plan/1\", \"scenario\": \"degenerate\", \"robots\": {robots}}}"),
+        );
         let rep = dir.path().join(format!("{name}.report.json"));
         let trace = dir.path().join(format!("{name}.trace.json"));
-        let o = coati(&["sim", &sc, "--plan", &plan, "--report", rep.to_str().unwrap(), "--trace", trace.to_str().unwrap(), "--no-rrd"]);
+        let o = coati(&[
+            "sim",
+            &sc,
+            "--plan",
+            &plan,
+            "--report",
+            rep.to_str().unwrap(),
+            "--trace",
+            trace.to_str().unwrap(),
+            "--no-rrd",
+        ]);
         assert_eq!(code(&o), 0, "{name}: {}{}", stdout(&o), stderr(&o));
         let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
         // R2 is still at its start at the step it was told to wait until.

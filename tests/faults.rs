@@ -66,7 +66,16 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     std::fs::create_dir(&base).unwrap();
     let out = dir.path().join("out");
     let child = Command::new(env!("CARGO_BIN_EXE_coati"))
-        .args(["regress", "--suite", &s, "--baseline", base.to_str().unwrap(), "--out", out.to_str().unwrap(), "--bless"])
+        .args([
+            "regress",
+            "--suite",
+            &s,
+            "--baseline",
+            base.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--bless",
+        ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -77,7 +86,11 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     let o = child.wait_with_output().unwrap();
     assert_eq!(code(&o), 130, "{}", stderr(&o));
     let err = stderr(&o);
-    assert!(err.contains("coati: interrupted after ") && err.contains("of 6 runs; no results, JUnit file or baseline was written"), "{err}");
+    assert!(
+        err.contains("coati: interrupted after ")
+            && err.contains("of 6 runs; no results, JUnit file or baseline was written"),
+        "{err}"
+    );
     assert_eq!(files(&base), Vec::<String>::new(), "the baselines are untouched");
     assert!(!out.join("results.json").exists());
     assert!(files(&out).iter().all(|f| !f.starts_with('.')), "no temporary file is left: {:?}", files(&out));

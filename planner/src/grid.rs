@@ -141,3 +141,29 @@ impl Grid {
         best.map(|(_, c)| c)
     }
 }
+
+/// One grid per distinct robot radius of a scenario, built when first asked for.
+pub struct Grids<'a> {
+    scenario: &'a Scenario,
+    opts: GridOptions,
+    grids: Vec<(f64, Grid)>,
+}
+
+impl<'a> Grids<'a> {
+    pub fn new(scenario: &'a Scenario, opts: &GridOptions) -> Self {
+        Grids { scenario, opts: *opts, grids: Vec::new() }
+    }
+
+    /// The grid of robot `i` (its radius, obstacles inflated by radius + d_safe).
+    pub fn for_robot(&mut self, i: usize) -> Result<&Grid, PlanError> {
+        let radius = self.scenario.robots[i].params.radius;
+        let k = match self.grids.iter().position(|(r, _)| *r == radius) {
+            Some(k) => k,
+            None => {
+                self.grids.push((radius, Grid::new(self.scenario, radius, self.scenario.inflation(i), &self.opts)?));
+                self.grids.len() - 1
+            }
+        };
+        Ok(&self.grids[k].1)
+    }
+}

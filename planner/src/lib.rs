@@ -243,14 +243,12 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
         }
     };
     Ok(Plan {
-        format: PLAN_FORMAT.to_string(),
-        scenario: scenario.name.clone(),
         planner: Some(req.planner.name().to_string()),
         seed: Some(req.seed),
         options,
-        robots,
         objective,
         convergence,
+        ..Plan::new(&scenario.name, robots)
     })
 }
 

@@ -63,6 +63,20 @@ pub struct Objective {
 }
 
 impl Plan {
+    /// A plan of `robots` for the scenario named `scenario`, from no planner in particular.
+    pub fn new(scenario: &str, robots: Vec<RobotPlan>) -> Plan {
+        Plan {
+            format: PLAN_FORMAT.to_string(),
+            scenario: scenario.to_string(),
+            planner: None,
+            seed: None,
+            options: BTreeMap::new(),
+            robots,
+            objective: None,
+            convergence: None,
+        }
+    }
+
     /// Reads a plan file's text. `source` names the file in messages.
     pub fn parse(text: &str, source: &str) -> Result<Plan, InputError> {
         let one = |position: Option<(usize, usize)>, entry: &str, message: String| InputError {

@@ -15,7 +15,7 @@
 use crate::PlanError;
 use crate::astar::Open;
 use crate::geom::Vec2;
-use crate::grid::{Grid, GridOptions, MOVES};
+use crate::grid::{Grid, GridOptions, Grids, MOVES};
 use crate::scenario::Scenario;
 use crate::tangent::Map;
 use crate::timing::TimingModel;
@@ -23,18 +23,10 @@ use std::collections::BinaryHeap;
 
 /// Plans every robot of `scenario` independently, in scenario order.
 pub fn plan_all(scenario: &Scenario, opts: &GridOptions) -> Result<Vec<Vec<Vec2>>, PlanError> {
-    let mut grids: Vec<(f64, Grid)> = Vec::new();
+    let mut grids = Grids::new(scenario, opts);
     let mut out = Vec::with_capacity(scenario.robots.len());
     for i in 0..scenario.robots.len() {
-        let radius = scenario.robots[i].params.radius;
-        let k = match grids.iter().position(|(r, _)| *r == radius) {
-            Some(k) => k,
-            None => {
-                grids.push((radius, Grid::new(scenario, radius, scenario.inflation(i), opts)?));
-                grids.len() - 1
-            }
-        };
-        out.push(plan_robot(scenario, i, &grids[k].1)?);
+        out.push(plan_robot(scenario, i, grids.for_robot(i)?)?);
     }
     Ok(out)
 }

@@ -298,7 +298,7 @@ impl Trajectory {
 }
 
 /// A timed plan asking more of a robot than its limits allow.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Demand {
     /// Segment index (from waypoint `segment` to `segment + 1`); for an acceleration at a
     /// waypoint, the segment that starts there.
@@ -308,7 +308,8 @@ pub struct Demand {
     pub limit: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DemandKind {
     Speed,
     Accel,

@@ -239,7 +239,7 @@ impl<'a> Run<'a> {
             let knots = trajectory.knot_times();
             let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
             demands.push(match &rp.times {
-                Some(times) => timing::demands(&rp.waypoints, times, &r.params).iter().map(Demand::from).collect(),
+                Some(times) => timing::demands(&rp.waypoints, times, &r.params),
                 None => Vec::new(),
             });
             robots.push(RobotRun {

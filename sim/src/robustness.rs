@@ -3,7 +3,7 @@
 //! through, and clearances must not invent contacts.
 
 use super::*;
-use coati_planner::{PLAN_FORMAT, RobotPlan, Vec2};
+use coati_planner::{RobotPlan, Vec2};
 
 fn scenario(text: &str) -> Scenario {
     let full = format!(
@@ -16,23 +16,15 @@ fn scenario(text: &str) -> Scenario {
 }
 
 fn plan(sc: &Scenario, robots: Vec<(&str, Vec<[f64; 2]>, Option<Vec<f64>>)>) -> Plan {
-    Plan {
-        format: PLAN_FORMAT.into(),
-        scenario: sc.name.clone(),
-        planner: None,
-        seed: None,
-        options: Default::default(),
-        robots: robots
-            .into_iter()
-            .map(|(id, pts, times)| RobotPlan {
-                id: id.into(),
-                waypoints: pts.into_iter().map(Vec2::from).collect(),
-                times,
-            })
-            .collect(),
-        objective: None,
-        convergence: None,
-    }
+    let robots = robots
+        .into_iter()
+        .map(|(id, pts, times)| RobotPlan {
+            id: id.into(),
+            waypoints: pts.into_iter().map(Vec2::from).collect(),
+            times,
+        })
+        .collect();
+    Plan::new(&sc.name, robots)
 }
 
 fn run(sc: &Scenario, p: &Plan, opts: &SimOptions) -> Summary {

@@ -3,7 +3,7 @@
 
 use super::*;
 use coati_planner::timing::TimingModel;
-use coati_planner::{Aabb, PLAN_FORMAT, RobotPlan, Shape, Vec2};
+use coati_planner::{Aabb, RobotPlan, Shape, Vec2};
 
 const HEADER: &str = r#"
 name = "t"
@@ -34,16 +34,7 @@ fn robot(id: &str, start: [f64; 2], goal: [f64; 2]) -> String {
 }
 
 fn plan(sc: &Scenario, robots: Vec<RobotPlan>) -> Plan {
-    Plan {
-        format: PLAN_FORMAT.into(),
-        scenario: sc.name.clone(),
-        planner: None,
-        seed: None,
-        options: Default::default(),
-        robots,
-        objective: None,
-        convergence: None,
-    }
+    Plan::new(&sc.name, robots)
 }
 
 fn path(id: &str, points: &[[f64; 2]], times: Option<Vec<f64>>) -> RobotPlan {

@@ -6,7 +6,7 @@
 //! the same run gives the same bytes when serialised.
 
 use coati_planner::Vec2;
-use coati_planner::timing::{Demand as PlannerDemand, DemandKind as PlannerDemandKind};
+pub use coati_planner::timing::{Demand, DemandKind};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -228,33 +228,6 @@ impl ContactCounts {
             ContactKind::RobotDynamic => self.robot_dynamic += 1,
             ContactKind::RobotWall => self.robot_wall += 1,
         }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DemandKind {
-    Speed,
-    Accel,
-}
-
-/// What a timed plan asks of a robot beyond its limits ([`coati_planner::timing::demands`]).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Demand {
-    /// From waypoint `segment` to `segment + 1`.
-    pub segment: usize,
-    pub kind: DemandKind,
-    pub required: f64,
-    pub limit: f64,
-}
-
-impl From<&PlannerDemand> for Demand {
-    fn from(d: &PlannerDemand) -> Self {
-        let kind = match d.kind {
-            PlannerDemandKind::Speed => DemandKind::Speed,
-            PlannerDemandKind::Accel => DemandKind::Accel,
-        };
-        Demand { segment: d.segment, kind, required: d.required, limit: d.limit }
     }
 }
 

@@ -133,7 +133,11 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
         out.push_str(&format!("{:<12} {}\n", r.planner, verdict_text(&r.verdict)));
         let missing: Vec<&str> = r.robots.iter().filter(|x| !x.arrived).map(|x| x.id.as_str()).collect();
         if !missing.is_empty() {
-            out.push_str(&format!("             step limit {} reached: {} never arrived\n", r.steps_simulated, missing.join(", ")));
+            out.push_str(&format!(
+                "             step limit {} reached: {} never arrived\n",
+                r.steps_simulated,
+                missing.join(", ")
+            ));
         }
     }
     for (p, _) in results {
