@@ -166,7 +166,8 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
                 .collect()
         })
         .collect();
-    let top = means.iter().flatten().copied().fold(1.0, f64::max) * 1.1;
+    // Head room for the legend above the bars.
+    let top = means.iter().flatten().copied().fold(1.0, f64::max) * 1.4;
     let mut svg = String::new();
     {
         let width = (80 + m as u32 * (20 * per.len() as u32 + 20)).max(600);
@@ -177,14 +178,18 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
             .margin(15)
             .x_label_area_size(30)
             .y_label_area_size(50)
-            .build_cartesian_2d(0.0..m as f64, 0.0..top)
+            .build_cartesian_2d(-0.5..m as f64 - 0.5, 0.0..top)
             .map_err(err)?;
         let ids: Vec<String> = sc.robots.iter().map(|r| r.id.clone()).collect();
         chart
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(m)
-            .x_label_formatter(&|x| ids.get(x.floor() as usize).cloned().unwrap_or_default())
+            .x_label_formatter(&|x| {
+                // Robots sit at whole numbers; other label positions stay blank.
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 { ids.get(i as usize).cloned().unwrap_or_default() } else { String::new() }
+            })
             .y_desc("distance")
             .draw()
             .map_err(err)?;
@@ -193,7 +198,7 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
             let color = PALETTE[pi % PALETTE.len()];
             chart
                 .draw_series(row.iter().enumerate().map(|(i, &v)| {
-                    let x0 = i as f64 + 0.1 + 0.8 * pi as f64 / k;
+                    let x0 = i as f64 - 0.4 + 0.8 * pi as f64 / k;
                     Rectangle::new([(x0, 0.0), (x0 + 0.8 / k, v)], color.filled())
                 }))
                 .map_err(err)?
@@ -204,6 +209,27 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// A best-so-far curve as the corners of its steps (it only ever goes down), so a figure
+/// of thirty curves of a thousand iterations stays small.
+fn steps(c: &[f64], lo: f64) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (i, &v) in c.iter().enumerate() {
+        let (x, y) = ((i + 1) as f64, v.max(lo));
+        if let Some(&(_, last)) = out.last() {
+            if y != last {
+                out.push((x, last));
+                out.push((x, y));
+            }
+        } else {
+            out.push((x, y));
+        }
+    }
+    if let (Some(&(_, y)), Some(n)) = (out.last(), (!c.is_empty()).then_some(c.len())) {
+        out.push((n as f64, y));
+    }
+    out
 }
 
 fn convergence(sc: &Scenario, per: &[&(&str, &[RunOutcome])]) -> Result<String> {
@@ -231,12 +257,8 @@ fn convergence(sc: &Scenario, per: &[&(&str, &[RunOutcome])]) -> Result<String> 
             let color = PALETTE[pi % PALETTE.len()];
             let mut first = true;
             for (_, c) in curves.iter().filter(|(p, _)| *p == pi) {
-                let s = chart
-                    .draw_series(LineSeries::new(
-                        c.iter().enumerate().map(|(i, &v)| ((i + 1) as f64, v.max(lo))),
-                        color.mix(0.6).stroke_width(1),
-                    ))
-                    .map_err(err)?;
+                let s =
+                    chart.draw_series(LineSeries::new(steps(c, lo), color.mix(0.6).stroke_width(1))).map_err(err)?;
                 if first {
                     s.label(label.to_string())
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));

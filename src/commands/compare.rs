@@ -213,7 +213,7 @@ fn seeds_text(seeds: &[u64]) -> String {
     }
 }
 
-const HEADERS: [&str; 14] = [
+const HEADERS: [&str; 15] = [
     "scenario",
     "planner",
     "runs",
@@ -228,6 +228,7 @@ const HEADERS: [&str; 14] = [
     "contacts r/s/d/w",
     "clean",
     "min clearance",
+    "plan ms",
 ];
 
 fn cells(r: &Row) -> Vec<String> {
