@@ -7,12 +7,11 @@ use coati_planner::{Plan, Scenario, Trajectory, timing};
 use libfuzzer_sys::fuzz_target;
 use std::sync::LazyLock;
 
-static SCENARIO: LazyLock<Scenario> = LazyLock::new(|| {
-    match Scenario::parse(include_str!("../../scenarios/akay2023-s1.toml"), "akay2023-s1.toml") {
+static SCENARIO: LazyLock<Scenario> =
+    LazyLock::new(|| match Scenario::parse(include_str!("../../scenarios/akay2023-s1.toml"), "akay2023-s1.toml") {
         Ok(p) => p.scenario,
         Err(e) => panic!("the bundled scenario does not parse: {e}"),
-    }
-});
+    });
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

@@ -26,6 +26,8 @@ pub mod thetastar;
 pub mod timing;
 
 #[cfg(test)]
+mod proptests;
+#[cfg(test)]
 mod testutil;
 
 pub use geom::{Aabb, Shape, Vec2};
