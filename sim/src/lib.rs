@@ -22,6 +22,8 @@ pub mod trace;
 mod world;
 
 #[cfg(test)]
+mod proptests;
+#[cfg(test)]
 mod tests;
 
 pub use controller::{Controller, Target};
