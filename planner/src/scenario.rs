@@ -173,7 +173,8 @@ fn quote(s: &str) -> String {
             '\\' => out.push_str("\\\\"),
             '\n' => out.push_str("\\n"),
             '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04X}", c as u32)),
+            // TOML allows no control character in a basic string but the tab: C0 and DEL.
+            c if (c as u32) < 0x20 || c == '\u{7f}' => out.push_str(&format!("\\u{:04X}", c as u32)),
             c => out.push(c),
         }
     }
@@ -828,6 +829,21 @@ speed = 0.5
         let s = Scenario::parse(BASE, "s.toml").unwrap().scenario;
         let again = Scenario::parse(&s.to_toml(), "again.toml").unwrap().scenario;
         assert_eq!(s, again);
+    }
+
+    // Found with the `scenario` fuzz target's round-trip check: `quote` escaped the C0 controls but
+    // wrote DEL (U+007F) as it is, and TOML forbids it raw in a basic string, so `to_toml`
+    // of a scenario whose name or id held `\u007F` gave a file that does not parse.
+    #[test]
+    fn scenario_with_a_delete_character_in_a_name_round_trips() {
+        let text =
+            BASE.replacen("name = \"t\"", "name = \"t\\u007Fx\"", 1).replacen("id = \"R2\"", "id = \"R\\u007F2\"", 1);
+        let s = Scenario::parse(&text, "s.toml").unwrap().scenario;
+        assert_eq!(s.name, "t\u{7f}x");
+        let written = s.to_toml();
+        assert!(written.contains("name = \"t\\u007Fx\""), "{written}");
+        let again = Scenario::parse(&written, "again.toml").unwrap_or_else(|e| panic!("{e}\n{written}")).scenario;
+        assert_eq!(again, s);
     }
 
     #[test]
