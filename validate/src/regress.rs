@@ -193,14 +193,15 @@ pub fn merge(parts: &[(String, Results)]) -> Result<Results, String> {
             ));
         }
     }
-    let missing: Vec<usize> =
-        (0..first.suite_runs).filter(|i| runs.binary_search_by_key(i, |r| r.index).is_err()).collect();
-    if !missing.is_empty() {
+    // `runs` is sorted and has no index twice: count and find the missing ones from it,
+    // never by walking 0..suite_runs (a results file may claim any size).
+    let within: Vec<usize> = runs.iter().map(|r| r.index).take_while(|&i| i < first.suite_runs).collect();
+    let missing = first.suite_runs - within.len();
+    if missing > 0 {
+        let first_missing = within.iter().enumerate().find(|&(k, &i)| i != k).map_or(within.len(), |(k, _)| k);
         return Err(format!(
-            "{} of {} runs are missing (first: run {}); merge the results of every shard",
-            missing.len(),
+            "{missing} of {} runs are missing (first: run {first_missing}); merge the results of every shard",
             first.suite_runs,
-            missing[0]
         ));
     }
     Ok(Results {
@@ -361,6 +362,25 @@ mod tests {
         assert_eq!(e, "1 of 5 runs are missing (first: run 2); merge the results of every shard");
         let twice = vec![parts[0].clone(), parts[0].clone()];
         assert!(merge(&twice).unwrap_err().starts_with("run 0 (r0) is in more than one of the files"));
+    }
+
+    // Found while writing the `report` fuzz target, which times out on such a file: `merge`
+    // listed the missing runs by walking every index below `suite_runs`, so a results file
+    // claiming a huge suite made `coati merge` run for hours and fill the memory before it
+    // could say that runs are missing.
+    #[test]
+    fn merge_of_results_with_a_huge_suite_size_does_not_hang() {
+        let mut huge = results(&[0, 1, 3], Some("1/2"));
+        huge.suite_runs = usize::MAX;
+        let e = merge(&[("a".to_string(), huge)]).unwrap_err();
+        assert_eq!(
+            e,
+            format!(
+                "{} of {} runs are missing (first: run 2); merge the results of every shard",
+                usize::MAX - 3,
+                usize::MAX
+            )
+        );
     }
 
     #[test]
