@@ -383,6 +383,31 @@ mod tests {
         );
     }
 
+    /// The count and the first missing run, against a walk over every index, for every set
+    /// of run indices below 8 (some beyond the suite's size) and suite sizes up to 6.
+    #[test]
+    fn merge_finds_missing_runs_like_a_walk_over_every_index() {
+        for size in 0..=6usize {
+            for mask in 0u32..256 {
+                let indices: Vec<usize> = (0..8).filter(|i| mask & (1 << i) != 0).collect();
+                let mut r = results(&indices, None);
+                r.suite_runs = size;
+                let missing: Vec<usize> = (0..size).filter(|i| !indices.contains(i)).collect();
+                let got = merge(&[("a".to_string(), r)]);
+                if missing.is_empty() {
+                    assert!(got.is_ok(), "{size} {indices:?}: {got:?}");
+                } else {
+                    let expected = format!(
+                        "{} of {size} runs are missing (first: run {}); merge the results of every shard",
+                        missing.len(),
+                        missing[0]
+                    );
+                    assert_eq!(got.map(|_| ()), Err(expected), "{size} {indices:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn junit_names_the_regression() {
         let mut r = results(&[0], None);
