@@ -305,7 +305,18 @@ impl Report {
                 ));
             }
         }
-        serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))
+        let report: Report = serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))?;
+        // The comparison with a baseline matches robots by id: each must appear once.
+        for (k, r) in report.robots.iter().enumerate() {
+            if let Some(first) = report.robots[..k].iter().position(|o| o.id == r.id) {
+                return Err(one(
+                    None,
+                    &format!("robots[{k}] ({})", r.id),
+                    format!("robot {} appears twice (also robots[{first}]); a report has one entry per robot", r.id),
+                ));
+            }
+        }
+        Ok(report)
     }
 
     /// The same report with `timing_ms` zeroed: what two runs of the same inputs share.
@@ -334,5 +345,37 @@ fn clearance_name(k: ClearanceKind) -> &'static str {
         ClearanceKind::Static => "robot_static",
         ClearanceKind::Dynamic => "robot_dynamic",
         ClearanceKind::Wall => "robot_wall",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::regress::{DEFAULT_CLEARANCE_TOLERANCE, compare};
+
+    const BASELINE: &str = include_str!("../../scenarios/baselines/seed12-coa-s1.report.json");
+
+    // Found with the `report` fuzz target's self-comparison: a report whose robots repeat an
+    // id was accepted, and `compare` matches robots by id (the first one wins), so such a
+    // baseline compared with itself reported a robot that stopped or started arriving.
+    #[test]
+    fn report_with_a_robot_twice_is_rejected_instead_of_differing_from_itself() {
+        let mut value: serde_json::Value = serde_json::from_str(BASELINE).unwrap();
+        let robots = value["robots"].as_array_mut().unwrap();
+        let mut twin = robots[0].clone();
+        twin["arrived"] = serde_json::Value::Bool(false);
+        twin["arrival_step"] = serde_json::Value::Null;
+        robots.push(twin);
+        let k = robots.len() - 1;
+        let e = Report::parse(&value.to_string(), "b.json").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "b.json: 1 problem\n  b.json: robots[{k}] (R1): robot R1 appears twice (also robots[0]); a report has one entry per robot"
+            )
+        );
+        // The file as written compares equal to itself.
+        let r = Report::parse(BASELINE, "b.json").unwrap();
+        assert!(compare(&r, &r, DEFAULT_CLEARANCE_TOLERANCE).is_empty());
     }
 }
