@@ -82,18 +82,21 @@ fn coa_runs(c: &mut Criterion) {
 fn other_planners(c: &mut Criterion) {
     let mut g = c.benchmark_group("planners");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
-    for (name, kind) in [
-        ("akay2023-s2", PlannerKind::Astar),
-        ("akay2023-s2", PlannerKind::Thetastar),
-        ("seed12", PlannerKind::Astar),
-        ("seed12", PlannerKind::Thetastar),
-        ("seed12", PlannerKind::Prioritized),
-        ("akay2023-s2", PlannerKind::Prioritized),
+    // COA with the sound objective, seeded by five Theta* members: the configuration that is
+    // clean in physics, timed here with the Theta* planning it includes.
+    let warm = PlanRequest { warm_start: 5, ..PlanRequest::new(PlannerKind::Coa, 1) };
+    for (name, label, req) in [
+        ("akay2023-s2", "astar", PlanRequest::new(PlannerKind::Astar, 1)),
+        ("akay2023-s2", "thetastar", PlanRequest::new(PlannerKind::Thetastar, 1)),
+        ("seed12", "astar", PlanRequest::new(PlannerKind::Astar, 1)),
+        ("seed12", "thetastar", PlanRequest::new(PlannerKind::Thetastar, 1)),
+        ("seed12", "prioritized", PlanRequest::new(PlannerKind::Prioritized, 1)),
+        ("akay2023-s2", "prioritized", PlanRequest::new(PlannerKind::Prioritized, 1)),
+        ("seed12", "coa-sound-warm5", warm),
     ] {
         let sc = load(name);
-        let req = PlanRequest::new(kind, 1);
         let expected = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}")).to_json();
-        g.bench_function(format!("{name}/{}", kind.name()), |b| {
+        g.bench_function(format!("{name}/{label}"), |b| {
             b.iter(|| {
                 let p = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}"));
                 assert_eq!(p.robots.len(), sc.robots.len());

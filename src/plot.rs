@@ -188,7 +188,11 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
             .x_label_formatter(&|x| {
                 // Robots sit at whole numbers; other label positions stay blank.
                 let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 { ids.get(i as usize).cloned().unwrap_or_default() } else { String::new() }
+                if (x - i).abs() < 1e-6 && i >= 0.0 {
+                    ids.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
             })
             .y_desc("distance")
             .draw()
@@ -205,7 +209,13 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
                 .label(label.to_string())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], color.filled()));
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
