@@ -5,8 +5,11 @@
 #
 # SECONDS_PER_TARGET defaults to 60; the targets default to all of them (scenario, plan,
 # report, suite), run one after another on one core. New interesting inputs go to
-# fuzz/target/corpus/<target> (not committed; `cargo fuzz cmin` them into
-# fuzz/corpus/<target> to keep them). A crash, a timeout (10 s for one input) or running
+# fuzz/target/corpus/<target> (not committed). To keep them, copy them into
+# fuzz/corpus/<target> and minimise that to the inputs that reach new edges:
+#   RUSTC_BOOTSTRAP=1 cargo fuzz cmin --sanitizer none --debug-assertions <target> \
+#       corpus/<target> -- -use_counters=0
+# A crash, a timeout (10 s for one input) or running
 # out of memory (2 GiB) fails the target: libFuzzer saves the input under
 # fuzz/artifacts/<target>/ and the script exits 1 after trying every target.
 #
