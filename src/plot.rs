@@ -236,8 +236,11 @@ fn steps(c: &[f64], lo: f64) -> Vec<(f64, f64)> {
             out.push((x, y));
         }
     }
-    if let (Some(&(_, y)), Some(n)) = (out.last(), (!c.is_empty()).then_some(c.len())) {
-        out.push((n as f64, y));
+    // The curve runs on to the last iteration even where it no longer falls.
+    if let Some(&(x, y)) = out.last()
+        && x < c.len() as f64
+    {
+        out.push((c.len() as f64, y));
     }
     out
 }
@@ -280,4 +283,19 @@ fn convergence(sc: &Scenario, per: &[&(&str, &[RunOutcome])]) -> Result<String> 
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::steps;
+
+    #[test]
+    fn a_best_so_far_curve_keeps_only_the_corners_of_its_steps() {
+        let c = [9.0, 9.0, 4.0, 4.0, 4.0, 0.5];
+        // Clipped at 1.0 below (the log axis's floor); flat runs collapse to their ends.
+        assert_eq!(steps(&c, 1.0), vec![(1.0, 9.0), (3.0, 9.0), (3.0, 4.0), (6.0, 4.0), (6.0, 1.0)]);
+        assert_eq!(steps(&[5.0, 5.0, 5.0], 1.0), vec![(1.0, 5.0), (3.0, 5.0)]);
+        assert_eq!(steps(&[5.0], 1.0), vec![(1.0, 5.0)]);
+        assert!(steps(&[], 1.0).is_empty());
+    }
 }

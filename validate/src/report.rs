@@ -10,6 +10,7 @@ use coati_planner::{Plan, Scenario};
 use coati_sim::{ClearanceKind, ContactCounts, EventKind, Summary};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
 
 pub const REPORT_FORMAT: &str = "coati-report/1";
 
@@ -307,14 +308,25 @@ impl Report {
         }
         let report: Report = serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))?;
         // The comparison with a baseline matches robots by id: each must appear once.
-        for (k, r) in report.robots.iter().enumerate() {
-            if let Some(first) = report.robots[..k].iter().position(|o| o.id == r.id) {
-                return Err(one(
-                    None,
-                    &format!("robots[{k}] ({})", r.id),
-                    format!("robot {} appears twice (also robots[{first}]); a report has one entry per robot", r.id),
-                ));
-            }
+        let mut seen = BTreeMap::new();
+        let problems: Vec<Problem> = report
+            .robots
+            .iter()
+            .enumerate()
+            .filter_map(|(k, r)| {
+                let first = seen.insert(r.id.as_str(), k)?;
+                Some(Problem {
+                    position: None,
+                    entry: format!("robots[{k}] ({})", r.id),
+                    message: format!(
+                        "robot {} appears twice (also robots[{first}]); a report has one entry per robot",
+                        r.id
+                    ),
+                })
+            })
+            .collect();
+        if !problems.is_empty() {
+            return Err(InputError { source: source.to_string(), problems });
         }
         Ok(report)
     }
