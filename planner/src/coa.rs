@@ -103,6 +103,9 @@ struct Member {
     cand: Vec<Vec2>,
     ground: Vec<Vec2>,
     rng: ChaCha8Rng,
+    /// The member's own evaluation buffers, kept across iterations so that evaluating
+    /// allocates nothing once they have grown.
+    scratch: Scratch,
 }
 
 /// Runs COA on `scenario` with the objective of `evaluator`.
@@ -125,6 +128,8 @@ pub struct Coa<'a> {
     opts: &'a CoaOptions,
     world: Aabb,
     members: Vec<Member>,
+    /// Per dimension: a start or goal, which no move changes.
+    fixed: Vec<bool>,
 }
 
 impl<'a> Coa<'a> {
@@ -161,13 +166,14 @@ impl<'a> Coa<'a> {
                         x.push(p);
                     }
                 }
-                Member { cand: x.clone(), ground: x.clone(), x, f: f64::INFINITY, rng }
+                Member { cand: x.clone(), ground: x.clone(), x, f: f64::INFINITY, rng, scratch: Scratch::default() }
             })
             .collect();
-        members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
-            mem.f = evaluator.evaluate(&mem.x, sc).total;
+        members.par_iter_mut().for_each(|mem| {
+            mem.f = evaluator.evaluate(&mem.x, &mut mem.scratch).total;
         });
-        Coa { evaluator, opts, world, members }
+        let fixed = (0..scenario.robots.len() * n).map(|d| d % n == 0 || d % n == n - 1).collect();
+        Coa { evaluator, opts, world, members, fixed }
     }
 
     /// The best member's team and objective value.
@@ -184,17 +190,19 @@ impl<'a> Coa<'a> {
     /// Iteration `t` (1-based): both phases, each followed by greedy selection.
     pub fn iterate(&mut self, t: usize) {
         let (evaluator, opts, world) = (self.evaluator, self.opts, self.world);
-        let n = opts.waypoints;
-        let fixed = |d: usize| {
-            let k = d % n;
-            k == 0 || k == n - 1
-        };
+        let fixed_mask = &self.fixed;
+        let fixed = |d: usize| fixed_mask[d];
         let half = opts.population / 2;
         let ig = self.members[best_index(&self.members)].x.clone();
 
-        // Phase 1: exploration (Eq. 6 to 9).
-        self.members.par_iter_mut().enumerate().for_each_init(Scratch::default, |sc, (i, mem)| {
-            let Member { x, f, cand, ground, rng } = mem;
+        let (lo, hi) = (world.min / t as f64, world.max / t as f64);
+        // Both phases of one member in one task: phase 2 of a member reads only that
+        // member, so this is the order of the paper's two passes, with half the hand-overs
+        // between threads.
+        self.members.par_iter_mut().enumerate().for_each(|(i, mem)| {
+            let Member { x, f, cand, ground, rng, scratch: sc } = mem;
+
+            // Phase 1: exploration (Eq. 6 to 9).
             let mut draw = Draw::new(opts.randomness, rng);
             if i < half {
                 // Eq. 6: x' = x + r·(Ig − K·x).
@@ -240,12 +248,8 @@ impl<'a> Coa<'a> {
                 std::mem::swap(x, cand);
                 *f = fc;
             }
-        });
 
-        // Phase 2: exploitation (Eq. 10 to 12).
-        let (lo, hi) = (world.min / t as f64, world.max / t as f64);
-        self.members.par_iter_mut().for_each_init(Scratch::default, |sc, mem| {
-            let Member { x, f, cand, rng, .. } = mem;
+            // Phase 2: exploitation (Eq. 10 to 12).
             let mut draw = Draw::new(opts.randomness, rng);
             for d in 0..x.len() {
                 if fixed(d) {

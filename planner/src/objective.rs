@@ -76,12 +76,15 @@ fn blocks_into(xs: &[f64], ys: &[f64], out: &mut Vec<Aabb>) {
     out.clear();
     for start in (0..xs.len()).step_by(BLOCK) {
         let end = (start + BLOCK).min(xs.len());
-        let (mut lo, mut hi) = (Vec2::new(xs[start], ys[start]), Vec2::new(xs[start], ys[start]));
-        for k in start + 1..end {
-            lo = Vec2::new(lo.x.min(xs[k]), lo.y.min(ys[k]));
-            hi = Vec2::new(hi.x.max(xs[k]), hi.y.max(ys[k]));
+        let (mut x0, mut x1, mut y0, mut y1) = (xs[start], xs[start], ys[start], ys[start]);
+        // Comparisons rather than f64::min/max: samples are finite, and these vectorise.
+        for (&x, &y) in xs[start + 1..end].iter().zip(&ys[start + 1..end]) {
+            x0 = if x < x0 { x } else { x0 };
+            x1 = if x > x1 { x } else { x1 };
+            y0 = if y < y0 { y } else { y0 };
+            y1 = if y > y1 { y } else { y1 };
         }
-        out.push(Aabb::new(lo, hi));
+        out.push(Aabb::new(Vec2::new(x0, y0), Vec2::new(x1, y1)));
     }
 }
 
@@ -101,6 +104,106 @@ fn block(blocks: &[Aabb], xs: &[f64], ys: &[f64], b: usize) -> Aabb {
 #[inline]
 fn apart(a: &Aabb, b: &Aabb, gap: f64) -> bool {
     a.min.x - gap > b.max.x || b.min.x - gap > a.max.x || a.min.y - gap > b.max.y || b.min.y - gap > a.max.y
+}
+
+/// Added to a threshold before a box test prunes terms, so that rounding in the test can
+/// never skip a term that is not zero.
+const PRUNE_SLACK: f64 = 1e-6;
+
+/// The box around a path's points.
+fn path_box(path: &[Vec2]) -> Aabb {
+    let (mut lo, mut hi) = (path[0], path[0]);
+    for &p in &path[1..] {
+        lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    Aabb::new(lo, hi)
+}
+
+/// dist(p, shape) of Eq. 3, or a value of at least `thr` when a circle is out of reach
+/// (then without a square root).
+#[inline]
+fn waypoint_distance(shape: &Shape, p: Vec2, thr: f64) -> f64 {
+    match *shape {
+        Shape::Circle { center, radius } => {
+            let reach = radius + thr;
+            let d2 = (p - center).norm_sq();
+            if d2 >= reach * reach { f64::INFINITY } else { d2.sqrt() - radius }
+        }
+        Shape::Rect { .. } => shape.sdf(p),
+    }
+}
+
+/// Cells over the world, each listing (in ascending order) the static obstacles that
+/// come within the largest static threshold of it: a waypoint looks only at its cell's
+/// obstacles, and every obstacle it skips is beyond its threshold, so the sum it adds to
+/// is the same, term for term, as over all obstacles. The cells cover every obstacle's
+/// reach with one empty cell around, so a point outside them has no obstacle in reach.
+#[derive(Clone, Debug)]
+struct ShapeGrid {
+    origin: Vec2,
+    inv_cell: f64,
+    cols: usize,
+    rows: usize,
+    /// Cell `c` lists `index[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    index: Vec<u32>,
+}
+
+/// Cells per side of the world at most; a world of 100 × 100 gets cells of 2 × 2.
+const GRID_CELLS: usize = 50;
+
+impl ShapeGrid {
+    fn new(world: &Aabb, boxes: &[Aabb], reach: f64) -> ShapeGrid {
+        let reach = Vec2::new(reach + PRUNE_SLACK, reach + PRUNE_SLACK);
+        let reached: Vec<Aabb> = boxes.iter().map(|b| Aabb::new(b.min - reach, b.max + reach)).collect();
+        let (mut lo, mut hi) = (world.min, world.max);
+        for b in &reached {
+            lo = Vec2::new(lo.x.min(b.min.x), lo.y.min(b.min.y));
+            hi = Vec2::new(hi.x.max(b.max.x), hi.y.max(b.max.y));
+        }
+        let size = world.size();
+        let cell = (size.x.max(size.y) / GRID_CELLS as f64).max(1e-9);
+        let origin = lo - Vec2::new(cell, cell);
+        let inv_cell = 1.0 / cell;
+        // Cells, counted from `origin`, across one empty cell beyond `hi`; bounded by the
+        // obstacles' extent relative to the world's size.
+        let count = |extent: f64| (extent * inv_cell).ceil() as usize + 2;
+        let (cols, rows) = (count(hi.x - lo.x).max(1), count(hi.y - lo.y).max(1));
+        let mut lists = vec![Vec::new(); cols * rows];
+        for (o, b) in reached.iter().enumerate() {
+            let first = |v: f64| ((v * inv_cell) as usize).saturating_sub(1);
+            let last = |v: f64, n: usize| ((v * inv_cell) as usize + 1).min(n - 1);
+            for r in first(b.min.y - origin.y)..=last(b.max.y - origin.y, rows) {
+                for c in first(b.min.x - origin.x)..=last(b.max.x - origin.x, cols) {
+                    lists[r * cols + c].push(o as u32);
+                }
+            }
+        }
+        let mut start = Vec::with_capacity(lists.len() + 1);
+        let mut index = Vec::new();
+        start.push(0);
+        for l in &lists {
+            index.extend_from_slice(l);
+            start.push(index.len() as u32);
+        }
+        ShapeGrid { origin, inv_cell, cols, rows, start, index }
+    }
+
+    /// The obstacles to test for a waypoint at `p`.
+    #[inline]
+    fn obstacles_near(&self, p: Vec2) -> &[u32] {
+        // Truncation (saturating; NaN gives 0) lands a point just below the first cell in
+        // it, and any other point outside the cells beyond them: neither has an obstacle
+        // in reach, and a NaN point's terms are all zero.
+        let c = ((p.x - self.origin.x) * self.inv_cell) as i64 as u64;
+        let r = ((p.y - self.origin.y) * self.inv_cell) as i64 as u64;
+        if c >= self.cols as u64 || r >= self.rows as u64 {
+            return &[];
+        }
+        let cell = r as usize * self.cols + c as usize;
+        &self.index[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
 }
 
 /// Sum over the samples `0..count` of two tracks of max(0, thr − distance), visiting only
@@ -144,6 +247,8 @@ pub struct Evaluator {
     pair_thr: Vec<f64>,
     shapes: Vec<Shape>,
     shape_boxes: Vec<Aabb>,
+    /// Paper: the obstacles near each cell.
+    near: ShapeGrid,
     dyns: Vec<Dyn>,
     /// Robot + dynamic obstacle threshold offset: r_i + r_d + d_safe (+ margin).
     d_safe: f64,
@@ -172,8 +277,9 @@ impl Evaluator {
                 pair_thr[i * m + j] = scenario.d_min(i, j) + margin;
             }
         }
+        let static_thr: Vec<f64> = (0..m).map(|i| scenario.inflation(i) + margin).collect();
         let shapes: Vec<Shape> = scenario.static_obstacles.iter().map(|o| o.shape).collect();
-        let shape_boxes = shapes
+        let shape_boxes: Vec<Aabb> = shapes
             .iter()
             .map(|s| match *s {
                 Shape::Circle { center, radius } => {
@@ -182,6 +288,7 @@ impl Evaluator {
                 Shape::Rect { min, max } => Aabb::new(min, max),
             })
             .collect();
+        let near = ShapeGrid::new(&scenario.world, &shape_boxes, static_thr.iter().copied().fold(0.0, f64::max));
         let dt = settings.sample_dt;
         let dyns = scenario
             .dynamic_obstacles
@@ -202,8 +309,9 @@ impl Evaluator {
             robots: m,
             waypoints,
             params: scenario.robots.iter().map(|r| r.params).collect(),
-            static_thr: (0..m).map(|i| scenario.inflation(i) + margin).collect(),
+            static_thr,
             pair_thr,
+            near,
             shapes,
             shape_boxes,
             dyns,
@@ -229,7 +337,7 @@ impl Evaluator {
     pub fn evaluate_below(&self, team: &[Vec2], cutoff: f64, scratch: &mut Scratch) -> Objective {
         debug_assert_eq!(team.len(), self.robots * self.waypoints);
         match self.settings.kind {
-            ObjectiveKind::Paper => self.paper(team),
+            ObjectiveKind::Paper => self.paper(team, cutoff, scratch),
             ObjectiveKind::Sound => self.sound(team, cutoff, scratch),
         }
     }
@@ -249,49 +357,73 @@ impl Evaluator {
     }
 
     /// Eq. 2 to 5 as printed: waypoints against obstacles, robots at equal indices.
-    fn paper(&self, team: &[Vec2]) -> Objective {
+    ///
+    /// The sums visit their terms in the printed order (robot, waypoint, obstacle; pair,
+    /// index) and skip only terms that are exactly zero, so the value does not depend on
+    /// the shortcuts: a waypoint tests only the obstacles of its [`ShapeGrid`] cell, and a
+    /// pair of robots is skipped when their paths' boxes are apart or no index is within
+    /// reach (a first pass without square roots or additions).
+    fn paper(&self, team: &[Vec2], cutoff: f64, sc: &mut Scratch) -> Objective {
         let s = &self.settings;
+        let (m, n) = (self.robots, self.waypoints);
         let length = self.length(team);
+        let partial = |length, stat, robot| Objective {
+            total: length + stat + robot,
+            length,
+            static_: stat,
+            robot,
+            dynamic: 0.0,
+        };
+        if length >= cutoff {
+            return partial(length, 0.0, 0.0);
+        }
+        sc.boxes.clear();
+        sc.boxes.extend((0..m).map(|i| path_box(self.path(team, i))));
+
         let mut stat = 0.0;
-        for i in 0..self.robots {
+        for i in 0..m {
             let thr = self.static_thr[i];
             for &p in self.path(team, i) {
-                for shape in &self.shapes {
+                for &o in self.near.obstacles_near(p) {
                     // Eq. 3: max(0, thr - dist(p, O_m)) · w_obs.
-                    let d = match *shape {
-                        Shape::Circle { center, radius } => {
-                            let reach = radius + thr;
-                            let d2 = (p - center).norm_sq();
-                            if d2 >= reach * reach {
-                                continue;
-                            }
-                            d2.sqrt() - radius
-                        }
-                        Shape::Rect { .. } => shape.sdf(p),
-                    };
+                    let d = waypoint_distance(&self.shapes[o as usize], p, thr);
                     if d < thr {
                         stat += (thr - d) * s.w_obs;
                     }
                 }
             }
         }
+        if length + stat >= cutoff {
+            return partial(length, stat, 0.0);
+        }
+
         let mut robot = 0.0;
-        let (m, n) = (self.robots, self.waypoints);
         for i in 0..m {
             let pi = self.path(team, i);
             for j in (i + 1)..m {
-                let pj = self.path(team, j);
                 let thr = self.pair_thr[i * m + j];
+                if apart(&sc.boxes[i], &sc.boxes[j], thr + PRUNE_SLACK) {
+                    continue;
+                }
+                let pj = self.path(team, j);
+                let thr2 = thr * thr;
+                let mut any = false;
+                for k in 0..n {
+                    any |= (pi[k] - pj[k]).norm_sq() < thr2;
+                }
+                if !any {
+                    continue;
+                }
                 for k in 0..n {
                     // Eq. 4: max(0, D_min - dist(p_ik, p_jk)) · w_coll.
                     let d2 = (pi[k] - pj[k]).norm_sq();
-                    if d2 < thr * thr {
+                    if d2 < thr2 {
                         robot += (thr - d2.sqrt()) * s.w_coll;
                     }
                 }
             }
         }
-        Objective { total: length + stat + robot, length, static_: stat, robot, dynamic: 0.0 }
+        partial(length, stat, robot)
     }
 
     /// The same terms on the continuous, timed motion.
@@ -359,10 +491,11 @@ impl Evaluator {
                 sc.ys.push(Vec::new());
                 sc.blocks.push(Vec::new());
             }
-            sc.xs[i].clear();
-            sc.ys[i].clear();
+            // Resized, not cleared: every sample is overwritten, so only growth is filled.
             let count = (end / dt).ceil() as usize + 1;
-            sc.traj.sample_into(dt, count, &mut sc.xs[i], &mut sc.ys[i]);
+            sc.xs[i].resize(count, 0.0);
+            sc.ys[i].resize(count, 0.0);
+            sc.traj.sample_into(dt, &mut sc.xs[i], &mut sc.ys[i]);
             blocks_into(&sc.xs[i], &sc.ys[i], &mut sc.blocks[i]);
         }
         let samples = |t_end: f64| (t_end / dt).ceil() as usize + 1;

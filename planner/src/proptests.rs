@@ -6,6 +6,7 @@
 //!   sampled motion finds every clearance kept.
 //! - Clearance is symmetric, and the objective's dynamic term integrates
 //!   [`DynamicObstacle::position_at`].
+//! - The paper objective, with its shortcuts, is bit for bit the plain sum of Eq. 2 to 5.
 
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::objective::{Evaluator, ObjectiveSettings};
@@ -367,4 +368,85 @@ fn the_dynamic_term_integrates_position_at() {
         panic!("{e}");
     }
     assert!(hits.get() >= 40, "only {} cases reach the robot", hits.get());
+}
+
+// ---------------------------------------------------------------------------------------
+// The paper objective against Eq. 2 to 5 as a plain loop.
+
+/// Length, static and robot terms of Eq. 2 to 5 summed term by term in the printed order,
+/// with every obstacle and every pair looked at.
+fn paper_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings) -> (f64, f64, f64) {
+    let m = sc.robots.len();
+    let path = |i: usize| &team[i * n..(i + 1) * n];
+    let mut length = 0.0;
+    for i in 0..m {
+        for w in path(i).windows(2) {
+            length += w[0].dist(w[1]);
+        }
+    }
+    let mut stat = 0.0;
+    for i in 0..m {
+        let thr = sc.inflation(i);
+        for &p in path(i) {
+            for o in &sc.static_obstacles {
+                let d = o.shape.sdf(p);
+                if d < thr {
+                    stat += (thr - d) * s.w_obs;
+                }
+            }
+        }
+    }
+    let mut robot = 0.0;
+    for i in 0..m {
+        for j in (i + 1)..m {
+            let thr = sc.d_min(i, j);
+            for k in 0..n {
+                let d = path(i)[k].dist(path(j)[k]);
+                if d < thr {
+                    robot += (thr - d) * s.w_coll;
+                }
+            }
+        }
+    }
+    (length, stat, robot)
+}
+
+/// Up to 14 obstacles (more than one cell's worth) and waypoints well beyond the world,
+/// where the evaluator's obstacle grid does not reach.
+#[test]
+fn the_paper_objective_is_the_plain_sum_bit_for_bit() {
+    let strategy = (1..=6usize, 2..=6usize).prop_flat_map(|(m, n)| {
+        (
+            proptest::collection::vec(params(), m),
+            proptest::collection::vec(vec2(-8.0, WORLD + 8.0), m * n),
+            proptest::collection::vec(static_shape(), 0..=14),
+            0.0..1.5f64,
+            Just(n),
+        )
+    });
+    let mut runner = runner(1024);
+    let (hits_static, hits_robot) = (Cell::new(0u32), Cell::new(0u32));
+    let result = runner.run(&strategy, |(params, team, statics, d_safe, n)| {
+        let mut sc = scenario_of(params, &team, n, d_safe);
+        sc.static_obstacles = statics
+            .into_iter()
+            .enumerate()
+            .map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape })
+            .collect();
+        let settings = ObjectiveSettings::paper();
+        let obj = Evaluator::new(&sc, n, settings).evaluate(&team, &mut Default::default());
+        let (length, stat, robot) = paper_reference(&sc, n, &team, &settings);
+        prop_assert_eq!(obj.length.to_bits(), length.to_bits());
+        prop_assert_eq!(obj.static_.to_bits(), stat.to_bits(), "{} vs {}", obj.static_, stat);
+        prop_assert_eq!(obj.robot.to_bits(), robot.to_bits(), "{} vs {}", obj.robot, robot);
+        prop_assert_eq!(obj.total.to_bits(), (length + stat + robot).to_bits());
+        hits_static.set(hits_static.get() + u32::from(stat > 0.0));
+        hits_robot.set(hits_robot.get() + u32::from(robot > 0.0));
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(hits_static.get() >= 200, "only {} cases reach an obstacle", hits_static.get());
+    assert!(hits_robot.get() >= 100, "only {} cases reach a robot pair", hits_robot.get());
 }

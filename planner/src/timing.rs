@@ -274,25 +274,29 @@ impl Trajectory {
         self.state(t).0
     }
 
-    /// Positions at times 0, dt, 2 dt, … for `count` samples, appended to `xs` and `ys`.
-    /// One pass over the pieces: the hot loop of the sound objective.
-    pub fn sample_into(&self, dt: f64, count: usize, xs: &mut Vec<f64>, ys: &mut Vec<f64>) {
-        let mut i = 0;
-        for k in 0..count {
-            let t = k as f64 * dt;
-            let p = if t >= self.end_time {
-                self.end
-            } else {
-                while i + 1 < self.pieces.len() && self.pieces[i + 1].t0 <= t {
-                    i += 1;
-                }
-                match self.pieces.get(i) {
-                    Some(piece) if piece.t0 <= t => piece.at(t).0,
-                    _ => self.start,
-                }
-            };
-            xs.push(p.x);
-            ys.push(p.y);
+    /// Positions at times 0, dt, 2 dt, … into `xs` and `ys` (as many samples as the
+    /// shorter holds). One pass over the pieces, each filling its run of samples: the hot
+    /// loop of the sound objective.
+    pub fn sample_into(&self, dt: f64, xs: &mut [f64], ys: &mut [f64]) {
+        let count = xs.len().min(ys.len());
+        // Samples before the first piece are at the start, from the end time on at the end.
+        let time = |k: usize| k as f64 * dt;
+        let mut k = 0;
+        let first = self.pieces.first().map_or(self.end_time, |p| p.t0.min(self.end_time));
+        while k < count && time(k) < first {
+            (xs[k], ys[k]) = (self.start.x, self.start.y);
+            k += 1;
+        }
+        for (i, piece) in self.pieces.iter().enumerate() {
+            let until = self.pieces.get(i + 1).map_or(self.end_time, |next| next.t0.min(self.end_time));
+            while k < count && time(k) < until {
+                let p = piece.at(time(k)).0;
+                (xs[k], ys[k]) = (p.x, p.y);
+                k += 1;
+            }
+        }
+        for k in k..count {
+            (xs[k], ys[k]) = (self.end.x, self.end.y);
         }
     }
 }
@@ -399,9 +403,11 @@ mod tests {
         let path =
             [Vec2::new(0.0, 0.0), Vec2::new(10.0, 3.0), Vec2::new(4.0, 9.0), Vec2::new(4.0, 9.0), Vec2::new(0.0, 0.0)];
         let t = Trajectory::profiled(&path, &P);
-        let (mut xs, mut ys) = (Vec::new(), Vec::new());
-        t.sample_into(0.5, 100, &mut xs, &mut ys);
-        for k in 0..100 {
+        // Past the end time too: the samples hold at the goal.
+        let count = (t.end_time() / 0.5) as usize + 20;
+        let (mut xs, mut ys) = (vec![f64::NAN; count], vec![f64::NAN; count]);
+        t.sample_into(0.5, &mut xs, &mut ys);
+        for k in 0..count {
             let p = t.position(k as f64 * 0.5);
             assert_eq!((xs[k], ys[k]), (p.x, p.y), "sample {k}");
         }
