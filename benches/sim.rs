@@ -1,5 +1,6 @@
 //! Simulation cost: a 12-robot run, 500 robots for 300 steps, and bare rapier stepping of
-//! the same 500 disks as the reference for what control, measurement and events add.
+//! the same bodies (the 12-robot world for as many substeps as its run, the 500 disks for
+//! 3,000) as the reference for what control, measurement and events add.
 //!
 //! `cargo bench --bench sim`. Each benchmark checks its answer on every iteration, so a
 //! fast wrong result cannot pass.
@@ -191,8 +192,8 @@ fn bench_sim(c: &mut Criterion) {
 
     // The same bodies in bare rapier: velocities set straight toward the goals, no
     // controller, no events, no measurement.
-    let bare_run = |(mut w, driven): (PhysicsWorld, Vec<Driven>)| {
-        for _ in 0..3000 {
+    let bare_run = |(mut w, driven): (PhysicsWorld, Vec<Driven>), substeps: u64| {
+        for _ in 0..substeps {
             for &(h, goal, speed) in &driven {
                 let rb = &mut w.bodies[h];
                 let vel = (goal - rb.translation()).clamp_length_max(speed);
@@ -202,18 +203,23 @@ fn bench_sim(c: &mut Criterion) {
         }
         driven.iter().map(|&(h, _, _)| w.bodies[h].translation().x as f64).sum::<f64>()
     };
-    let expected_bare = bare_run(bare_world(&sc500, 10));
-    group.bench_function("bare_rapier_500_disks_3000_substeps", |b| {
-        b.iter_batched(
-            || bare_world(&sc500, 10),
-            |world| {
-                let x = bare_run(world);
-                assert_eq!(x.to_bits(), expected_bare.to_bits());
-                x
-            },
-            BatchSize::LargeInput,
-        )
-    });
+    let bare = |group: &mut criterion::BenchmarkGroup<_>, name: &str, sc: &Scenario, substeps: u64| {
+        let expected = bare_run(bare_world(sc, 10), substeps);
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || bare_world(sc, 10),
+                |world| {
+                    let x = bare_run(world, substeps);
+                    assert_eq!(x.to_bits(), expected.to_bits());
+                    x
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    };
+    bare(&mut group, "bare_rapier_500_disks_3000_substeps", &sc500, 3000);
+    group.throughput(Throughput::Elements(12 * expected12.steps_simulated * 10));
+    bare(&mut group, "bare_rapier_seed12_run_substeps", &sc12, expected12.steps_simulated * 10);
     group.finish();
 }
 
