@@ -392,9 +392,9 @@ impl Evaluator {
                     }
                 }
             }
-        }
-        if length + stat >= cutoff {
-            return partial(length, stat, 0.0);
+            if length + stat >= cutoff {
+                return partial(length, stat, 0.0);
+            }
         }
 
         let mut robot = 0.0;
@@ -474,10 +474,10 @@ impl Evaluator {
                     }
                 }
             }
-        }
-
-        if length + stat >= cutoff {
-            return partial(length, stat, 0.0, 0.0);
+            // Most rejected candidates are decided here, often before the last robot.
+            if length + stat >= cutoff {
+                return partial(length, stat, 0.0, 0.0);
+            }
         }
 
         // Timed motion: one trajectory per robot, sampled on a common clock.

@@ -6,7 +6,8 @@
 //!   sampled motion finds every clearance kept.
 //! - Clearance is symmetric, and the objective's dynamic term integrates
 //!   [`DynamicObstacle::position_at`].
-//! - The paper objective, with its shortcuts, is bit for bit the plain sum of Eq. 2 to 5.
+//! - The paper objective, with its shortcuts, is bit for bit the plain sum of Eq. 2 to 5,
+//!   and a cutoff changes only values at or above it, for both objectives.
 
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::objective::{Evaluator, ObjectiveSettings};
@@ -413,26 +414,35 @@ fn paper_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings
 
 /// Up to 14 obstacles (more than one cell's worth) and waypoints well beyond the world,
 /// where the evaluator's obstacle grid does not reach.
+fn crowded() -> impl Strategy<Value = (Scenario, Vec<Vec2>, usize)> {
+    (1..=6usize, 2..=6usize)
+        .prop_flat_map(|(m, n)| {
+            (
+                proptest::collection::vec(params(), m),
+                proptest::collection::vec(vec2(-8.0, WORLD + 8.0), m * n),
+                proptest::collection::vec(static_shape(), 0..=14),
+                proptest::option::of(dynamic()),
+                0.0..1.5f64,
+                Just(n),
+            )
+        })
+        .prop_map(|(params, team, statics, dynamic, d_safe, n)| {
+            let mut sc = scenario_of(params, &team, n, d_safe);
+            sc.static_obstacles = statics
+                .into_iter()
+                .enumerate()
+                .map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape })
+                .collect();
+            sc.dynamic_obstacles = dynamic.into_iter().collect();
+            (sc, team, n)
+        })
+}
+
 #[test]
 fn the_paper_objective_is_the_plain_sum_bit_for_bit() {
-    let strategy = (1..=6usize, 2..=6usize).prop_flat_map(|(m, n)| {
-        (
-            proptest::collection::vec(params(), m),
-            proptest::collection::vec(vec2(-8.0, WORLD + 8.0), m * n),
-            proptest::collection::vec(static_shape(), 0..=14),
-            0.0..1.5f64,
-            Just(n),
-        )
-    });
     let mut runner = runner(1024);
     let (hits_static, hits_robot) = (Cell::new(0u32), Cell::new(0u32));
-    let result = runner.run(&strategy, |(params, team, statics, d_safe, n)| {
-        let mut sc = scenario_of(params, &team, n, d_safe);
-        sc.static_obstacles = statics
-            .into_iter()
-            .enumerate()
-            .map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape })
-            .collect();
+    let result = runner.run(&crowded(), |(sc, team, n)| {
         let settings = ObjectiveSettings::paper();
         let obj = Evaluator::new(&sc, n, settings).evaluate(&team, &mut Default::default());
         let (length, stat, robot) = paper_reference(&sc, n, &team, &settings);
@@ -449,4 +459,33 @@ fn the_paper_objective_is_the_plain_sum_bit_for_bit() {
     }
     assert!(hits_static.get() >= 200, "only {} cases reach an obstacle", hits_static.get());
     assert!(hits_robot.get() >= 100, "only {} cases reach a robot pair", hits_robot.get());
+}
+
+/// Greedy selection asks only whether a candidate beats a cutoff: below it the value must
+/// be the full one, bit for bit; otherwise anything at or above the cutoff will do.
+#[test]
+fn a_cutoff_changes_only_values_at_or_above_it() {
+    let strategy = (crowded(), 0.0..1.5f64, prop_oneof![Just(false), Just(true)]);
+    let mut runner = runner(1024);
+    let (below, above) = (Cell::new(0u32), Cell::new(0u32));
+    let result = runner.run(&strategy, |((sc, team, n), fraction, sound)| {
+        let settings = if sound { ObjectiveSettings::sound(0.1) } else { ObjectiveSettings::paper() };
+        let ev = Evaluator::new(&sc, n, settings);
+        let full = ev.evaluate(&team, &mut Default::default());
+        let cutoff = full.total * fraction;
+        let cut = ev.evaluate_below(&team, cutoff, &mut Default::default());
+        if full.total < cutoff {
+            prop_assert_eq!(cut, full);
+            below.set(below.get() + 1);
+        } else {
+            prop_assert!(cut.total >= cutoff, "{} below the cutoff {}", cut.total, cutoff);
+            prop_assert!(cut.total <= full.total, "{} above the full value {}", cut.total, full.total);
+            above.set(above.get() + 1);
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    assert!(below.get() >= 200 && above.get() >= 200, "{} below, {} above", below.get(), above.get());
 }
