@@ -206,24 +206,126 @@ impl ShapeGrid {
     }
 }
 
-/// Sum over the samples `0..count` of two tracks of max(0, thr − distance), visiting only
-/// the blocks where the tracks come within `thr` of each other.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn depth_sum(a: (&[f64], &[f64], &[Aabb]), b: (&[f64], &[f64], &[Aabb]), count: usize, thr: f64) -> f64 {
+/// One robot's timed motion for the sound objective: the trajectory, the box of each
+/// block of [`BLOCK`] samples found from the motion itself, and the samples, computed a
+/// block at a time when a pair first needs them.
+#[derive(Clone, Debug, Default)]
+struct Track {
+    traj: Trajectory,
+    /// Samples at `k · dt` for `k < count`; beyond, the robot holds at its goal.
+    count: usize,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    blocks: Vec<Aabb>,
+    sampled: Vec<bool>,
+    /// Where the robot holds after its last sample.
+    end: (f64, f64),
+}
+
+impl Track {
+    /// Block boxes of the new trajectory, no samples yet. Along each segment the motion
+    /// goes one way, so a block's samples lie in the box of its first and last samples and
+    /// the waypoints passed between them (widened by [`PRUNE_SLACK`] for rounding).
+    fn reset(&mut self, path: &[Vec2], dt: f64) {
+        let traj = &self.traj;
+        self.count = (traj.end_time() / dt).ceil() as usize + 1;
+        let end = traj.position(traj.end_time());
+        self.end = (end.x, end.y);
+        let nblocks = self.count.div_ceil(BLOCK);
+        self.xs.resize(self.count, 0.0);
+        self.ys.resize(self.count, 0.0);
+        self.sampled.clear();
+        self.sampled.resize(nblocks, false);
+        self.blocks.clear();
+        let knots = traj.knot_times();
+        let mut knot = 0;
+        let slack = Vec2::new(PRUNE_SLACK, PRUNE_SLACK);
+        for b in 0..nblocks {
+            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.count) - 1);
+            let (t0, t1) = (k0 as f64 * dt, k1 as f64 * dt);
+            let (p0, p1) = (traj.position(t0), traj.position(t1));
+            let (mut lo, mut hi) =
+                (Vec2::new(p0.x.min(p1.x), p0.y.min(p1.y)), Vec2::new(p0.x.max(p1.x), p0.y.max(p1.y)));
+            while knot < knots.len() && knots[knot] <= t0 {
+                knot += 1;
+            }
+            let mut k = knot;
+            while k < knots.len() && knots[k] < t1 {
+                let w = path[k];
+                lo = Vec2::new(lo.x.min(w.x), lo.y.min(w.y));
+                hi = Vec2::new(hi.x.max(w.x), hi.y.max(w.y));
+                k += 1;
+            }
+            self.blocks.push(Aabb::new(lo - slack, hi + slack));
+        }
+    }
+
+    /// Box of block `b`; past the last block, the goal.
+    #[inline]
+    fn block(&self, b: usize) -> Aabb {
+        match self.blocks.get(b) {
+            Some(bx) => *bx,
+            None => {
+                let end = Vec2::new(self.end.0, self.end.1);
+                Aabb::new(end, end)
+            }
+        }
+    }
+
+    /// Makes sure the samples of block `b` (if it has any) are computed.
+    #[inline]
+    fn ensure(&mut self, b: usize, dt: f64) {
+        if b < self.sampled.len() && !self.sampled[b] {
+            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.count));
+            self.traj.sample_range(dt, k0, &mut self.xs[k0..k1], &mut self.ys[k0..k1]);
+            self.sampled[b] = true;
+        }
+    }
+
+    /// Sample `k` (of a block made sure of), holding at the goal after the last one.
+    #[inline]
+    fn at(&self, k: usize) -> (f64, f64) {
+        if k < self.count { (self.xs[k], self.ys[k]) } else { self.end }
+    }
+}
+
+/// Sum over the samples `0..count` of two robots of max(0, thr − distance), visiting only
+/// the blocks where the two come within `thr` of each other.
+fn pair_depth_sum(a: &mut Track, b: &mut Track, count: usize, thr: f64, dt: f64) -> f64 {
     let thr2 = thr * thr;
-    let (ax, ay, ab) = a;
-    let (bx, by, bb) = b;
-    let (la, lb) = (ax.len() - 1, bx.len() - 1);
     let mut acc = 0.0;
     for blk in 0..count.div_ceil(BLOCK) {
-        if apart(&block(ab, ax, ay, blk), &block(bb, bx, by, blk), thr) {
+        if apart(&a.block(blk), &b.block(blk), thr) {
             continue;
         }
+        a.ensure(blk, dt);
+        b.ensure(blk, dt);
         for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
-            let (i, j) = (k.min(la), k.min(lb));
-            let dx = ax[i] - bx[j];
-            let dy = ay[i] - by[j];
+            let ((ax, ay), (bx, by)) = (a.at(k), b.at(k));
+            let (dx, dy) = (ax - bx, ay - by);
+            let d2 = dx * dx + dy * dy;
+            if d2 < thr2 {
+                acc += thr - d2.sqrt();
+            }
+        }
+    }
+    acc
+}
+
+/// The same for a robot and a dynamic obstacle, whose samples are all known.
+fn dynamic_depth_sum(a: &mut Track, d: &Dyn, count: usize, thr: f64, dt: f64) -> f64 {
+    let thr2 = thr * thr;
+    let ld = d.xs.len() - 1;
+    let mut acc = 0.0;
+    for blk in 0..count.div_ceil(BLOCK) {
+        if apart(&a.block(blk), &block(&d.blocks, &d.xs, &d.ys, blk), thr) {
+            continue;
+        }
+        a.ensure(blk, dt);
+        for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
+            let (ax, ay) = a.at(k);
+            let j = k.min(ld);
+            let (dx, dy) = (ax - d.xs[j], ay - d.ys[j]);
             let d2 = dx * dx + dy * dy;
             if d2 < thr2 {
                 acc += thr - d2.sqrt();
@@ -255,16 +357,12 @@ pub struct Evaluator {
     world: Aabb,
 }
 
-/// Reusable buffers of one evaluating thread.
+/// Reusable buffers of one evaluation at a time.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
-    traj: Trajectory,
     speeds: Vec<f64>,
-    xs: Vec<Vec<f64>>,
-    ys: Vec<Vec<f64>>,
-    end_times: Vec<f64>,
     boxes: Vec<Aabb>,
-    blocks: Vec<Vec<Aabb>>,
+    tracks: Vec<Track>,
 }
 
 impl Evaluator {
@@ -480,23 +578,15 @@ impl Evaluator {
             }
         }
 
-        // Timed motion: one trajectory per robot, sampled on a common clock.
-        sc.end_times.clear();
+        // Timed motion: one trajectory per robot on a common clock of `dt`. A robot's
+        // samples are computed a block at a time, only where some pair comes near.
         for i in 0..m {
-            sc.traj.set_profiled(self.path(team, i), &self.params[i], &TimingModel::DEFAULT, &mut sc.speeds);
-            let end = sc.traj.end_time();
-            sc.end_times.push(end);
-            if sc.xs.len() <= i {
-                sc.xs.push(Vec::new());
-                sc.ys.push(Vec::new());
-                sc.blocks.push(Vec::new());
+            if sc.tracks.len() <= i {
+                sc.tracks.push(Track::default());
             }
-            // Resized, not cleared: every sample is overwritten, so only growth is filled.
-            let count = (end / dt).ceil() as usize + 1;
-            sc.xs[i].resize(count, 0.0);
-            sc.ys[i].resize(count, 0.0);
-            sc.traj.sample_into(dt, &mut sc.xs[i], &mut sc.ys[i]);
-            blocks_into(&sc.xs[i], &sc.ys[i], &mut sc.blocks[i]);
+            let track = &mut sc.tracks[i];
+            track.traj.set_profiled(self.path(team, i), &self.params[i], &TimingModel::DEFAULT, &mut sc.speeds);
+            track.reset(self.path(team, i), dt);
         }
         let samples = |t_end: f64| (t_end / dt).ceil() as usize + 1;
 
@@ -508,9 +598,9 @@ impl Evaluator {
                 if apart(&sc.boxes[i], &sc.boxes[j], thr) {
                     continue;
                 }
-                let count = samples(sc.end_times[i].max(sc.end_times[j]));
-                let acc =
-                    depth_sum((&sc.xs[i], &sc.ys[i], &sc.blocks[i]), (&sc.xs[j], &sc.ys[j], &sc.blocks[j]), count, thr);
+                let count = samples(sc.tracks[i].traj.end_time().max(sc.tracks[j].traj.end_time()));
+                let (lo, hi) = sc.tracks.split_at_mut(j);
+                let acc = pair_depth_sum(&mut lo[i], &mut hi[0], count, thr, dt);
                 robot += acc * s.w_coll * dt;
             }
             if length + stat + robot >= cutoff {
@@ -527,8 +617,9 @@ impl Evaluator {
                 if apart(bi, &d.bbox, thr) {
                     continue;
                 }
-                let count = samples(sc.end_times[i].max(d.arrival));
-                let acc = depth_sum((&sc.xs[i], &sc.ys[i], &sc.blocks[i]), (&d.xs, &d.ys, &d.blocks), count, thr);
+                let track = &mut sc.tracks[i];
+                let count = samples(track.traj.end_time().max(d.arrival));
+                let acc = dynamic_depth_sum(track, d, count, thr, dt);
                 dynamic += acc * s.w_coll * dt;
             }
         }

@@ -489,3 +489,93 @@ fn a_cutoff_changes_only_values_at_or_above_it() {
     }
     assert!(below.get() >= 200 && above.get() >= 200, "{} below, {} above", below.get(), above.get());
 }
+
+/// Length, static (walls, then segments) and the time terms of the sound objective, summed
+/// in the evaluator's order from every sample of every robot, pair and obstacle.
+fn sound_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings) -> [f64; 4] {
+    let (m, dt, margin) = (sc.robots.len(), s.sample_dt, s.margin);
+    let path = |i: usize| &team[i * n..(i + 1) * n];
+    let mut length = 0.0;
+    for i in 0..m {
+        for w in path(i).windows(2) {
+            length += w[0].dist(w[1]);
+        }
+    }
+    let mut stat = 0.0;
+    for (i, r) in sc.robots.iter().enumerate() {
+        for &p in path(i) {
+            let inner = sc.world.inner_margin(p);
+            if inner < r.params.radius {
+                stat += (r.params.radius - inner) * s.w_obs;
+            }
+        }
+        let thr = sc.inflation(i) + margin;
+        for w in path(i).windows(2) {
+            for o in &sc.static_obstacles {
+                let d = o.shape.segment_sdf(w[0], w[1]);
+                if d < thr {
+                    stat += (thr - d) * s.w_obs;
+                }
+            }
+        }
+    }
+    let trajs: Vec<Trajectory> = (0..m).map(|i| Trajectory::profiled(path(i), &sc.robots[i].params)).collect();
+    let samples = |end: f64| (end / dt).ceil() as usize + 1;
+    let depth = |a: Vec2, b: Vec2, thr: f64| {
+        let d2 = (a - b).norm_sq();
+        if d2 < thr * thr { thr - d2.sqrt() } else { 0.0 }
+    };
+    let mut robot = 0.0;
+    for i in 0..m {
+        for j in (i + 1)..m {
+            let thr = sc.d_min(i, j) + margin;
+            let mut acc = 0.0;
+            for k in 0..samples(trajs[i].end_time().max(trajs[j].end_time())) {
+                let t = k as f64 * dt;
+                acc += depth(trajs[i].position(t), trajs[j].position(t), thr);
+            }
+            robot += acc * s.w_coll * dt;
+        }
+    }
+    let mut dynamic = 0.0;
+    for i in 0..m {
+        for d in &sc.dynamic_obstacles {
+            let thr = sc.robots[i].params.radius + d.radius + (sc.d_safe + margin);
+            // The obstacle is sampled until its arrival and holds at its last sample.
+            let last = (samples(d.arrival_time()) - 1) as f64 * dt;
+            let mut acc = 0.0;
+            for k in 0..samples(trajs[i].end_time().max(d.arrival_time())) {
+                let t = k as f64 * dt;
+                acc += depth(trajs[i].position(t), d.position_at(t.min(last)), thr);
+            }
+            dynamic += acc * s.w_coll * dt;
+        }
+    }
+    [length, stat, robot, dynamic]
+}
+
+/// The sound objective, which samples a robot only in the blocks of time where some pair
+/// comes near, against every sample of the motion, bit for bit.
+#[test]
+fn the_sound_objective_is_the_plain_sum_bit_for_bit() {
+    let mut runner = runner(768);
+    let hits = [Cell::new(0u32), Cell::new(0u32), Cell::new(0u32)];
+    let result = runner.run(&(crowded(), 0.0..0.5f64), |((sc, team, n), margin)| {
+        let settings = ObjectiveSettings::sound(margin);
+        let obj = Evaluator::new(&sc, n, settings).evaluate(&team, &mut Default::default());
+        let [length, stat, robot, dynamic] = sound_reference(&sc, n, &team, &settings);
+        prop_assert_eq!(obj.length.to_bits(), length.to_bits());
+        prop_assert_eq!(obj.static_.to_bits(), stat.to_bits(), "{} vs {}", obj.static_, stat);
+        prop_assert_eq!(obj.robot.to_bits(), robot.to_bits(), "{} vs {}", obj.robot, robot);
+        prop_assert_eq!(obj.dynamic.to_bits(), dynamic.to_bits(), "{} vs {}", obj.dynamic, dynamic);
+        for (hit, v) in hits.iter().zip([stat, robot, dynamic]) {
+            hit.set(hit.get() + u32::from(v > 0.0));
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    let [s, r, d] = hits.map(|h| h.get());
+    assert!(s >= 200 && r >= 100 && d >= 50, "{s} static, {r} robot, {d} dynamic cases");
+}

@@ -275,28 +275,30 @@ impl Trajectory {
     }
 
     /// Positions at times 0, dt, 2 dt, … into `xs` and `ys` (as many samples as the
-    /// shorter holds). One pass over the pieces, each filling its run of samples: the hot
-    /// loop of the sound objective.
+    /// shorter holds).
     pub fn sample_into(&self, dt: f64, xs: &mut [f64], ys: &mut [f64]) {
+        self.sample_range(dt, 0, xs, ys);
+    }
+
+    /// Positions at times `first · dt`, `(first + 1) · dt`, … into `xs` and `ys`, each
+    /// bit for bit [`Trajectory::position`] at its time, in one pass over the pieces: the
+    /// hot loop of the sound objective.
+    pub fn sample_range(&self, dt: f64, first: usize, xs: &mut [f64], ys: &mut [f64]) {
         let count = xs.len().min(ys.len());
-        // Samples before the first piece are at the start, from the end time on at the end.
-        let time = |k: usize| k as f64 * dt;
-        let mut k = 0;
-        let first = self.pieces.first().map_or(self.end_time, |p| p.t0.min(self.end_time));
-        while k < count && time(k) < first {
-            (xs[k], ys[k]) = (self.start.x, self.start.y);
-            k += 1;
-        }
-        for (i, piece) in self.pieces.iter().enumerate() {
-            let until = self.pieces.get(i + 1).map_or(self.end_time, |next| next.t0.min(self.end_time));
-            while k < count && time(k) < until {
-                let p = piece.at(time(k)).0;
-                (xs[k], ys[k]) = (p.x, p.y);
-                k += 1;
-            }
-        }
-        for k in k..count {
-            (xs[k], ys[k]) = (self.end.x, self.end.y);
+        let time = |k: usize| (first + k) as f64 * dt;
+        // The pieces before `next` start at or before the current time.
+        let mut next = self.pieces.partition_point(|p| p.t0 <= time(0));
+        for k in 0..count {
+            let t = time(k);
+            let p = if t >= self.end_time {
+                self.end
+            } else {
+                while next < self.pieces.len() && self.pieces[next].t0 <= t {
+                    next += 1;
+                }
+                if next == 0 { self.start } else { self.pieces[next - 1].at(t).0 }
+            };
+            (xs[k], ys[k]) = (p.x, p.y);
         }
     }
 }
@@ -410,6 +412,12 @@ mod tests {
         for k in 0..count {
             let p = t.position(k as f64 * 0.5);
             assert_eq!((xs[k], ys[k]), (p.x, p.y), "sample {k}");
+        }
+        // A range from the middle, as the sound objective samples a block.
+        for first in [1, 7, 16, count - 16] {
+            let (mut bx, mut by) = ([f64::NAN; 16], [f64::NAN; 16]);
+            t.sample_range(0.5, first, &mut bx, &mut by);
+            assert_eq!((&bx[..], &by[..]), (&xs[first..first + 16], &ys[first..first + 16]), "from {first}");
         }
     }
 
