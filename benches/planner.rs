@@ -1,5 +1,5 @@
 //! Planning cost: objective evaluations per second (both objectives, seed12 and
-//! akay2023-s2), whole COA runs with the paper's settings (30 × 1000) on seed12, and the
+//! akay2023-s2, beside a plain scalar loop of the paper objective), whole COA runs with the paper's settings (30 × 1000) on seed12, and the
 //! grid, any-angle and prioritized planners on the bundled scenarios.
 //!
 //! `cargo bench --bench planner`. Files are parsed outside the timed loops, and every
@@ -32,12 +32,60 @@ fn team(sc: &Scenario, n: usize) -> Vec<Vec2> {
     out
 }
 
+/// Eq. 2 to 5 as a plain scalar loop over every term, with a square root for each: the
+/// reference the evaluator's figures are read against on the same machine.
+fn plain_paper(sc: &Scenario, n: usize, team: &[Vec2]) -> f64 {
+    let m = sc.robots.len();
+    let path = |i: usize| &team[i * n..(i + 1) * n];
+    let mut length = 0.0;
+    for i in 0..m {
+        for w in path(i).windows(2) {
+            length += w[0].dist(w[1]);
+        }
+    }
+    let mut stat = 0.0;
+    for i in 0..m {
+        let thr = sc.inflation(i);
+        for &p in path(i) {
+            for o in &sc.static_obstacles {
+                let d = o.shape.sdf(p);
+                if d < thr {
+                    stat += (thr - d) * 1000.0;
+                }
+            }
+        }
+    }
+    let mut robot = 0.0;
+    for i in 0..m {
+        for j in (i + 1)..m {
+            let thr = sc.d_min(i, j);
+            for k in 0..n {
+                let d = path(i)[k].dist(path(j)[k]);
+                if d < thr {
+                    robot += (thr - d) * 2000.0;
+                }
+            }
+        }
+    }
+    length + stat + robot
+}
+
 fn evaluations(c: &mut Criterion) {
     let mut g = c.benchmark_group("objective");
     g.sample_size(20).measurement_time(Duration::from_secs(3)).throughput(Throughput::Elements(1));
     for name in ["seed12", "akay2023-s2"] {
         let sc = load(name);
         let t = team(&sc, 10);
+        let plain = plain_paper(&sc, 10, &t);
+        let paper = Evaluator::new(&sc, 10, ObjectiveSettings::paper()).evaluate(&t, &mut Scratch::default()).total;
+        assert_eq!(plain.to_bits(), paper.to_bits(), "the plain loop computes the paper objective");
+        g.bench_function(format!("{name}/plain_scalar_paper"), |b| {
+            b.iter(|| {
+                let f = plain_paper(black_box(&sc), 10, black_box(&t));
+                assert_eq!(f, plain);
+                f
+            })
+        });
         for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(coati_planner::DEFAULT_SOUND_MARGIN)] {
             let ev = Evaluator::new(&sc, 10, settings);
             let mut scratch = Scratch::default();
