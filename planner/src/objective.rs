@@ -76,15 +76,12 @@ fn blocks_into(xs: &[f64], ys: &[f64], out: &mut Vec<Aabb>) {
     out.clear();
     for start in (0..xs.len()).step_by(BLOCK) {
         let end = (start + BLOCK).min(xs.len());
-        let (mut x0, mut x1, mut y0, mut y1) = (xs[start], xs[start], ys[start], ys[start]);
-        // Comparisons rather than f64::min/max: samples are finite, and these vectorise.
-        for (&x, &y) in xs[start + 1..end].iter().zip(&ys[start + 1..end]) {
-            x0 = if x < x0 { x } else { x0 };
-            x1 = if x > x1 { x } else { x1 };
-            y0 = if y < y0 { y } else { y0 };
-            y1 = if y > y1 { y } else { y1 };
+        let (mut lo, mut hi) = (Vec2::new(xs[start], ys[start]), Vec2::new(xs[start], ys[start]));
+        for k in start + 1..end {
+            lo = Vec2::new(lo.x.min(xs[k]), lo.y.min(ys[k]));
+            hi = Vec2::new(hi.x.max(xs[k]), hi.y.max(ys[k]));
         }
-        out.push(Aabb::new(Vec2::new(x0, y0), Vec2::new(x1, y1)));
+        out.push(Aabb::new(lo, hi));
     }
 }
 
@@ -134,11 +131,12 @@ fn waypoint_distance(shape: &Shape, p: Vec2, thr: f64) -> f64 {
     }
 }
 
-/// Cells over the world, each listing (in ascending order) the static obstacles that
-/// come within the largest static threshold of it: a waypoint looks only at its cell's
-/// obstacles, and every obstacle it skips is beyond its threshold, so the sum it adds to
-/// is the same, term for term, as over all obstacles. The cells cover every obstacle's
-/// reach with one empty cell around, so a point outside them has no obstacle in reach.
+/// Cells over the world and the obstacles' reach around it, each listing (in ascending
+/// order) the static obstacles that come within the largest static threshold of it: a
+/// waypoint looks only at its cell's obstacles, and every obstacle it skips is beyond its
+/// threshold, so the sum it adds to is the same, term for term, as over all obstacles. A
+/// point outside the cells (a scenario may place obstacles outside the world) tests every
+/// obstacle.
 #[derive(Clone, Debug)]
 struct ShapeGrid {
     origin: Vec2,
@@ -148,34 +146,38 @@ struct ShapeGrid {
     /// Cell `c` lists `index[start[c]..start[c + 1]]`.
     start: Vec<u32>,
     index: Vec<u32>,
+    all: Vec<u32>,
 }
 
-/// Cells per side of the world at most; a world of 100 × 100 gets cells of 2 × 2.
+/// Cells per side of the world; a world of 100 × 100 gets cells of 2 × 2.
 const GRID_CELLS: usize = 50;
 
 impl ShapeGrid {
     fn new(world: &Aabb, boxes: &[Aabb], reach: f64) -> ShapeGrid {
-        let reach = Vec2::new(reach + PRUNE_SLACK, reach + PRUNE_SLACK);
-        let reached: Vec<Aabb> = boxes.iter().map(|b| Aabb::new(b.min - reach, b.max + reach)).collect();
-        let (mut lo, mut hi) = (world.min, world.max);
-        for b in &reached {
-            lo = Vec2::new(lo.x.min(b.min.x), lo.y.min(b.min.y));
-            hi = Vec2::new(hi.x.max(b.max.x), hi.y.max(b.max.y));
-        }
+        let reach = reach + PRUNE_SLACK;
         let size = world.size();
         let cell = (size.x.max(size.y) / GRID_CELLS as f64).max(1e-9);
-        let origin = lo - Vec2::new(cell, cell);
         let inv_cell = 1.0 / cell;
-        // Cells, counted from `origin`, across one empty cell beyond `hi`; bounded by the
-        // obstacles' extent relative to the world's size.
-        let count = |extent: f64| (extent * inv_cell).ceil() as usize + 2;
-        let (cols, rows) = (count(hi.x - lo.x).max(1), count(hi.y - lo.y).max(1));
+        let margin = Vec2::new(reach + cell, reach + cell);
+        let origin = world.min - margin;
+        let count = |extent: f64| (((extent + 2.0 * (reach + cell)) * inv_cell).ceil() as usize).max(1);
+        let (cols, rows) = (count(size.x), count(size.y));
+        // The cells a box (widened by `reach` and one cell for rounding) overlaps.
+        let span = |lo: f64, hi: f64, n: usize| {
+            let a = ((lo - reach) * inv_cell).floor() as i64 - 1;
+            let b = ((hi + reach) * inv_cell).floor() as i64 + 1;
+            (b >= 0 && a < n as i64).then(|| (a.max(0) as usize)..=(b.min(n as i64 - 1) as usize))
+        };
         let mut lists = vec![Vec::new(); cols * rows];
-        for (o, b) in reached.iter().enumerate() {
-            let first = |v: f64| ((v * inv_cell) as usize).saturating_sub(1);
-            let last = |v: f64, n: usize| ((v * inv_cell) as usize + 1).min(n - 1);
-            for r in first(b.min.y - origin.y)..=last(b.max.y - origin.y, rows) {
-                for c in first(b.min.x - origin.x)..=last(b.max.x - origin.x, cols) {
+        for (o, b) in boxes.iter().enumerate() {
+            let (Some(rs), Some(cs)) = (
+                span(b.min.y - origin.y, b.max.y - origin.y, rows),
+                span(b.min.x - origin.x, b.max.x - origin.x, cols),
+            ) else {
+                continue;
+            };
+            for r in rs {
+                for c in cs.clone() {
                     lists[r * cols + c].push(o as u32);
                 }
             }
@@ -187,22 +189,22 @@ impl ShapeGrid {
             index.extend_from_slice(l);
             start.push(index.len() as u32);
         }
-        ShapeGrid { origin, inv_cell, cols, rows, start, index }
+        let all = (0..boxes.len() as u32).collect();
+        ShapeGrid { origin, inv_cell, cols, rows, start, index, all }
     }
 
     /// The obstacles to test for a waypoint at `p`.
     #[inline]
     fn obstacles_near(&self, p: Vec2) -> &[u32] {
-        // Truncation (saturating; NaN gives 0) lands a point just below the first cell in
-        // it, and any other point outside the cells beyond them: neither has an obstacle
-        // in reach, and a NaN point's terms are all zero.
-        let c = ((p.x - self.origin.x) * self.inv_cell) as i64 as u64;
-        let r = ((p.y - self.origin.y) * self.inv_cell) as i64 as u64;
-        if c >= self.cols as u64 || r >= self.rows as u64 {
-            return &[];
+        let fx = (p.x - self.origin.x) * self.inv_cell;
+        let fy = (p.y - self.origin.y) * self.inv_cell;
+        // Also false for NaN, whose terms are all zero anyway.
+        if fx >= 0.0 && fy >= 0.0 && fx < self.cols as f64 && fy < self.rows as f64 {
+            let cell = (fy as usize).min(self.rows - 1) * self.cols + (fx as usize).min(self.cols - 1);
+            &self.index[self.start[cell] as usize..self.start[cell + 1] as usize]
+        } else {
+            &self.all
         }
-        let cell = r as usize * self.cols + c as usize;
-        &self.index[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 }
 
@@ -747,6 +749,22 @@ mod tests {
         }
         assert!(s.robot > 1000.0, "{s:?}");
         assert!((s.robot - expected).abs() < 1e-6, "{} vs {expected}", s.robot);
+    }
+
+    /// A scenario may place obstacles outside the world: the paper objective's grid stays
+    /// the world's size, and an obstacle beyond it still counts for a waypoint beside it.
+    #[test]
+    fn obstacles_far_outside_the_world_keep_the_grid_small_and_still_count() {
+        let far = "[[static_obstacles]]\nshape = \"circle\"\ncenter = [1e12, -1e12]\nradius = 2.0\n\
+                   [[static_obstacles]]\nshape = \"rect\"\nmin = [21.0, 4.0]\nmax = [23.0, 6.0]\n";
+        let sc = with_world(20.0, 10.0, &format!("{CIRCLE}{far}"));
+        let ev = Evaluator::new(&sc, 3, ObjectiveSettings::paper());
+        assert!(ev.near.cols * ev.near.rows <= 60 * 60, "{} × {} cells", ev.near.cols, ev.near.rows);
+        // Waypoint 2 is 0.5 beyond the world's edge, 0.5 from the rectangle outside it:
+        // (2 − 0.5)·1000; waypoint 1 sits 1 from the circle inside: (2 − 1)·1000.
+        let team = [Vec2::new(2.0, 5.0), Vec2::new(10.0, 8.0), Vec2::new(20.5, 5.0)];
+        let o = ev.evaluate(&team, &mut Scratch::default());
+        assert_eq!(o.static_, 2500.0, "{o:?}");
     }
 
     #[test]

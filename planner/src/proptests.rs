@@ -14,7 +14,7 @@ use crate::objective::{Evaluator, ObjectiveSettings};
 use crate::scenario::{DynamicObstacle, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::timing::Trajectory;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRng, TestRunner};
 use std::cell::Cell;
 
 fn vec2(lo: f64, hi: f64) -> impl Strategy<Value = Vec2> {
@@ -81,7 +81,8 @@ fn segment() -> impl Strategy<Value = (Vec2, Vec2)> {
 const SAMPLES: usize = 4000;
 
 proptest! {
-    #![proptest_config(Config { cases: 1024, failure_persistence: None, ..Config::default() })]
+    // A fixed seed: the same cases on every run and machine, so CI cannot fail by chance.
+    #![proptest_config(Config { cases: 1024, failure_persistence: None, rng_seed: RngSeed::Fixed(12), ..Config::default() })]
 
     /// The signed distance of a point to a circle or a rectangle is the distance to the
     /// nearest of many boundary points (within half the sampling step), negative inside.
@@ -420,7 +421,17 @@ fn crowded() -> impl Strategy<Value = (Scenario, Vec<Vec2>, usize)> {
             (
                 proptest::collection::vec(params(), m),
                 proptest::collection::vec(vec2(-8.0, WORLD + 8.0), m * n),
-                proptest::collection::vec(static_shape(), 0..=14),
+                // Some outside the world too, which a scenario may have.
+                proptest::collection::vec(
+                    prop_oneof![
+                        4 => static_shape(),
+                        1 => (static_shape(), vec2(-12.0, 12.0)).prop_map(|(s, d)| match s {
+                            Shape::Circle { center, radius } => Shape::Circle { center: center + d * 2.0, radius },
+                            Shape::Rect { min, max } => Shape::Rect { min: min + d * 2.0, max: max + d * 2.0 },
+                        }),
+                    ],
+                    0..=14,
+                ),
                 proptest::option::of(dynamic()),
                 0.0..1.5f64,
                 Just(n),

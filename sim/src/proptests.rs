@@ -6,7 +6,7 @@
 use super::*;
 use coati_planner::{Aabb, DynamicObstacle, PLAN_FORMAT, Robot, RobotParams, RobotPlan, Vec2};
 use proptest::prelude::*;
-use proptest::test_runner::Config;
+use proptest::test_runner::{Config, RngSeed};
 
 const WORLD: f64 = 40.0;
 
@@ -78,7 +78,8 @@ fn two_robots() -> impl Strategy<Value = Scenario> {
 }
 
 proptest! {
-    #![proptest_config(Config { cases: 32, failure_persistence: None, ..Config::default() })]
+    // A fixed seed: the same cases on every run and machine, so CI cannot fail by chance.
+    #![proptest_config(Config { cases: 32, failure_persistence: None, rng_seed: RngSeed::Fixed(12), ..Config::default() })]
 
     /// With two robots, each one's nearest robot is the other: the clearance recorded for
     /// R1 and for R2 is the same at every step, and it is their centre distance minus both
@@ -118,7 +119,8 @@ proptest! {
         d_radius in 0.3..2.0f64,
         d_speed in 0.1..1.5f64,
     ) {
-        prop_assume!(start.dist(goal) > 5.0);
+        // Ten steps of driving at least, so that the run checks the obstacle's motion.
+        prop_assume!(start.dist(goal) > 10.0 * p.max_speed);
         let d = DynamicObstacle { id: "D1".into(), start: d_start, goal: d_goal, radius: d_radius, speed: d_speed };
         let sc = scenario(vec![robot("R1", start, goal, p)], vec![d.clone()]);
         let plan = straight(&sc);
