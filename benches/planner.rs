@@ -6,7 +6,7 @@
 //! benchmark checks its answer, so a fast wrong result cannot pass.
 
 use coati_planner::coa::{CoaOptions, Randomness};
-use coati_planner::objective::Scratch;
+use coati_planner::objective::{Scratch, plain_paper_terms};
 use coati_planner::{Evaluator, ObjectiveKind, ObjectiveSettings, PlanRequest, PlannerKind, Scenario, Vec2};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -32,41 +32,10 @@ fn team(sc: &Scenario, n: usize) -> Vec<Vec2> {
     out
 }
 
-/// Eq. 2 to 5 as a plain scalar loop over every term, with a square root for each: the
-/// reference the evaluator's figures are read against on the same machine.
+/// Eq. 2 to 5 as a plain scalar loop over every term: the reference the evaluator's
+/// figures are read against on the same machine.
 fn plain_paper(sc: &Scenario, n: usize, team: &[Vec2]) -> f64 {
-    let m = sc.robots.len();
-    let path = |i: usize| &team[i * n..(i + 1) * n];
-    let mut length = 0.0;
-    for i in 0..m {
-        for w in path(i).windows(2) {
-            length += w[0].dist(w[1]);
-        }
-    }
-    let mut stat = 0.0;
-    for i in 0..m {
-        let thr = sc.inflation(i);
-        for &p in path(i) {
-            for o in &sc.static_obstacles {
-                let d = o.shape.sdf(p);
-                if d < thr {
-                    stat += (thr - d) * 1000.0;
-                }
-            }
-        }
-    }
-    let mut robot = 0.0;
-    for i in 0..m {
-        for j in (i + 1)..m {
-            let thr = sc.d_min(i, j);
-            for k in 0..n {
-                let d = path(i)[k].dist(path(j)[k]);
-                if d < thr {
-                    robot += (thr - d) * 2000.0;
-                }
-            }
-        }
-    }
+    let [length, stat, robot] = plain_paper_terms(sc, n, team, &ObjectiveSettings::paper());
     length + stat + robot
 }
 

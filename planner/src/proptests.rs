@@ -10,7 +10,7 @@
 //!   and a cutoff changes only values at or above it, for both objectives.
 
 use crate::geom::{Aabb, Shape, Vec2};
-use crate::objective::{Evaluator, ObjectiveSettings};
+use crate::objective::{Evaluator, ObjectiveSettings, plain_paper_terms};
 use crate::scenario::{DynamicObstacle, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::timing::Trajectory;
 use proptest::prelude::*;
@@ -193,6 +193,14 @@ fn scenario_of(params: Vec<RobotParams>, paths: &[Vec2], n: usize, d_safe: f64) 
     }
 }
 
+/// `sc` with these static obstacles (ids S1, S2, …) and dynamic obstacle.
+fn with_obstacles(mut sc: Scenario, statics: Vec<Shape>, dynamic: Option<DynamicObstacle>) -> Scenario {
+    sc.static_obstacles =
+        statics.into_iter().enumerate().map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape }).collect();
+    sc.dynamic_obstacles = dynamic.into_iter().collect();
+    sc
+}
+
 fn case() -> impl Strategy<Value = Case> {
     (1..=3usize, 2..=4usize)
         .prop_flat_map(|(m, n)| {
@@ -208,13 +216,7 @@ fn case() -> impl Strategy<Value = Case> {
             )
         })
         .prop_map(|(params, team, statics, dynamic, d_safe, margin, n)| {
-            let mut sc = scenario_of(params, &team, n, d_safe);
-            sc.static_obstacles = statics
-                .into_iter()
-                .enumerate()
-                .map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape })
-                .collect();
-            sc.dynamic_obstacles = dynamic.into_iter().collect();
+            let sc = with_obstacles(scenario_of(params, &team, n, d_safe), statics, dynamic);
             Case { sc, n, team, margin }
         })
 }
@@ -375,46 +377,6 @@ fn the_dynamic_term_integrates_position_at() {
 // ---------------------------------------------------------------------------------------
 // The paper objective against Eq. 2 to 5 as a plain loop.
 
-/// Length, static and robot terms of Eq. 2 to 5 summed term by term in the printed order,
-/// with every obstacle and every pair looked at.
-fn paper_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings) -> (f64, f64, f64) {
-    let m = sc.robots.len();
-    let path = |i: usize| &team[i * n..(i + 1) * n];
-    let mut length = 0.0;
-    for i in 0..m {
-        for w in path(i).windows(2) {
-            length += w[0].dist(w[1]);
-        }
-    }
-    let mut stat = 0.0;
-    for i in 0..m {
-        let thr = sc.inflation(i);
-        for &p in path(i) {
-            for o in &sc.static_obstacles {
-                let d = o.shape.sdf(p);
-                if d < thr {
-                    stat += (thr - d) * s.w_obs;
-                }
-            }
-        }
-    }
-    let mut robot = 0.0;
-    for i in 0..m {
-        for j in (i + 1)..m {
-            let thr = sc.d_min(i, j);
-            for k in 0..n {
-                let d = path(i)[k].dist(path(j)[k]);
-                if d < thr {
-                    robot += (thr - d) * s.w_coll;
-                }
-            }
-        }
-    }
-    (length, stat, robot)
-}
-
-/// Up to 14 obstacles (more than one cell's worth) and waypoints well beyond the world,
-/// where the evaluator's obstacle grid does not reach.
 fn crowded() -> impl Strategy<Value = (Scenario, Vec<Vec2>, usize)> {
     (1..=6usize, 2..=6usize)
         .prop_flat_map(|(m, n)| {
@@ -438,14 +400,7 @@ fn crowded() -> impl Strategy<Value = (Scenario, Vec<Vec2>, usize)> {
             )
         })
         .prop_map(|(params, team, statics, dynamic, d_safe, n)| {
-            let mut sc = scenario_of(params, &team, n, d_safe);
-            sc.static_obstacles = statics
-                .into_iter()
-                .enumerate()
-                .map(|(i, shape)| StaticObstacle { id: format!("S{}", i + 1), shape })
-                .collect();
-            sc.dynamic_obstacles = dynamic.into_iter().collect();
-            (sc, team, n)
+            (with_obstacles(scenario_of(params, &team, n, d_safe), statics, dynamic), team, n)
         })
 }
 
@@ -456,7 +411,7 @@ fn the_paper_objective_is_the_plain_sum_bit_for_bit() {
     let result = runner.run(&crowded(), |(sc, team, n)| {
         let settings = ObjectiveSettings::paper();
         let obj = Evaluator::new(&sc, n, settings).evaluate(&team, &mut Default::default());
-        let (length, stat, robot) = paper_reference(&sc, n, &team, &settings);
+        let [length, stat, robot] = plain_paper_terms(&sc, n, &team, &settings);
         prop_assert_eq!(obj.length.to_bits(), length.to_bits());
         prop_assert_eq!(obj.static_.to_bits(), stat.to_bits(), "{} vs {}", obj.static_, stat);
         prop_assert_eq!(obj.robot.to_bits(), robot.to_bits(), "{} vs {}", obj.robot, robot);
@@ -506,12 +461,7 @@ fn a_cutoff_changes_only_values_at_or_above_it() {
 fn sound_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings) -> [f64; 4] {
     let (m, dt, margin) = (sc.robots.len(), s.sample_dt, s.margin);
     let path = |i: usize| &team[i * n..(i + 1) * n];
-    let mut length = 0.0;
-    for i in 0..m {
-        for w in path(i).windows(2) {
-            length += w[0].dist(w[1]);
-        }
-    }
+    let [length, ..] = plain_paper_terms(sc, n, team, s);
     let mut stat = 0.0;
     for (i, r) in sc.robots.iter().enumerate() {
         for &p in path(i) {
