@@ -377,7 +377,7 @@ mod tests {
     #[test]
     fn portable_atan2_matches_the_platform() {
         for i in 0..2000 {
-            let a = i as f64 * 0.00314159 - 3.14159;
+            let a = (i as f64 / 1000.0 - 1.0) * std::f64::consts::PI;
             let (x, y) = (1.7 * (a * 1.3).cos() - 0.2, 0.9 * a.sin() + 0.05 * a);
             assert!((portable_atan2(y, x) - y.atan2(x)).abs() < 1e-14, "{x} {y}");
         }

@@ -499,15 +499,15 @@ fn sound_reference(sc: &Scenario, n: usize, team: &[Vec2], s: &ObjectiveSettings
         }
     }
     let mut dynamic = 0.0;
-    for i in 0..m {
+    for (r, traj) in sc.robots.iter().zip(&trajs) {
         for d in &sc.dynamic_obstacles {
-            let thr = sc.robots[i].params.radius + d.radius + (sc.d_safe + margin);
+            let thr = r.params.radius + d.radius + (sc.d_safe + margin);
             // The obstacle is sampled until its arrival and holds at its last sample.
             let last = (samples(d.arrival_time()) - 1) as f64 * dt;
             let mut acc = 0.0;
-            for k in 0..samples(trajs[i].end_time().max(d.arrival_time())) {
+            for k in 0..samples(traj.end_time().max(d.arrival_time())) {
                 let t = k as f64 * dt;
-                acc += depth(trajs[i].position(t), d.position_at(t.min(last)), thr);
+                acc += depth(traj.position(t), d.position_at(t.min(last)), thr);
             }
             dynamic += acc * s.w_coll * dt;
         }
