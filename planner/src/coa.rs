@@ -190,8 +190,7 @@ impl<'a> Coa<'a> {
     /// Iteration `t` (1-based): both phases, each followed by greedy selection.
     pub fn iterate(&mut self, t: usize) {
         let (evaluator, opts, world) = (self.evaluator, self.opts, self.world);
-        let fixed_mask = &self.fixed;
-        let fixed = |d: usize| fixed_mask[d];
+        let fixed = &self.fixed;
         let half = opts.population / 2;
         let ig = self.members[best_index(&self.members)].x.clone();
 
@@ -207,7 +206,7 @@ impl<'a> Coa<'a> {
             if i < half {
                 // Eq. 6: x' = x + r·(Ig − K·x).
                 for d in 0..x.len() {
-                    if fixed(d) {
+                    if fixed[d] {
                         cand[d] = x[d];
                         continue;
                     }
@@ -220,13 +219,13 @@ impl<'a> Coa<'a> {
             } else {
                 // Eq. 7: the ground iguana, uniform per dimension.
                 for d in 0..x.len() {
-                    ground[d] = if fixed(d) { x[d] } else { uniform(draw.rng, &world) };
+                    ground[d] = if fixed[d] { x[d] } else { uniform(draw.rng, &world) };
                 }
                 let f_ground = evaluator.evaluate_below(ground, *f, sc).total;
                 // Eq. 8, as the paper prints it (K in both branches).
                 let toward = f_ground < *f;
                 for d in 0..x.len() {
-                    if fixed(d) {
+                    if fixed[d] {
                         cand[d] = x[d];
                         continue;
                     }
@@ -252,7 +251,7 @@ impl<'a> Coa<'a> {
             // Phase 2: exploitation (Eq. 10 to 12).
             let mut draw = Draw::new(opts.randomness, rng);
             for d in 0..x.len() {
-                if fixed(d) {
+                if fixed[d] {
                     cand[d] = x[d];
                     continue;
                 }

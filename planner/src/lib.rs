@@ -33,7 +33,9 @@ mod testutil;
 pub use geom::{Aabb, Shape, Vec2};
 pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
-pub use scenario::{DynamicObstacle, InputError, Parsed, Problem, Robot, RobotParams, Scenario, StaticObstacle};
+pub use scenario::{
+    DynamicObstacle, InputError, Parsed, Problem, Robot, RobotParams, Scenario, StaticObstacle, repeated_ids,
+};
 pub use timing::Trajectory;
 
 use serde_json::json;

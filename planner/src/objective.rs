@@ -63,9 +63,8 @@ struct Dyn {
     arrival: f64,
     radius: f64,
     bbox: Aabb,
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    blocks: Vec<Aabb>,
+    /// Every sample known from the start.
+    samples: Samples,
 }
 
 /// Samples per block: pairs whose blocks are far apart skip the block's samples.
@@ -82,18 +81,6 @@ fn blocks_into(xs: &[f64], ys: &[f64], out: &mut Vec<Aabb>) {
             hi = Vec2::new(hi.x.max(xs[k]), hi.y.max(ys[k]));
         }
         out.push(Aabb::new(lo, hi));
-    }
-}
-
-/// Block `b` of a sampled track; past its end the track holds at its last point.
-#[inline]
-fn block(blocks: &[Aabb], xs: &[f64], ys: &[f64], b: usize) -> Aabb {
-    match blocks.get(b) {
-        Some(bx) => *bx,
-        None => {
-            let last = Vec2::new(xs[xs.len() - 1], ys[ys.len() - 1]);
-            Aabb::new(last, last)
-        }
     }
 }
 
@@ -208,20 +195,62 @@ impl ShapeGrid {
     }
 }
 
-/// One robot's timed motion for the sound objective: the trajectory, the box of each
-/// block of [`BLOCK`] samples found from the motion itself, and the samples, computed a
-/// block at a time when a pair first needs them.
+/// Positions on the sound objective's clock (`k · dt` for `k < count`; beyond, held at
+/// `end`), the box of each block of [`BLOCK`] samples, and which blocks are computed.
 #[derive(Clone, Debug, Default)]
-struct Track {
-    traj: Trajectory,
-    /// Samples at `k · dt` for `k < count`; beyond, the robot holds at its goal.
+struct Samples {
     count: usize,
     xs: Vec<f64>,
     ys: Vec<f64>,
     blocks: Vec<Aabb>,
     sampled: Vec<bool>,
-    /// Where the robot holds after its last sample.
     end: (f64, f64),
+}
+
+impl Samples {
+    /// All samples given, block boxes from them.
+    fn complete(xs: Vec<f64>, ys: Vec<f64>) -> Samples {
+        let mut blocks = Vec::new();
+        blocks_into(&xs, &ys, &mut blocks);
+        let end = (xs[xs.len() - 1], ys[ys.len() - 1]);
+        Samples { count: xs.len(), sampled: vec![true; blocks.len()], blocks, xs, ys, end }
+    }
+
+    /// Box of block `b`; past the last block, the point held.
+    #[inline]
+    fn block(&self, b: usize) -> Aabb {
+        match self.blocks.get(b) {
+            Some(bx) => *bx,
+            None => {
+                let end = Vec2::new(self.end.0, self.end.1);
+                Aabb::new(end, end)
+            }
+        }
+    }
+
+    /// Makes sure the samples of block `b` (if it has any) are computed from `traj`.
+    #[inline]
+    fn ensure(&mut self, traj: &Trajectory, b: usize, dt: f64) {
+        if b < self.sampled.len() && !self.sampled[b] {
+            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.count));
+            traj.sample_range(dt, k0, &mut self.xs[k0..k1], &mut self.ys[k0..k1]);
+            self.sampled[b] = true;
+        }
+    }
+
+    /// Sample `k` (of a block made sure of), held after the last one.
+    #[inline]
+    fn at(&self, k: usize) -> (f64, f64) {
+        if k < self.count { (self.xs[k], self.ys[k]) } else { self.end }
+    }
+}
+
+/// One robot's timed motion for the sound objective and its samples, computed a block at
+/// a time when a pair first needs them.
+#[derive(Clone, Debug, Default)]
+struct Track {
+    traj: Trajectory,
+    samples: Samples,
 }
 
 impl Track {
@@ -229,21 +258,21 @@ impl Track {
     /// goes one way, so a block's samples lie in the box of its first and last samples and
     /// the waypoints passed between them (widened by [`PRUNE_SLACK`] for rounding).
     fn reset(&mut self, path: &[Vec2], dt: f64) {
-        let traj = &self.traj;
-        self.count = (traj.end_time() / dt).ceil() as usize + 1;
+        let (traj, s) = (&self.traj, &mut self.samples);
+        s.count = (traj.end_time() / dt).ceil() as usize + 1;
         let end = traj.position(traj.end_time());
-        self.end = (end.x, end.y);
-        let nblocks = self.count.div_ceil(BLOCK);
-        self.xs.resize(self.count, 0.0);
-        self.ys.resize(self.count, 0.0);
-        self.sampled.clear();
-        self.sampled.resize(nblocks, false);
-        self.blocks.clear();
+        s.end = (end.x, end.y);
+        let nblocks = s.count.div_ceil(BLOCK);
+        s.xs.resize(s.count, 0.0);
+        s.ys.resize(s.count, 0.0);
+        s.sampled.clear();
+        s.sampled.resize(nblocks, false);
+        s.blocks.clear();
         let knots = traj.knot_times();
         let mut knot = 0;
         let slack = Vec2::new(PRUNE_SLACK, PRUNE_SLACK);
         for b in 0..nblocks {
-            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.count) - 1);
+            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(s.count) - 1);
             let (t0, t1) = (k0 as f64 * dt, k1 as f64 * dt);
             let (p0, p1) = (traj.position(t0), traj.position(t1));
             let (mut lo, mut hi) =
@@ -258,83 +287,61 @@ impl Track {
                 hi = Vec2::new(hi.x.max(w.x), hi.y.max(w.y));
                 k += 1;
             }
-            self.blocks.push(Aabb::new(lo - slack, hi + slack));
+            s.blocks.push(Aabb::new(lo - slack, hi + slack));
         }
     }
 
-    /// Box of block `b`; past the last block, the goal.
-    #[inline]
-    fn block(&self, b: usize) -> Aabb {
-        match self.blocks.get(b) {
-            Some(bx) => *bx,
-            None => {
-                let end = Vec2::new(self.end.0, self.end.1);
-                Aabb::new(end, end)
-            }
-        }
-    }
-
-    /// Makes sure the samples of block `b` (if it has any) are computed.
     #[inline]
     fn ensure(&mut self, b: usize, dt: f64) {
-        if b < self.sampled.len() && !self.sampled[b] {
-            let (k0, k1) = (b * BLOCK, ((b + 1) * BLOCK).min(self.count));
-            self.traj.sample_range(dt, k0, &mut self.xs[k0..k1], &mut self.ys[k0..k1]);
-            self.sampled[b] = true;
-        }
+        self.samples.ensure(&self.traj, b, dt);
     }
+}
 
-    /// Sample `k` (of a block made sure of), holding at the goal after the last one.
-    #[inline]
-    fn at(&self, k: usize) -> (f64, f64) {
-        if k < self.count { (self.xs[k], self.ys[k]) } else { self.end }
+/// Adds max(0, thr − distance) over the samples of block `blk` below `count` to `acc`.
+#[inline]
+fn add_block_depths(a: &Samples, b: &Samples, blk: usize, count: usize, thr: f64, acc: &mut f64) {
+    let thr2 = thr * thr;
+    for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
+        let ((ax, ay), (bx, by)) = (a.at(k), b.at(k));
+        let (dx, dy) = (ax - bx, ay - by);
+        let d2 = dx * dx + dy * dy;
+        if d2 < thr2 {
+            *acc += thr - d2.sqrt();
+        }
     }
 }
 
 /// Sum over the samples `0..count` of two robots of max(0, thr − distance), visiting only
 /// the blocks where the two come within `thr` of each other.
 fn pair_depth_sum(a: &mut Track, b: &mut Track, count: usize, thr: f64, dt: f64) -> f64 {
-    let thr2 = thr * thr;
     let mut acc = 0.0;
     for blk in 0..count.div_ceil(BLOCK) {
-        if apart(&a.block(blk), &b.block(blk), thr) {
+        if apart(&a.samples.block(blk), &b.samples.block(blk), thr) {
             continue;
         }
         a.ensure(blk, dt);
         b.ensure(blk, dt);
-        for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
-            let ((ax, ay), (bx, by)) = (a.at(k), b.at(k));
-            let (dx, dy) = (ax - bx, ay - by);
-            let d2 = dx * dx + dy * dy;
-            if d2 < thr2 {
-                acc += thr - d2.sqrt();
-            }
-        }
+        add_block_depths(&a.samples, &b.samples, blk, count, thr, &mut acc);
     }
     acc
 }
 
 /// The same for a robot and a dynamic obstacle, whose samples are all known.
-fn dynamic_depth_sum(a: &mut Track, d: &Dyn, count: usize, thr: f64, dt: f64) -> f64 {
-    let thr2 = thr * thr;
-    let ld = d.xs.len() - 1;
+fn dynamic_depth_sum(a: &mut Track, d: &Samples, count: usize, thr: f64, dt: f64) -> f64 {
     let mut acc = 0.0;
     for blk in 0..count.div_ceil(BLOCK) {
-        if apart(&a.block(blk), &block(&d.blocks, &d.xs, &d.ys, blk), thr) {
+        if apart(&a.samples.block(blk), &d.block(blk), thr) {
             continue;
         }
         a.ensure(blk, dt);
-        for k in blk * BLOCK..((blk + 1) * BLOCK).min(count) {
-            let (ax, ay) = a.at(k);
-            let j = k.min(ld);
-            let (dx, dy) = (ax - d.xs[j], ay - d.ys[j]);
-            let d2 = dx * dx + dy * dy;
-            if d2 < thr2 {
-                acc += thr - d2.sqrt();
-            }
-        }
+        add_block_depths(&a.samples, d, blk, count, thr, &mut acc);
     }
     acc
+}
+
+/// An objective value from its terms (the total in the order of Eq. 5).
+fn objective(length: f64, stat: f64, robot: f64, dynamic: f64) -> Objective {
+    Objective { total: length + stat + robot + dynamic, length, static_: stat, robot, dynamic }
 }
 
 /// The objective over one scenario, prepared once and evaluated many times.
@@ -399,9 +406,12 @@ impl Evaluator {
                 let count = (d.arrival_time() / dt).ceil() as usize + 1;
                 let (xs, ys): (Vec<f64>, Vec<f64>) =
                     (0..count).map(|k| d.position_at(k as f64 * dt)).map(|p| (p.x, p.y)).unzip();
-                let mut blocks = Vec::new();
-                blocks_into(&xs, &ys, &mut blocks);
-                Dyn { arrival: d.arrival_time(), radius: d.radius, bbox: Aabb::new(lo, hi), xs, ys, blocks }
+                Dyn {
+                    arrival: d.arrival_time(),
+                    radius: d.radius,
+                    bbox: Aabb::new(lo, hi),
+                    samples: Samples::complete(xs, ys),
+                }
             })
             .collect();
         Evaluator {
@@ -442,6 +452,12 @@ impl Evaluator {
         }
     }
 
+    /// The box around each robot's waypoints, into `out`.
+    fn path_boxes(&self, team: &[Vec2], out: &mut Vec<Aabb>) {
+        out.clear();
+        out.extend((0..self.robots).map(|i| path_box(self.path(team, i))));
+    }
+
     fn path<'t>(&self, team: &'t [Vec2], i: usize) -> &'t [Vec2] {
         &team[i * self.waypoints..(i + 1) * self.waypoints]
     }
@@ -467,18 +483,10 @@ impl Evaluator {
         let s = &self.settings;
         let (m, n) = (self.robots, self.waypoints);
         let length = self.length(team);
-        let partial = |length, stat, robot| Objective {
-            total: length + stat + robot,
-            length,
-            static_: stat,
-            robot,
-            dynamic: 0.0,
-        };
         if length >= cutoff {
-            return partial(length, 0.0, 0.0);
+            return objective(length, 0.0, 0.0, 0.0);
         }
-        sc.boxes.clear();
-        sc.boxes.extend((0..m).map(|i| path_box(self.path(team, i))));
+        self.path_boxes(team, &mut sc.boxes);
 
         let mut stat = 0.0;
         for i in 0..m {
@@ -493,7 +501,7 @@ impl Evaluator {
                 }
             }
             if length + stat >= cutoff {
-                return partial(length, stat, 0.0);
+                return objective(length, stat, 0.0, 0.0);
             }
         }
 
@@ -523,7 +531,7 @@ impl Evaluator {
                 }
             }
         }
-        partial(length, stat, robot)
+        objective(length, stat, robot, 0.0)
     }
 
     /// The same terms on the continuous, timed motion.
@@ -531,35 +539,24 @@ impl Evaluator {
         let s = &self.settings;
         let (m, dt) = (self.robots, s.sample_dt);
         let length = self.length(team);
-        let partial = |length, stat, robot, dynamic| Objective {
-            total: length + stat + robot + dynamic,
-            length,
-            static_: stat,
-            robot,
-            dynamic,
-        };
         if length >= cutoff {
-            return partial(length, 0.0, 0.0, 0.0);
+            return objective(length, 0.0, 0.0, 0.0);
         }
+        self.path_boxes(team, &mut sc.boxes);
 
         // Static obstacles: every segment, exact distance; walls: every waypoint (the
         // world is convex, so a segment between two points inside stays inside).
         let mut stat = 0.0;
-        sc.boxes.clear();
         for i in 0..m {
             let path = self.path(team, i);
             let thr = self.static_thr[i];
             let radius = self.params[i].radius;
-            let (mut lo, mut hi) = (path[0], path[0]);
             for &p in path {
                 let inner = self.world.inner_margin(p);
                 if inner < radius {
                     stat += (radius - inner) * s.w_obs;
                 }
-                lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
-                hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
             }
-            sc.boxes.push(Aabb::new(lo, hi));
             for w in path.windows(2) {
                 let (a, b) = (w[0], w[1]);
                 let seg_lo = Vec2::new(a.x.min(b.x) - thr, a.y.min(b.y) - thr);
@@ -576,7 +573,7 @@ impl Evaluator {
             }
             // Most rejected candidates are decided here, often before the last robot.
             if length + stat >= cutoff {
-                return partial(length, stat, 0.0, 0.0);
+                return objective(length, stat, 0.0, 0.0);
             }
         }
 
@@ -606,7 +603,7 @@ impl Evaluator {
                 robot += acc * s.w_coll * dt;
             }
             if length + stat + robot >= cutoff {
-                return partial(length, stat, robot, 0.0);
+                return objective(length, stat, robot, 0.0);
             }
         }
 
@@ -621,11 +618,11 @@ impl Evaluator {
                 }
                 let track = &mut sc.tracks[i];
                 let count = samples(track.traj.end_time().max(d.arrival));
-                let acc = dynamic_depth_sum(track, d, count, thr, dt);
+                let acc = dynamic_depth_sum(track, &d.samples, count, thr, dt);
                 dynamic += acc * s.w_coll * dt;
             }
         }
-        partial(length, stat, robot, dynamic)
+        objective(length, stat, robot, dynamic)
     }
 }
 

@@ -4,9 +4,9 @@
 //! says whether a plan fits its scenario, naming the robot and the waypoint when not.
 
 use crate::geom::{Vec2, polyline_length};
-use crate::scenario::{InputError, Problem, Scenario};
+use crate::scenario::{InputError, Problem, Scenario, repeated_ids};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 pub const PLAN_FORMAT: &str = "coati-plan/1";
 
@@ -128,10 +128,10 @@ impl Plan {
                 ),
             );
         }
-        let mut seen = BTreeMap::new();
+        let repeats = repeated_ids(self.robots.iter().map(|rp| rp.id.as_str()));
         for (i, rp) in self.robots.iter().enumerate() {
             let entry = format!("robots[{i}] ({})", rp.id);
-            if let Some(first) = seen.insert(rp.id.as_str(), i) {
+            if let Some(first) = repeats.get(&i) {
                 bad(
                     entry.clone(),
                     format!("robot {} appears twice (also robots[{first}]); give one path per robot", rp.id),
@@ -200,8 +200,9 @@ impl Plan {
                 }
             }
         }
+        let given: BTreeSet<&str> = self.robots.iter().map(|rp| rp.id.as_str()).collect();
         for robot in &scenario.robots {
-            if !seen.contains_key(robot.id.as_str()) {
+            if !given.contains(robot.id.as_str()) {
                 bad(
                     "robots".into(),
                     format!("robot {} of the scenario has no path; add an entry with \"id\": {:?}", robot.id, robot.id),

@@ -193,6 +193,21 @@ pub struct Problem {
     pub message: String,
 }
 
+/// For each id that appeared earlier in `ids`: its index and the index of its first
+/// appearance. One map lookup per id, so a hostile file with many ids stays linear.
+pub fn repeated_ids<'a>(ids: impl IntoIterator<Item = &'a str>) -> BTreeMap<usize, usize> {
+    let mut first = BTreeMap::new();
+    let mut repeats = BTreeMap::new();
+    for (k, id) in ids.into_iter().enumerate() {
+        if let Some(&f) = first.get(id) {
+            repeats.insert(k, f);
+        } else {
+            first.insert(id, k);
+        }
+    }
+    repeats
+}
+
 /// Every problem found in one input file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct InputError {

@@ -274,12 +274,6 @@ impl Trajectory {
         self.state(t).0
     }
 
-    /// Positions at times 0, dt, 2 dt, … into `xs` and `ys` (as many samples as the
-    /// shorter holds).
-    pub fn sample_into(&self, dt: f64, xs: &mut [f64], ys: &mut [f64]) {
-        self.sample_range(dt, 0, xs, ys);
-    }
-
     /// Positions at times `first · dt`, `(first + 1) · dt`, … into `xs` and `ys`, each
     /// bit for bit [`Trajectory::position`] at its time, in one pass over the pieces: the
     /// hot loop of the sound objective.
@@ -408,7 +402,7 @@ mod tests {
         // Past the end time too: the samples hold at the goal.
         let count = (t.end_time() / 0.5) as usize + 20;
         let (mut xs, mut ys) = (vec![f64::NAN; count], vec![f64::NAN; count]);
-        t.sample_into(0.5, &mut xs, &mut ys);
+        t.sample_range(0.5, 0, &mut xs, &mut ys);
         for k in 0..count {
             let p = t.position(k as f64 * 0.5);
             assert_eq!((xs[k], ys[k]), (p.x, p.y), "sample {k}");

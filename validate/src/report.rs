@@ -5,12 +5,11 @@
 //! decimals so that reports read well and diff cleanly; digests keep the exact values.
 
 use coati_planner::plan::json_error_text;
-use coati_planner::scenario::{InputError, Problem};
+use coati_planner::scenario::{InputError, Problem, repeated_ids};
 use coati_planner::{Plan, Scenario};
 use coati_sim::{ClearanceKind, ContactCounts, EventKind, Summary};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use std::collections::BTreeMap;
 
 pub const REPORT_FORMAT: &str = "coati-report/1";
 
@@ -308,21 +307,17 @@ impl Report {
         }
         let report: Report = serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))?;
         // The comparison with a baseline matches robots by id: each must appear once.
-        let mut seen = BTreeMap::new();
-        let problems: Vec<Problem> = report
-            .robots
-            .iter()
-            .enumerate()
-            .filter_map(|(k, r)| {
-                let first = seen.insert(r.id.as_str(), k)?;
-                Some(Problem {
+        let problems: Vec<Problem> = repeated_ids(report.robots.iter().map(|r| r.id.as_str()))
+            .into_iter()
+            .map(|(k, first)| {
+                let id = &report.robots[k].id;
+                Problem {
                     position: None,
-                    entry: format!("robots[{k}] ({})", r.id),
+                    entry: format!("robots[{k}] ({id})"),
                     message: format!(
-                        "robot {} appears twice (also robots[{first}]); a report has one entry per robot",
-                        r.id
+                        "robot {id} appears twice (also robots[{first}]); a report has one entry per robot"
                     ),
-                })
+                }
             })
             .collect();
         if !problems.is_empty() {
