@@ -1,6 +1,12 @@
-//! What a recording costs: seed12 with an A* plan (97 steps) and with a COA plan (148
-//! steps), simulated and validated without and with the Rerun recorder writing an `.rrd`
-//! file (created, streamed, footer written, synced and renamed on every iteration).
+//! What a recording costs: seed12 with an A* plan and with a COA plan, and corridor-swap
+//! with an A* plan (25 contact episodes), simulated and validated without and with the
+//! Rerun recorder writing an `.rrd` file (created, streamed, footer written, synced and
+//! renamed on every iteration).
+//!
+//! Before criterion's groups, each case also runs the two kinds of run in alternation and
+//! prints the medians and their ratio: this machine's speed drifts by tens of percent
+//! within seconds, so two groups timed one after the other can differ by more than the
+//! recording costs; alternated runs see the same drift.
 //!
 //! `cargo bench --bench record`. The recorder lives in the binary; its source is included
 //! here as it is, so rerun stays out of the library crates.
@@ -8,7 +14,7 @@
 #[allow(dead_code)]
 #[path = "../src/files.rs"]
 mod files;
-#[allow(dead_code)]
+#[allow(dead_code, unused_imports)]
 #[path = "../src/record.rs"]
 mod record;
 
@@ -20,12 +26,20 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use record::{Destination, Recorder};
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-fn seed12() -> Scenario {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/seed12.toml");
-    let text = std::fs::read_to_string(file).expect("scenarios/seed12.toml");
-    Scenario::parse(&text, file).unwrap_or_else(|e| panic!("{e}")).scenario
+/// Alternated pairs of runs for the printed medians.
+const PAIRS: usize = 40;
+
+fn scenario(name: &str) -> Scenario {
+    let file = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}"));
+    Scenario::parse(&text, &file).unwrap_or_else(|e| panic!("{e}")).scenario
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// Simulates and builds the report, as `coati sim` does, with or without a recording.
@@ -44,26 +58,40 @@ fn run(sc: &Scenario, plan: &Plan, bytes: &[u8], opts: &SimOptions, rrd: Option<
 }
 
 fn bench_plan(c: &mut Criterion, sc: &Scenario, kind: PlannerKind) {
-    let plan = coati_planner::plan(sc, &PlanRequest::new(kind, 1)).expect("seed12 plans");
+    let plan = coati_planner::plan(sc, &PlanRequest::new(kind, 1)).expect("the scenario plans");
     let bytes = plan.to_json().into_bytes();
     let opts = SimOptions::default();
     let dir = tempfile::tempdir().expect("a temporary directory");
-    let rrd = dir.path().join(format!("seed12-{}-s1.rrd", kind.name()));
+    let case = format!("{}_{}", sc.name, kind.name());
+    let rrd = dir.path().join(format!("{case}.rrd"));
 
     let expected = run(sc, &plan, &bytes, &opts, None);
     let recorded = run(sc, &plan, &bytes, &opts, Some(&rrd));
     assert_eq!(recorded.trace_digest, expected.trace_digest, "recording does not change the run");
     let size = std::fs::metadata(&rrd).expect("the recording exists").len();
     eprintln!(
-        "seed12 {}: {} steps, recording {} bytes ({:.2} MB)",
-        kind.name(),
+        "{case}: {} steps, {} contact episodes, recording {size} bytes ({:.2} MB)",
         expected.steps_simulated,
-        size,
+        expected.contacts.total(),
         size as f64 / 1e6
     );
-    assert!(size < 2_000_000, "the seed12 recording stays under 2 MB");
+    assert!(size < 2_000_000, "the recording stays under 2 MB");
 
-    let mut group = c.benchmark_group(format!("record_seed12_{}", kind.name()));
+    let (mut without, mut with) = (Vec::new(), Vec::new());
+    for _ in 0..PAIRS {
+        for (times, file) in [(&mut without, None), (&mut with, Some(rrd.as_path()))] {
+            let t = Instant::now();
+            black_box(run(sc, &plan, &bytes, &opts, file));
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let (a, b) = (median(without), median(with));
+    eprintln!(
+        "{case}: alternated medians of {PAIRS}: without {a:.1} ms, with {b:.1} ms: +{:.0}%",
+        (b / a - 1.0) * 100.0
+    );
+
+    let mut group = c.benchmark_group(format!("record_{case}"));
     group.sample_size(30).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
     group.bench_function("without_recording", |b| {
         b.iter(|| {
@@ -83,9 +111,10 @@ fn bench_plan(c: &mut Criterion, sc: &Scenario, kind: PlannerKind) {
 }
 
 fn bench_record(c: &mut Criterion) {
-    let sc = seed12();
-    bench_plan(c, &sc, PlannerKind::Astar);
-    bench_plan(c, &sc, PlannerKind::Coa);
+    let seed12 = scenario("seed12");
+    bench_plan(c, &seed12, PlannerKind::Astar);
+    bench_plan(c, &seed12, PlannerKind::Coa);
+    bench_plan(c, &scenario("corridor-swap"), PlannerKind::Astar);
 }
 
 criterion_group!(benches, bench_record);

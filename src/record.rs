@@ -14,7 +14,7 @@
 //! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
 //! | `world/trails/<k>` | the paths driven during steps `64k ..< 64(k+1)`, one strip per robot | every step someone moved |
 //! | `world/dynamic` | one disk per dynamic obstacle, of its radius | positions every step |
-//! | `world/contacts/<n>` | a marker where contact episode `n` (from 1) started | its start step |
+//! | `world/contacts/<k>` | a marker where each contact episode that started during steps `64k ..< 64(k+1)` started, labelled with the pair and the step | each step one started |
 //! | `events/contacts` | one WARN entry per contact episode; an INFO entry at its end | |
 //! | `events/margins` | clearance below d_safe: INFO entries at start and end | |
 //! | `events/arrivals` | INFO entries | |
@@ -29,11 +29,13 @@
 //! with the recording: the map large on the left; clearance plot, event log and report on
 //! the right.
 //!
-//! Per-step data is buffered and sent as columns, one chunk per entity, every
-//! [`FILE_FLUSH_STEPS`] steps (and at the end; a live viewer gets it at least every
-//! [`VIEWER_FLUSH_INTERVAL`]): rerun's cost is mostly per chunk (encoding, and the file's
-//! footer, which indexes every chunk), so few chunks keep both the recorder's time and the
-//! file small.
+//! Per-step data, event-log entries and contact markers included, is buffered and sent as
+//! columns, one chunk per entity, every [`FILE_FLUSH_STEPS`] steps (and at the end; a live
+//! viewer gets it at least every [`VIEWER_FLUSH_INTERVAL`]): rerun's cost is mostly per
+//! chunk and per entity (encoding, and the file's footer, which indexes every chunk and
+//! every entity's components), so few chunks and entities keep both the recorder's time and
+//! the file small. That is why contact markers are cut by time like the trails rather than
+//! one entity per episode, and the clearance lines' width is a default of their view.
 //!
 //! A file is written through a temporary name beside it and renamed when complete (the
 //! stream flushed and dropped, the footer written and synced), so an interrupted run never
@@ -167,7 +169,8 @@ fn reachable(url: &str) -> Result<()> {
 }
 
 /// Records one executed plan. Create it before the run, pass it to the simulator as an
-/// observer, then [`close`](Recorder::close) it with the report.
+/// observer, then [`close`](Recorder::close) it with the report. What is known before the
+/// run is logged on a thread of its own meanwhile.
 pub struct Recorder {
     rec: Option<RecordingStream>,
     file: Option<RrdFile>,
@@ -181,13 +184,18 @@ pub struct Recorder {
     clearances: Vec<[ScalarBuffer; 3]>,
     arrived: Vec<f64>,
     trails: Trails,
-    contacts: u32,
+    markers: Markers,
+    contact_entries: Entries,
+    margin_entries: Entries,
+    arrival_entries: Entries,
     /// Open contact episodes: (a, b, start step), to name the start in the end entry.
     open_contacts: Vec<(String, String, u64)>,
     /// When per-step data was last sent.
     last_flush: Instant,
     /// The first logging error; reported by `close`.
     error: Option<anyhow::Error>,
+    /// The thread that logs what is known before the run.
+    before_run: Option<std::thread::JoinHandle<Result<()>>>,
 }
 
 /// The name a recording is given: `<scenario>-<planner>-s<seed>`, as the other outputs.
@@ -200,8 +208,8 @@ pub fn recording_name(scenario: &Scenario, plan: &Plan) -> String {
 }
 
 impl Recorder {
-    /// Opens the destination and logs everything known before the run: the blueprint,
-    /// the map and the planned paths.
+    /// Opens the destination and starts logging everything known before the run (the
+    /// blueprint, the map and the planned paths) on a thread of its own.
     pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder> {
         let name = recording_name(scenario, plan);
         let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name);
@@ -240,18 +248,25 @@ impl Recorder {
             clearances: (0..n).map(|_| Default::default()).collect(),
             arrived: Vec::new(),
             trails: Trails::new(n),
-            contacts: 0,
+            markers: Markers::default(),
+            contact_entries: Entries::default(),
+            margin_entries: Entries::default(),
+            arrival_entries: Entries::default(),
             open_contacts: Vec::new(),
             last_flush: Instant::now(),
             error: None,
+            before_run: None,
         };
-        let result = recorder.log_before_run(scenario, plan);
-        recorder.keep(result);
-        // Hand the map to the sink now: it is encoded while the run goes on.
-        let _ = recorder.rec().flush_async();
-        if let Some(e) = recorder.error.take() {
-            return Err(e.context(format!("{}: cannot record", recorder.destination.describe())));
-        }
+        // The map, the plans and the blueprint are logged on a thread of their own and
+        // handed to the sink at once, so that they are built and encoded while the run goes on.
+        let (stream, scenario, plan) = (recorder.rec().clone(), scenario.clone(), plan.clone());
+        let thread = std::thread::Builder::new().name("coati-recorder".into()).spawn(move || {
+            let result = log_before_run(&stream, &scenario, &plan);
+            let _ = stream.flush_async();
+            result
+        });
+        let thread = thread.with_context(|| format!("{}: cannot start recording", recorder.destination.describe()))?;
+        recorder.before_run = Some(thread);
         Ok(recorder)
     }
 
@@ -272,140 +287,12 @@ impl Recorder {
         }
     }
 
-    fn log_before_run(&self, scenario: &Scenario, plan: &Plan) -> Result<()> {
-        let rec = self.rec();
-        send_blueprint(rec, scenario.d_safe)?;
-        // Image convention has y down: flip it, so the map reads as drawn.
-        rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
-        let w = scenario.world;
-        rec.log_static(
-            "world/bounds",
-            &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
-                .with_colors([rgb(BOUNDS_GREY)])
-                .with_radii([Radius::new_ui_points(1.0)]),
-        )?;
-        // Labels go on points at the centres: a 2D view places box and ellipse labels as if
-        // y pointed down, which the flip puts outside the map.
-        let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
-        for o in &scenario.static_obstacles {
-            match o.shape {
-                Shape::Circle { center, radius } => {
-                    circles.0.push(xy(center));
-                    circles.1.push([radius as f32; 2]);
-                    labels.push((xy(center), o.id.as_str()));
-                }
-                Shape::Rect { min, max } => {
-                    rects.0.push(xy(min));
-                    rects.1.push(xy(max - min));
-                    labels.push((xy((min + max) * 0.5), o.id.as_str()));
-                }
-            }
+    /// Waits for what is logged before the run; keeps its error.
+    fn join_before_run(&mut self) {
+        if let Some(thread) = self.before_run.take() {
+            let result = thread.join().unwrap_or_else(|_| Err(anyhow!("the map could not be logged")));
+            self.keep(result);
         }
-        if !circles.0.is_empty() {
-            rec.log_static(
-                "world/static/circles",
-                &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
-                    .with_colors([rgb(STATIC_GREY)])
-                    .with_line_radii([Radius::new_ui_points(1.5)]),
-            )?;
-        }
-        if !rects.0.is_empty() {
-            rec.log_static(
-                "world/static/rects",
-                &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
-                    .with_colors([rgb(STATIC_GREY)])
-                    .with_radii([Radius::new_ui_points(1.5)]),
-            )?;
-        }
-        if !labels.is_empty() {
-            rec.log_static(
-                "world/static/labels",
-                &Points2D::new(labels.iter().map(|(p, _)| *p))
-                    .with_radii([Radius::new_ui_points(1.5)])
-                    .with_colors([rgb(STATIC_GREY)])
-                    .with_labels(labels.iter().map(|(_, id)| *id))
-                    .with_draw_order(12.0),
-            )?;
-        }
-        let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
-        let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
-        rec.log_static(
-            "world/starts",
-            &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
-                .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
-                .with_colors(colors.iter().copied())
-                .with_labels(ids.iter().copied())
-                .with_draw_order(25.0),
-        )?;
-        rec.log_static(
-            "world/goals",
-            &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
-                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
-                .with_colors((0..scenario.robots.len()).map(|i| {
-                    let [r, g, b] = PALETTE[i % PALETTE.len()];
-                    Color::from_unmultiplied_rgba(r, g, b, 90)
-                }))
-                .with_labels(ids.iter().copied())
-                .with_draw_order(24.0),
-        )?;
-        rec.log_static(
-            "world/plans",
-            &LineStrips2D::new(
-                plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
-            )
-            .with_colors((0..scenario.robots.len()).map(|i| {
-                let [r, g, b] = PALETTE[i % PALETTE.len()];
-                Color::from_unmultiplied_rgba(r, g, b, 150)
-            }))
-            .with_radii([Radius::new_ui_points(1.0)])
-            .with_draw_order(15.0),
-        )?;
-        // Styles only for the series that can have values.
-        let kinds = [
-            ("robot", "robots", scenario.robots.len() > 1),
-            ("static", "static", !scenario.static_obstacles.is_empty()),
-            ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
-        ];
-        for (i, id) in ids.iter().enumerate() {
-            for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
-                rec.log_static(
-                    format!("metrics/clearance/{id}/{kind}"),
-                    &SeriesLines::new()
-                        .with_names([format!("{id} to {what}")])
-                        .with_colors([colors[i]])
-                        .with_widths([1.5]),
-                )?;
-            }
-        }
-        rec.log_static(
-            "metrics/clearance/d_safe",
-            &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
-        )?;
-        rec.log_static(
-            "metrics/arrived",
-            &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
-        )?;
-        // The disks' looks are static; their positions come every step.
-        rec.log_static(
-            "world/robots",
-            &Points2D::update_fields()
-                .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
-                .with_colors(colors.iter().copied())
-                .with_labels(ids.iter().copied())
-                .with_draw_order(50.0),
-        )?;
-        if !scenario.dynamic_obstacles.is_empty() {
-            let [r, g, b, a] = DYNAMIC;
-            rec.log_static(
-                "world/dynamic",
-                &Points2D::update_fields()
-                    .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
-                    .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
-                    .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
-                    .with_draw_order(40.0),
-            )?;
-        }
-        Ok(())
     }
 
     fn record_step(&mut self, r: &StepRecord) -> Result<()> {
@@ -424,7 +311,7 @@ impl Recorder {
         self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
         self.arrived.push(r.robots.iter().filter(|s| s.arrived).count() as f64);
         for e in &r.events {
-            self.log_event(e)?;
+            self.note_event(e);
         }
         let live = self.file.is_none() && self.last_flush.elapsed() >= VIEWER_FLUSH_INTERVAL;
         if self.steps.len() >= FILE_FLUSH_STEPS || live {
@@ -433,42 +320,26 @@ impl Recorder {
         Ok(())
     }
 
-    fn log_event(&mut self, e: &Event) -> Result<()> {
-        let rec = self.rec.as_ref().expect("the stream lives until close");
-        rec.set_time_sequence(TIMELINE, e.step as i64);
+    fn note_event(&mut self, e: &Event) {
+        let step = e.step as i64;
         let b = e.b.as_deref().unwrap_or("?");
         match e.kind {
             EventKind::ContactStarted => {
-                self.contacts += 1;
-                let n = self.contacts;
                 let at = e.point.map(|p| format!(" at ({:.2}, {:.2})", p.x, p.y)).unwrap_or_default();
                 let kind = e.contact.map(contact_text).unwrap_or("contact");
                 if let Some(p) = e.point {
-                    rec.log(
-                        format!("world/contacts/{n}"),
-                        &Points2D::new([xy(p)])
-                            .with_radii([Radius::new_ui_points(5.0)])
-                            .with_colors([rgb(CONTACT)])
-                            .with_labels([format!("{}–{b} @{}", e.a, e.step)])
-                            .with_draw_order(60.0),
-                    )?;
+                    self.markers.add(step, xy(p), format!("{}–{b} @{}", e.a, e.step));
                 }
-                rec.log(
-                    "events/contacts",
-                    &TextLog::new(format!("step {}: contact {} – {b} ({kind}){at}", e.step, e.a))
-                        .with_level(TextLogLevel::WARN),
-                )?;
+                let text = format!("step {}: contact {} – {b} ({kind}){at}", e.step, e.a);
+                self.contact_entries.push(step, text, TextLogLevel::WARN);
                 self.open_contacts.push((e.a.clone(), b.to_string(), e.step));
             }
             EventKind::ContactEnded => {
                 let start = self.open_contacts.iter().position(|(a, bb, _)| *a == e.a && bb == b);
                 let since = start.map(|k| self.open_contacts.remove(k).2);
                 let since = since.map(|s| format!(" (began at step {s})")).unwrap_or_default();
-                rec.log(
-                    "events/contacts",
-                    &TextLog::new(format!("step {}: contact {} – {b} ended{since}", e.step, e.a))
-                        .with_level(TextLogLevel::INFO),
-                )?;
+                let text = format!("step {}: contact {} – {b} ended{since}", e.step, e.a);
+                self.contact_entries.push(step, text, TextLogLevel::INFO);
             }
             EventKind::MarginStarted | EventKind::MarginEnded => {
                 let what = match e.margin {
@@ -484,16 +355,13 @@ impl Recorder {
                 } else {
                     format!("step {}: {} clear of {what} {b} again; smallest clearance {v}", e.step, e.a)
                 };
-                rec.log("events/margins", &TextLog::new(text).with_level(TextLogLevel::INFO))?;
+                self.margin_entries.push(step, text, TextLogLevel::INFO);
             }
             EventKind::Arrived => {
-                rec.log(
-                    "events/arrivals",
-                    &TextLog::new(format!("step {}: {} arrived", e.step, e.a)).with_level(TextLogLevel::INFO),
-                )?;
+                let text = format!("step {}: {} arrived", e.step, e.a);
+                self.arrival_entries.push(step, text, TextLogLevel::INFO);
             }
         }
-        Ok(())
     }
 
     /// Sends the buffered per-step data as columns: one chunk per entity.
@@ -549,21 +417,54 @@ impl Recorder {
             Scalars::new(std::mem::take(&mut self.arrived)).columns_of_unit_batches()?,
         )?;
 
-        for (window, rows, new) in self.trails.take_rows() {
-            let path = format!("world/trails/{window}");
+        let n = self.robot_ids.len();
+        for Window { index, rows, new } in self.trails.rows.take() {
+            let path = format!("world/trails/{index}");
             if new {
                 rec.log_static(
                     path.as_str(),
                     &LineStrips2D::update_fields()
-                        .with_colors((0..self.robot_ids.len()).map(robot_color))
+                        .with_colors((0..n).map(robot_color))
                         .with_radii([Radius::new_ui_points(2.0)])
                         .with_draw_order(30.0),
                 )?;
             }
             let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = rows.into_iter().unzip();
-            let n = self.robot_ids.len();
             let lengths = std::iter::repeat_n(n, s.len());
             let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
+            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+        }
+        for (path, entries) in [
+            ("events/contacts", &mut self.contact_entries),
+            ("events/margins", &mut self.margin_entries),
+            ("events/arrivals", &mut self.arrival_entries),
+        ] {
+            if entries.steps.is_empty() {
+                continue;
+            }
+            let Entries { steps, texts, levels } = std::mem::take(entries);
+            let cols =
+                TextLog::update_fields().with_many_text(texts).with_many_level(levels).columns_of_unit_batches()?;
+            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, steps)], cols)?;
+        }
+        for Window { index, rows, new } in self.markers.rows.take() {
+            let path = format!("world/contacts/{index}");
+            if new {
+                rec.log_static(
+                    path.as_str(),
+                    &Points2D::update_fields()
+                        .with_radii([Radius::new_ui_points(5.0)])
+                        .with_colors([rgb(CONTACT)])
+                        .with_draw_order(60.0),
+                )?;
+            }
+            let lengths: Vec<usize> = rows.iter().map(|(_, (points, _))| points.len()).collect();
+            let (s, markers): (Vec<i64>, Vec<_>) = rows.into_iter().unzip();
+            let (points, labels): (Vec<_>, Vec<_>) = markers.into_iter().unzip();
+            let cols = Points2D::update_fields()
+                .with_positions(points.into_iter().flatten())
+                .with_labels(labels.into_iter().flatten())
+                .columns(lengths)?;
             rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
         Ok(())
@@ -573,6 +474,7 @@ impl Recorder {
     /// and renamed to its final name; a live stream is flushed to the viewer.
     pub fn close(mut self, report: &Report) -> Result<()> {
         let what = self.destination.describe();
+        self.join_before_run();
         let doc = report_markdown(report);
         if let Some(rec) = &self.rec {
             let result = rec.log_static("report", &TextDocument::from_markdown(doc)).map_err(anyhow::Error::from);
@@ -623,8 +525,10 @@ impl Observer for Recorder {
 
 impl Drop for Recorder {
     /// A recorder that was not closed (an error elsewhere, a panic) leaves no file: the
-    /// stream goes first, so nothing is written after the file is removed.
+    /// stream goes first (once the thread that logs the map has let go of it), so nothing is
+    /// written after the file is removed.
     fn drop(&mut self) {
+        self.join_before_run();
         drop(self.rec.take());
         drop(self.file.take());
     }
@@ -644,28 +548,86 @@ impl ScalarBuffer {
     }
 }
 
+/// Text-log entries of one entity waiting to be sent.
+#[derive(Default)]
+struct Entries {
+    steps: Vec<i64>,
+    texts: Vec<String>,
+    levels: Vec<&'static str>,
+}
+
+impl Entries {
+    fn push(&mut self, step: i64, text: String, level: &'static str) {
+        self.steps.push(step);
+        self.texts.push(text);
+        self.levels.push(level);
+    }
+}
+
 /// A line strip's points.
 type Strip = Vec<[f32; 2]>;
-/// A window's rows waiting to be sent: (step, one strip per robot).
-type WindowRows = Vec<(i64, Vec<Strip>)>;
+
+/// Rows of entities cut by time (`<path>/<k>` for steps `k·W ..< (k+1)·W`, W =
+/// [`TRAIL_WINDOW`]) waiting to be sent, and how many windows have been sent before (a
+/// window's style is logged once, with its first rows).
+struct Windows<T> {
+    rows: Vec<(usize, i64, T)>,
+    sent: usize,
+}
+
+/// One window's rows to send: (step, row), and whether the window was never sent before.
+struct Window<T> {
+    index: usize,
+    rows: Vec<(i64, T)>,
+    new: bool,
+}
+
+impl<T> Default for Windows<T> {
+    fn default() -> Self {
+        Windows { rows: Vec::new(), sent: 0 }
+    }
+}
+
+impl<T> Windows<T> {
+    /// Adds the row of `step`, or replaces it when `step` already has one.
+    fn set(&mut self, step: i64, row: T) {
+        let window = step as usize / TRAIL_WINDOW;
+        match self.rows.last_mut() {
+            Some(last) if last.1 == step => last.2 = row,
+            _ => self.rows.push((window, step, row)),
+        }
+    }
+
+    /// The waiting rows by window, in order.
+    fn take(&mut self) -> Vec<Window<T>> {
+        let mut out: Vec<Window<T>> = Vec::new();
+        for (index, step, row) in self.rows.drain(..) {
+            match out.last_mut() {
+                Some(w) if w.index == index => w.rows.push((step, row)),
+                _ => out.push(Window { index, rows: vec![(step, row)], new: index + 1 > self.sent }),
+            }
+        }
+        if let Some(w) = out.last() {
+            self.sent = self.sent.max(w.index + 1);
+        }
+        out
+    }
+}
 
 /// The robots' paths so far, cut by time: entity `world/trails/<k>` holds one strip per
-/// robot for steps `k·W ..< (k+1)·W` (W = [`TRAIL_WINDOW`]), starting where the previous
-/// window's ended. Each row is every robot's strip of the window as it stands at that
-/// step, so the data grows with W times the number of steps, not with its square.
+/// robot for steps `k·W ..< (k+1)·W`, starting where the previous window's ended. Each row
+/// is every robot's strip of the window as it stands at that step, so the data grows with
+/// W times the number of steps, not with its square.
 struct Trails {
     window: Option<usize>,
     last: Vec<Option<Vec2>>,
     strips: Vec<Strip>,
-    /// Rows waiting to be sent: (window, step, one strip per robot).
-    rows: Vec<(usize, i64, Vec<Strip>)>,
-    /// Windows that have been sent before (their style is logged once).
-    sent: usize,
+    rows: Windows<Vec<Strip>>,
 }
 
 impl Trails {
     fn new(robots: usize) -> Trails {
-        Trails { window: None, last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Vec::new(), sent: 0 }
+        Trails { window: None, last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Windows::default() }
     }
 
     fn visit(&mut self, step: i64, positions: impl Iterator<Item = Vec2>) {
@@ -688,27 +650,169 @@ impl Trails {
             moved = true;
         }
         if moved {
-            self.rows.push((window, step, self.strips.clone()));
+            self.rows.set(step, self.strips.clone());
         }
     }
+}
 
-    /// The waiting rows by window, in order, each with whether its window is new.
-    fn take_rows(&mut self) -> Vec<(usize, WindowRows, bool)> {
-        let mut out: Vec<(usize, WindowRows, bool)> = Vec::new();
-        for (window, step, strips) in self.rows.drain(..) {
-            match out.last_mut() {
-                Some((w, rows, _)) if *w == window => rows.push((step, strips)),
-                _ => {
-                    let new = window + 1 > self.sent;
-                    out.push((window, vec![(step, strips)], new));
-                }
+/// The contact markers, cut by time as the trails are: entity `world/contacts/<k>` holds
+/// the markers of the episodes that started during steps `k·W ..< (k+1)·W`. Its row at a
+/// step where one started holds every marker of the window so far, so a marker stays in
+/// view from its start on, and the entities grow with the steps, not with the contacts.
+#[derive(Default)]
+struct Markers {
+    window: Option<usize>,
+    points: Vec<[f32; 2]>,
+    labels: Vec<String>,
+    rows: Windows<(Vec<[f32; 2]>, Vec<String>)>,
+}
+
+impl Markers {
+    fn add(&mut self, step: i64, at: [f32; 2], label: String) {
+        let window = step as usize / TRAIL_WINDOW;
+        if self.window != Some(window) {
+            self.window = Some(window);
+            self.points.clear();
+            self.labels.clear();
+        }
+        self.points.push(at);
+        self.labels.push(label);
+        // Episodes that start at one step share its row.
+        self.rows.set(step, (self.points.clone(), self.labels.clone()));
+    }
+}
+
+/// Logs everything known before the run: the blueprint, the map and the planned paths.
+fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &Plan) -> Result<()> {
+    send_blueprint(rec, scenario.d_safe)?;
+    // Image convention has y down: flip it, so the map reads as drawn.
+    rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    let w = scenario.world;
+    rec.log_static(
+        "world/bounds",
+        &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
+            .with_colors([rgb(BOUNDS_GREY)])
+            .with_radii([Radius::new_ui_points(1.0)]),
+    )?;
+    // Labels go on points at the centres: a 2D view places box and ellipse labels as if
+    // y pointed down, which the flip puts outside the map.
+    let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
+    for o in &scenario.static_obstacles {
+        match o.shape {
+            Shape::Circle { center, radius } => {
+                circles.0.push(xy(center));
+                circles.1.push([radius as f32; 2]);
+                labels.push((xy(center), o.id.as_str()));
+            }
+            Shape::Rect { min, max } => {
+                rects.0.push(xy(min));
+                rects.1.push(xy(max - min));
+                labels.push((xy((min + max) * 0.5), o.id.as_str()));
             }
         }
-        if let Some((w, _, _)) = out.last() {
-            self.sent = self.sent.max(w + 1);
-        }
-        out
     }
+    if !circles.0.is_empty() {
+        rec.log_static(
+            "world/static/circles",
+            &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_line_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !rects.0.is_empty() {
+        rec.log_static(
+            "world/static/rects",
+            &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !labels.is_empty() {
+        rec.log_static(
+            "world/static/labels",
+            &Points2D::new(labels.iter().map(|(p, _)| *p))
+                .with_radii([Radius::new_ui_points(1.5)])
+                .with_colors([rgb(STATIC_GREY)])
+                .with_labels(labels.iter().map(|(_, id)| *id))
+                .with_draw_order(12.0),
+        )?;
+    }
+    let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
+    let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+    rec.log_static(
+        "world/starts",
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+            .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(25.0),
+    )?;
+    rec.log_static(
+        "world/goals",
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors((0..scenario.robots.len()).map(|i| {
+                let [r, g, b] = PALETTE[i % PALETTE.len()];
+                Color::from_unmultiplied_rgba(r, g, b, 90)
+            }))
+            .with_labels(ids.iter().copied())
+            .with_draw_order(24.0),
+    )?;
+    rec.log_static(
+        "world/plans",
+        &LineStrips2D::new(
+            plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
+        )
+        .with_colors((0..scenario.robots.len()).map(|i| {
+            let [r, g, b] = PALETTE[i % PALETTE.len()];
+            Color::from_unmultiplied_rgba(r, g, b, 150)
+        }))
+        .with_radii([Radius::new_ui_points(1.0)])
+        .with_draw_order(15.0),
+    )?;
+    // Styles only for the series that can have values.
+    let kinds = [
+        ("robot", "robots", scenario.robots.len() > 1),
+        ("static", "static", !scenario.static_obstacles.is_empty()),
+        ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
+    ];
+    for (i, id) in ids.iter().enumerate() {
+        for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
+            rec.log_static(
+                format!("metrics/clearance/{id}/{kind}"),
+                &SeriesLines::new().with_names([format!("{id} to {what}")]).with_colors([colors[i]]),
+            )?;
+        }
+    }
+    rec.log_static(
+        "metrics/clearance/d_safe",
+        &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
+    )?;
+    rec.log_static(
+        "metrics/arrived",
+        &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
+    )?;
+    // The disks' looks are static; their positions come every step.
+    rec.log_static(
+        "world/robots",
+        &Points2D::update_fields()
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(50.0),
+    )?;
+    if !scenario.dynamic_obstacles.is_empty() {
+        let [r, g, b, a] = DYNAMIC;
+        rec.log_static(
+            "world/dynamic",
+            &Points2D::update_fields()
+                .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
+                .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
+                .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
+                .with_draw_order(40.0),
+        )?;
+    }
+    Ok(())
 }
 
 fn xy(p: Vec2) -> [f32; 2] {
@@ -743,6 +847,8 @@ fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<()> {
     let top = (4.0 * d_safe).max(d_safe + 2.0);
     b.log(&format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
     b.log(&format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    // One line width for every series (a view default, rather than a component of each).
+    b.log(&format!("{clearance}/defaults"), &SeriesLines::new().with_widths([1.5]))?;
     let events = b.view("TextLog", "events", "events", "$origin/**")?;
     let report = b.view("TextDocument", "report", "report", "$origin/**")?;
     let arrived = b.view("TimeSeries", "arrived", "metrics/arrived", "$origin/**")?;
@@ -1022,5 +1128,35 @@ impl Drop for RrdFile {
             let _ = enc.into_inner();
         }
         let _ = std::fs::remove_file(&self.tmp);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn markers_accumulate_within_a_window_and_share_a_step_row() {
+        let mut m = Markers::default();
+        m.add(3, [1.0, 1.0], "a".into());
+        m.add(3, [2.0, 2.0], "b".into());
+        m.add(10, [3.0, 3.0], "c".into());
+        let sent = m.rows.take();
+        assert_eq!(sent.len(), 1, "one window so far");
+        let Window { index, rows, new } = &sent[0];
+        assert_eq!((*index, *new), (0, true));
+        let steps: Vec<i64> = rows.iter().map(|(s, _)| *s).collect();
+        assert_eq!(steps, [3, 10], "two episodes at step 3 share its row");
+        assert_eq!(rows[0].1.1, ["a", "b"]);
+        assert_eq!(rows[1].1.0, [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], "a row holds every marker of its window so far");
+
+        // Later rows of a sent window are not new; the next window starts empty.
+        m.add(20, [4.0, 4.0], "d".into());
+        m.add(TRAIL_WINDOW as i64 + 1, [5.0, 5.0], "e".into());
+        let sent = m.rows.take();
+        let summary: Vec<(usize, usize, bool)> = sent.iter().map(|w| (w.index, w.rows.len(), w.new)).collect();
+        assert_eq!(summary, [(0, 1, false), (1, 1, true)]);
+        assert_eq!(sent[0].rows[0].1.0.len(), 4, "window 0 keeps its earlier markers");
+        assert_eq!(sent[1].rows[0].1.1, ["e"], "window 1 holds only its own");
     }
 }

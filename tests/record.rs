@@ -190,7 +190,7 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         "/world/robots",
         "/world/dynamic",
         "/world/trails/0",
-        "/world/contacts/1",
+        "/world/contacts/0",
         "/events/contacts",
         "/metrics/clearance/R1/robot",
         "/metrics/clearance/R1/static",
@@ -256,16 +256,26 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
     // One marker and one warning per contact episode, as many as the report counts.
     let contacts = report.contacts.total() as usize;
     assert!(contacts >= 1, "the plan drives R1 through the circle");
-    let markers = rec.chunks.keys().filter(|p| p.starts_with("/world/contacts/")).count();
-    assert_eq!(markers, contacts, "contact markers");
+    // Each window's last row holds every marker of the episodes that started in it.
+    let windows: Vec<&String> = rec.chunks.keys().filter(|p| p.starts_with("/world/contacts/")).collect();
+    let last_rows: Vec<Vec<rerun::components::Position2D>> = windows
+        .iter()
+        .map(|w| rec.temporal(w, rerun::Points2D::descriptor_positions().component).pop().expect("a row").1)
+        .collect();
+    assert_eq!(last_rows.iter().map(Vec::len).sum::<usize>(), contacts, "contact markers in {windows:?}");
     let entries = rec.log_entries();
     let warnings: Vec<&(String, String)> = entries.iter().filter(|(l, _)| l == "WARN").collect();
     assert_eq!(warnings.len(), contacts, "warning entries: {entries:?}");
     assert!(warnings.iter().any(|(_, t)| t.contains("R1 – S1 (robot-static)")), "{warnings:?}");
-    let first = trace.summary.as_ref().unwrap().episodes[0].start_step as i64;
-    let marker_steps: Vec<(i64, Vec<rerun::components::Position2D>)> =
-        rec.temporal("/world/contacts/1", rerun::Points2D::descriptor_positions().component);
-    assert_eq!(marker_steps[0].0, first, "the marker appears when the episode starts");
+    let first = trace.summary.as_ref().unwrap().episodes.iter().map(|e| e.start_step as i64).min();
+    let marker_steps: Vec<i64> = windows
+        .iter()
+        .flat_map(|w| {
+            rec.temporal::<rerun::components::Position2D>(w, rerun::Points2D::descriptor_positions().component)
+        })
+        .map(|(s, _)| s)
+        .collect();
+    assert_eq!(marker_steps.iter().min().copied(), first, "the first marker appears when its episode starts");
     let arrivals = entries.iter().filter(|(_, t)| t.ends_with("arrived")).count();
     assert_eq!(arrivals, report.robots.iter().filter(|r| r.arrived).count());
 
