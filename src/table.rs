@@ -35,14 +35,14 @@ impl PaperTable {
                 end += 1;
             }
             out.push_str(&format!("{:<label_w$}", ""));
-            for c in start..end {
-                out.push_str(&format!("  {:>w$}", self.columns[c], w = col_w[c]));
+            for (name, w) in self.columns[start..end].iter().zip(&col_w[start..end]) {
+                out.push_str(&format!("  {name:>w$}"));
             }
             out.push('\n');
             for (label, cells) in &self.rows {
                 out.push_str(&format!("{label:<label_w$}"));
-                for c in start..end {
-                    out.push_str(&format!("  {:>w$}", cells.get(c).map(String::as_str).unwrap_or(""), w = col_w[c]));
+                for (c, w) in (start..end).zip(&col_w[start..end]) {
+                    out.push_str(&format!("  {:>w$}", cells.get(c).map(String::as_str).unwrap_or("")));
                 }
                 out.push('\n');
             }

@@ -48,13 +48,16 @@ impl Default for PrioritizedOptions {
     }
 }
 
+/// A robot's timed path: its waypoints and the step at which it reaches each.
+type TimedPath = (Vec<Vec2>, Vec<f64>);
+
 /// Sampling interval of the conflict check, steps.
 const CHECK_DT: f64 = 0.25;
 /// Largest interval between the points written for an accelerating stretch, steps.
 const DENSE_DT: f64 = 0.5;
 
 /// A timed path per robot, in scenario order.
-pub fn plan_all(scenario: &Scenario, opts: &PrioritizedOptions) -> Result<Vec<(Vec<Vec2>, Vec<f64>)>, PlanError> {
+pub fn plan_all(scenario: &Scenario, opts: &PrioritizedOptions) -> Result<Vec<TimedPath>, PlanError> {
     let m = scenario.robots.len();
     let mut paths = Vec::with_capacity(m);
     for i in 0..m {
@@ -136,10 +139,10 @@ fn plan_order(
     paths: &[Vec<Vec2>],
     opts: &PrioritizedOptions,
     detours: bool,
-) -> Result<Vec<(Vec<Vec2>, Vec<f64>)>, usize> {
+) -> Result<Vec<TimedPath>, usize> {
     let m = scenario.robots.len();
     let mut reserved: Vec<(usize, Trajectory)> = Vec::with_capacity(m);
-    let mut out: Vec<Option<(Vec<Vec2>, Vec<f64>)>> = vec![None; m];
+    let mut out: Vec<Option<TimedPath>> = vec![None; m];
     for &i in order {
         let (pts, times) = fit(scenario, i, &paths[i], &reserved, opts, detours).ok_or(i)?;
         reserved.push((i, Trajectory::timed(&pts, &times)));
@@ -158,8 +161,8 @@ fn fit(
     reserved: &[(usize, Trajectory)],
     opts: &PrioritizedOptions,
     detours: bool,
-) -> Option<(Vec<Vec2>, Vec<f64>)> {
-    let try_waits = |path: &[Vec2]| -> Option<(Vec<Vec2>, Vec<f64>)> {
+) -> Option<TimedPath> {
+    let try_waits = |path: &[Vec2]| -> Option<TimedPath> {
         let steps = (opts.max_wait / opts.wait_step).floor() as usize;
         let wait = |k: usize| k as f64 * opts.wait_step;
         for k in 0..=steps {
@@ -282,7 +285,7 @@ fn candidate(
     waits: &[(usize, f64)],
     reserved: &[(usize, Trajectory)],
     margin: f64,
-) -> Option<(Vec<Vec2>, Vec<f64>)> {
+) -> Option<TimedPath> {
     let robot = &scenario.robots[i];
     let (pts, times) = Trajectory::profiled_with_waits(path, waits, &robot.params).densified(DENSE_DT);
     let traj = Trajectory::timed(&pts, &times);

@@ -445,31 +445,31 @@ impl Scenario {
         );
 
         let name = r.required(top, 0, "", "name").and_then(|v| r.string(v, "name"));
-        if let (Some(n), Some(v)) = (&name, Reader::get(top, "name")) {
-            if n.trim().is_empty() {
-                r.problem(Some(v.span().start), "name", "must not be empty");
-            }
+        if let (Some(n), Some(v)) = (&name, Reader::get(top, "name"))
+            && n.trim().is_empty()
+        {
+            r.problem(Some(v.span().start), "name", "must not be empty");
         }
         let description = Reader::get(top, "description").and_then(|v| r.string(v, "description")).unwrap_or_default();
 
         // [world]
         let mut world = None;
-        if let Some(v) = r.required(top, 0, "", "world") {
-            if let Some(t) = r.table(v, "world") {
-                r.only_keys(t, "world", &["min", "max"]);
-                let at = v.span().start;
-                let min = r.required(t, at, "world", "min").and_then(|v| r.point(v, "world.min"));
-                let max = r.required(t, at, "world", "max").and_then(|v| r.point(v, "world.max"));
-                if let (Some(min), Some(max)) = (min, max) {
-                    if min.x < max.x && min.y < max.y {
-                        world = Some(Aabb::new(min, max));
-                    } else {
-                        r.problem(
-                            Some(at),
-                            "world",
-                            format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y),
-                        );
-                    }
+        if let Some(v) = r.required(top, 0, "", "world")
+            && let Some(t) = r.table(v, "world")
+        {
+            r.only_keys(t, "world", &["min", "max"]);
+            let at = v.span().start;
+            let min = r.required(t, at, "world", "min").and_then(|v| r.point(v, "world.min"));
+            let max = r.required(t, at, "world", "max").and_then(|v| r.point(v, "world.max"));
+            if let (Some(min), Some(max)) = (min, max) {
+                if min.x < max.x && min.y < max.y {
+                    world = Some(Aabb::new(min, max));
+                } else {
+                    r.problem(
+                        Some(at),
+                        "world",
+                        format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y),
+                    );
                 }
             }
         }
@@ -477,28 +477,28 @@ impl Scenario {
         // [robot] defaults: each key may instead be given by every robot.
         let mut defaults = (None, None, None);
         let robot_table = Reader::get(top, "robot");
-        if let Some(v) = robot_table {
-            if let Some(t) = r.table(v, "robot") {
-                r.only_keys(t, "robot", &["radius", "max_speed", "max_accel"]);
-                defaults.0 = Reader::get(t, "radius").and_then(|v| r.positive(v, "robot.radius"));
-                defaults.1 = Reader::get(t, "max_speed").and_then(|v| r.positive(v, "robot.max_speed"));
-                defaults.2 = Reader::get(t, "max_accel").and_then(|v| r.positive(v, "robot.max_accel"));
-            }
+        if let Some(v) = robot_table
+            && let Some(t) = r.table(v, "robot")
+        {
+            r.only_keys(t, "robot", &["radius", "max_speed", "max_accel"]);
+            defaults.0 = Reader::get(t, "radius").and_then(|v| r.positive(v, "robot.radius"));
+            defaults.1 = Reader::get(t, "max_speed").and_then(|v| r.positive(v, "robot.max_speed"));
+            defaults.2 = Reader::get(t, "max_accel").and_then(|v| r.positive(v, "robot.max_accel"));
         }
 
         // [safety]
         let mut d_safe = None;
-        if let Some(v) = r.required(top, 0, "", "safety") {
-            if let Some(t) = r.table(v, "safety") {
-                r.only_keys(t, "safety", &["d_safe"]);
-                if let Some(v) = r.required(t, v.span().start, "safety", "d_safe") {
-                    if let Some(x) = r.number(v, "safety.d_safe") {
-                        if x < 0.0 {
-                            r.problem(Some(v.span().start), "safety.d_safe", format!("must not be negative, got {x}"));
-                        } else {
-                            d_safe = Some(x);
-                        }
-                    }
+        if let Some(v) = r.required(top, 0, "", "safety")
+            && let Some(t) = r.table(v, "safety")
+        {
+            r.only_keys(t, "safety", &["d_safe"]);
+            if let Some(v) = r.required(t, v.span().start, "safety", "d_safe")
+                && let Some(x) = r.number(v, "safety.d_safe")
+            {
+                if x < 0.0 {
+                    r.problem(Some(v.span().start), "safety.d_safe", format!("must not be negative, got {x}"));
+                } else {
+                    d_safe = Some(x);
                 }
             }
         }

@@ -171,7 +171,7 @@ impl Trajectory {
         let mut t = 0.0;
         let mut from = 0;
         let mut stops: Vec<(usize, f64)> = waits.iter().copied().filter(|&(k, w)| k < n && w > 0.0).collect();
-        stops.sort_by(|a, b| a.0.cmp(&b.0));
+        stops.sort_by_key(|a| a.0);
         stops.push((n - 1, 0.0));
         for (k, wait) in stops {
             if k > from {

@@ -36,10 +36,10 @@ pub fn planner_kind(p: PlannerName) -> PlannerKind {
 
 /// The planner request the options describe, after checking them.
 pub fn request(planner: PlannerKind, o: &PlannerOpts) -> Result<PlanRequest> {
-    if let Some(m) = o.margin {
-        if !(m.is_finite() && m >= 0.0) {
-            bail!("--margin must be a non-negative number, got {m}");
-        }
+    if let Some(m) = o.margin
+        && !(m.is_finite() && m >= 0.0)
+    {
+        bail!("--margin must be a non-negative number, got {m}");
     }
     if !(o.max_wait.is_finite() && o.max_wait >= 0.0) {
         bail!("--max-wait must be a non-negative number of steps, got {}", o.max_wait);
