@@ -573,6 +573,8 @@ type Strip = Vec<[f32; 2]>;
 struct Windows<T> {
     rows: Vec<(usize, i64, T)>,
     sent: usize,
+    /// The window of the last step entered.
+    current: Option<usize>,
 }
 
 /// One window's rows to send: (step, row), and whether the window was never sent before.
@@ -584,11 +586,17 @@ struct Window<T> {
 
 impl<T> Default for Windows<T> {
     fn default() -> Self {
-        Windows { rows: Vec::new(), sent: 0 }
+        Windows { rows: Vec::new(), sent: 0, current: None }
     }
 }
 
 impl<T> Windows<T> {
+    /// Whether `step` begins another window than the steps entered before.
+    fn enter(&mut self, step: i64) -> bool {
+        let window = Some(step as usize / TRAIL_WINDOW);
+        std::mem::replace(&mut self.current, window) != window
+    }
+
     /// Adds the row of `step`, or replaces it when `step` already has one.
     fn set(&mut self, step: i64, row: T) {
         let window = step as usize / TRAIL_WINDOW;
@@ -619,7 +627,6 @@ impl<T> Windows<T> {
 /// is every robot's strip of the window as it stands at that step, so the data grows with
 /// W times the number of steps, not with its square.
 struct Trails {
-    window: Option<usize>,
     last: Vec<Option<Vec2>>,
     strips: Vec<Strip>,
     rows: Windows<Vec<Strip>>,
@@ -627,13 +634,11 @@ struct Trails {
 
 impl Trails {
     fn new(robots: usize) -> Trails {
-        Trails { window: None, last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Windows::default() }
+        Trails { last: vec![None; robots], strips: vec![Vec::new(); robots], rows: Windows::default() }
     }
 
     fn visit(&mut self, step: i64, positions: impl Iterator<Item = Vec2>) {
-        let window = step as usize / TRAIL_WINDOW;
-        if self.window != Some(window) {
-            self.window = Some(window);
+        if self.rows.enter(step) {
             for strip in &mut self.strips {
                 let end = strip.last().copied();
                 strip.clear();
@@ -661,7 +666,6 @@ impl Trails {
 /// view from its start on, and the entities grow with the steps, not with the contacts.
 #[derive(Default)]
 struct Markers {
-    window: Option<usize>,
     points: Vec<[f32; 2]>,
     labels: Vec<String>,
     rows: Windows<(Vec<[f32; 2]>, Vec<String>)>,
@@ -669,9 +673,7 @@ struct Markers {
 
 impl Markers {
     fn add(&mut self, step: i64, at: [f32; 2], label: String) {
-        let window = step as usize / TRAIL_WINDOW;
-        if self.window != Some(window) {
-            self.window = Some(window);
+        if self.rows.enter(step) {
             self.points.clear();
             self.labels.clear();
         }

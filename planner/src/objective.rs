@@ -515,6 +515,8 @@ impl Evaluator {
                 }
                 let pj = self.path(team, j);
                 let thr2 = thr * thr;
+                // Over every index without a branch: faster, measured, than stopping at
+                // the first one within reach and starting the sum there.
                 let mut any = false;
                 for k in 0..n {
                     any |= (pi[k] - pj[k]).norm_sq() < thr2;
