@@ -14,6 +14,7 @@
 
 pub mod astar;
 pub mod coa;
+pub mod control;
 pub mod generate;
 pub mod geom;
 pub mod grid;
@@ -30,6 +31,7 @@ mod proptests;
 #[cfg(test)]
 mod testutil;
 
+pub use control::{Control, Stop};
 pub use geom::{Aabb, Shape, Vec2};
 pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
