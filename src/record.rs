@@ -44,7 +44,7 @@
 
 use anyhow::{Context, Result, anyhow};
 use coati_planner::{Plan, Scenario, Shape, Vec2};
-use coati_sim::{ClearanceKind, ContactKind, Event, EventKind, Observer, StepRecord, Summary};
+use coati_sim::{Event, Kind, Observer, ObserverError, StepRecord, Summary};
 use coati_validate::Report;
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
@@ -279,6 +279,11 @@ impl Recorder {
         self.rec.as_ref().expect("the stream lives until close")
     }
 
+    /// What the run stops with when recording fails: the error, naming the recording.
+    fn failed(&self, e: anyhow::Error) -> ObserverError {
+        format!("{}: cannot record: {e:#}", self.destination.describe()).into()
+    }
+
     fn keep(&mut self, result: Result<()>) {
         if let Err(e) = result
             && self.error.is_none()
@@ -300,8 +305,8 @@ impl Recorder {
         self.steps.push(step);
         for (i, s) in r.robots.iter().enumerate() {
             self.robot_positions.push(xy(s.position));
-            for (k, kind) in ClearanceKind::MARGIN.into_iter().enumerate() {
-                let v = s.clearance.get(kind);
+            for (k, kind) in Kind::MARGIN.into_iter().enumerate() {
+                let v = s.clearance[kind];
                 if v.is_finite() {
                     self.clearances[i][k].push(step, v);
                 }
@@ -321,44 +326,41 @@ impl Recorder {
     }
 
     fn note_event(&mut self, e: &Event) {
-        let step = e.step as i64;
-        let b = e.b.as_deref().unwrap_or("?");
-        match e.kind {
-            EventKind::ContactStarted => {
-                let at = e.point.map(|p| format!(" at ({:.2}, {:.2})", p.x, p.y)).unwrap_or_default();
-                let kind = e.contact.map(contact_text).unwrap_or("contact");
-                if let Some(p) = e.point {
-                    self.markers.add(step, xy(p), format!("{}–{b} @{}", e.a, e.step));
-                }
-                let text = format!("step {}: contact {} – {b} ({kind}){at}", e.step, e.a);
+        let step = e.step() as i64;
+        match e {
+            Event::ContactStarted { step: at, robot, other, kind, point } => {
+                self.markers.add(step, xy(*point), format!("{robot}–{other} @{at}"));
+                let text = format!(
+                    "step {at}: contact {robot} – {other} ({}) at ({:.2}, {:.2})",
+                    kind.label(),
+                    point.x,
+                    point.y
+                );
                 self.contact_entries.push(step, text, TextLogLevel::WARN);
-                self.open_contacts.push((e.a.clone(), b.to_string(), e.step));
+                self.open_contacts.push((robot.clone(), other.clone(), *at));
             }
-            EventKind::ContactEnded => {
-                let start = self.open_contacts.iter().position(|(a, bb, _)| *a == e.a && bb == b);
+            Event::ContactEnded { step: at, robot, other, .. } => {
+                let start = self.open_contacts.iter().position(|(a, b, _)| a == robot && b == other);
                 let since = start.map(|k| self.open_contacts.remove(k).2);
                 let since = since.map(|s| format!(" (began at step {s})")).unwrap_or_default();
-                let text = format!("step {}: contact {} – {b} ended{since}", e.step, e.a);
+                let text = format!("step {at}: contact {robot} – {other} ended{since}");
                 self.contact_entries.push(step, text, TextLogLevel::INFO);
             }
-            EventKind::MarginStarted | EventKind::MarginEnded => {
-                let what = match e.margin {
-                    Some(ClearanceKind::Robot) => "robot",
-                    Some(ClearanceKind::Static) => "static obstacle",
-                    Some(ClearanceKind::Dynamic) => "dynamic obstacle",
-                    Some(ClearanceKind::Wall) => "wall",
-                    None => "?",
-                };
-                let v = e.value.map(|v| format!("{v:.3}")).unwrap_or_else(|| "?".into());
-                let text = if e.kind == EventKind::MarginStarted {
-                    format!("step {}: {} within d_safe = {} of {what} {b}: clearance {v}", e.step, e.a, self.d_safe)
-                } else {
-                    format!("step {}: {} clear of {what} {b} again; smallest clearance {v}", e.step, e.a)
-                };
+            Event::MarginStarted { step: at, robot, other, kind, clearance } => {
+                let what = margin_text(*kind);
+                let text = format!(
+                    "step {at}: {robot} within d_safe = {} of {what} {other}: clearance {clearance:.3}",
+                    self.d_safe
+                );
                 self.margin_entries.push(step, text, TextLogLevel::INFO);
             }
-            EventKind::Arrived => {
-                let text = format!("step {}: {} arrived", e.step, e.a);
+            Event::MarginEnded { step: at, robot, other, kind, min } => {
+                let what = margin_text(*kind);
+                let text = format!("step {at}: {robot} clear of {what} {other} again; smallest clearance {min:.3}");
+                self.margin_entries.push(step, text, TextLogLevel::INFO);
+            }
+            Event::Arrived { step: at, robot, .. } => {
+                let text = format!("step {at}: {robot} arrived");
                 self.arrival_entries.push(step, text, TextLogLevel::INFO);
             }
         }
@@ -508,18 +510,12 @@ impl Recorder {
 }
 
 impl Observer for Recorder {
-    fn step(&mut self, record: &StepRecord) {
-        if self.error.is_none() {
-            let result = self.record_step(record);
-            self.keep(result);
-        }
+    fn step(&mut self, record: &StepRecord) -> Result<(), ObserverError> {
+        self.record_step(record).map_err(|e| self.failed(e))
     }
 
-    fn finish(&mut self, _summary: &Summary) {
-        if self.error.is_none() {
-            let result = self.flush_steps();
-            self.keep(result);
-        }
+    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+        self.flush_steps().map_err(|e| self.failed(e))
     }
 }
 
@@ -825,12 +821,13 @@ fn rgb([r, g, b]: [u8; 3]) -> Color {
     Color::from_rgb(r, g, b)
 }
 
-fn contact_text(k: ContactKind) -> &'static str {
+/// What a margin event's clearance is to, in words.
+fn margin_text(k: Kind) -> &'static str {
     match k {
-        ContactKind::RobotRobot => "robot-robot",
-        ContactKind::RobotStatic => "robot-static",
-        ContactKind::RobotDynamic => "robot-dynamic",
-        ContactKind::RobotWall => "robot-wall",
+        Kind::Robot => "robot",
+        Kind::Static => "static obstacle",
+        Kind::Dynamic => "dynamic obstacle",
+        Kind::Wall => "wall",
     }
 }
 
@@ -965,17 +962,17 @@ pub fn report_markdown(r: &Report) -> String {
     s.push_str(&format!(
         "**Contact episodes:** {} (robot-robot {}, robot-static {}, robot-dynamic {}, robot-wall {})\n\n",
         c.total(),
-        c.robot_robot,
-        c.robot_static,
-        c.robot_dynamic,
-        c.robot_wall
+        c[Kind::Robot],
+        c[Kind::Static],
+        c[Kind::Dynamic],
+        c[Kind::Wall]
     ));
     let m = r.min_clearance;
     s.push_str(&format!(
         "**Minimum clearance:** to robots {}, to static {}, to dynamic {}\n\n",
-        opt(m.robot_robot),
-        opt(m.robot_static),
-        opt(m.robot_dynamic)
+        opt(m[Kind::Robot]),
+        opt(m[Kind::Static]),
+        opt(m[Kind::Dynamic])
     ));
     s.push_str(&format!(
         "**Totals:** planned length {:.3}, travelled {:.3}, arrival steps {}; makespan {}; {} steps simulated\n\n",
@@ -997,9 +994,9 @@ pub fn report_markdown(r: &Report) -> String {
             rr.planned_length,
             rr.travelled_length,
             rr.contacts.total(),
-            opt(rr.min_clearance.robot_robot),
-            opt(rr.min_clearance.robot_static),
-            opt(rr.min_clearance.robot_dynamic)
+            opt(rr.min_clearance[Kind::Robot]),
+            opt(rr.min_clearance[Kind::Static]),
+            opt(rr.min_clearance[Kind::Dynamic])
         ));
     }
     s

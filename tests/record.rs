@@ -241,7 +241,7 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
     assert_eq!(clearance.len(), trace.steps.len());
     for (s, v) in &clearance {
         // The trace went through JSON, which may cost the last bit.
-        let want = trace.steps[*s as usize].robots[0].clearance.static_;
+        let want = trace.steps[*s as usize].robots[0].clearance[coati_sim::Kind::Static];
         assert!(
             (v[0].0.0 - want).abs() <= 1e-12 * want.abs().max(1.0),
             "R1's static clearance at step {s}: {} vs {want}",

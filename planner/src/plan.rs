@@ -222,6 +222,23 @@ impl Plan {
     }
 }
 
+/// Steps a robot needs for a path of `length` at `max_speed`, ceil(length / max_speed):
+/// the paper's Table 1 (a path a hair's breadth over a whole number of steps counts that
+/// number, not one more).
+pub fn nominal_steps(length: f64, max_speed: f64) -> u64 {
+    (length / max_speed - 1e-9).ceil().max(0.0) as u64
+}
+
+/// The name of one run's outputs: `<scenario>-<planner>-s<seed>` (`external` for a plan
+/// that names no planner, no `-s<seed>` for one without a seed).
+pub fn run_id(scenario: &str, planner: Option<&str>, seed: Option<u64>) -> String {
+    let planner = planner.unwrap_or("external");
+    match seed {
+        Some(s) => format!("{scenario}-{planner}-s{s}"),
+        None => format!("{scenario}-{planner}"),
+    }
+}
+
 /// A serde_json error's message without the " at line L column C" it appends (the
 /// position is reported separately).
 pub fn json_error_text(e: &serde_json::Error) -> String {

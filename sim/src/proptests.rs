@@ -95,13 +95,13 @@ proptest! {
         for rec in &trace.trace.steps {
             let (a, b) = (&rec.robots[0], &rec.robots[1]);
             prop_assert!(
-                (a.clearance.robot - b.clearance.robot).abs() <= F32_TOLERANCE,
-                "step {}: R1 sees {} and R2 sees {}", rec.step, a.clearance.robot, b.clearance.robot
+                (a.clearance[Kind::Robot] - b.clearance[Kind::Robot]).abs() <= F32_TOLERANCE,
+                "step {}: R1 sees {} and R2 sees {}", rec.step, a.clearance[Kind::Robot], b.clearance[Kind::Robot]
             );
             let geometric = a.position.dist(b.position) - r1 - r2;
             prop_assert!(
-                (a.clearance.robot - geometric).abs() <= F32_TOLERANCE,
-                "step {}: recorded {} but the centres say {}", rec.step, a.clearance.robot, geometric
+                (a.clearance[Kind::Robot] - geometric).abs() <= F32_TOLERANCE,
+                "step {}: recorded {} but the centres say {}", rec.step, a.clearance[Kind::Robot], geometric
             );
         }
     }
@@ -140,8 +140,8 @@ proptest! {
             let robot = &record.robots[0];
             let measured = robot.position.dist(expected) - p.radius - d.radius;
             prop_assert!(
-                (robot.clearance.dynamic - measured).abs() <= F32_TOLERANCE,
-                "step {step}: clearance {} but position_at gives {measured}", robot.clearance.dynamic
+                (robot.clearance[Kind::Dynamic] - measured).abs() <= F32_TOLERANCE,
+                "step {step}: clearance {} but position_at gives {measured}", robot.clearance[Kind::Dynamic]
             );
             if finished || step >= run.max_steps {
                 break;

@@ -54,7 +54,7 @@ fn fast_dynamic_obstacles_do_not_tunnel_through_a_robot() {
     // checked is the first touch, at the step the surfaces meet.
     for (speed, radius, robot_radius) in [(10.0, 1.5, 1.0), (5.0, 0.3, 0.5), (3.0, 0.2, 0.3), (1.0, 1.5, 1.0)] {
         let s = crossing(speed, radius, robot_radius);
-        let first = s.contacts(ContactKind::RobotDynamic).next();
+        let first = s.contacts(Kind::Dynamic).next();
         let first = first.unwrap_or_else(|| {
             panic!("speed {speed}, radius {radius}, robot {robot_radius}: tunnelled: {:?}", s.episodes)
         });
@@ -64,14 +64,14 @@ fn fast_dynamic_obstacles_do_not_tunnel_through_a_robot() {
             "speed {speed}: touched at step {} not {meets}",
             first.start_step
         );
-        assert!(s.robots[0].min_clearance.dynamic < 0.0, "{:?}", s.robots[0].min_clearance);
+        assert!(s.robots[0].min_clearance[Kind::Dynamic] < 0.0, "{:?}", s.robots[0].min_clearance);
     }
 }
 
 #[test]
 fn a_creeping_dynamic_obstacle_still_touches() {
     let s = crossing(0.05, 1.5, 1.0);
-    let first = s.contacts(ContactKind::RobotDynamic).next().unwrap_or_else(|| panic!("{:?}", s.episodes));
+    let first = s.contacts(Kind::Dynamic).next().unwrap_or_else(|| panic!("{:?}", s.episodes));
     // 37.5 map units at 0.05 per step; the run goes on until the obstacle has stopped.
     assert!((first.start_step as f64 - 750.0).abs() <= 2.0, "{first:?}");
 }
@@ -87,9 +87,9 @@ fn robots_that_start_touching_are_a_contact_at_once() {
     let p =
         plan(&sc, vec![("R1", vec![[20.0, 20.0], [20.0, 30.0]], None), ("R2", vec![[21.9, 20.0], [24.0, 30.0]], None)]);
     let s = run(&sc, &p, &SimOptions::default());
-    let first = s.contacts(ContactKind::RobotRobot).next().unwrap_or_else(|| panic!("no contact: {:?}", s.events));
+    let first = s.contacts(Kind::Robot).next().unwrap_or_else(|| panic!("no contact: {:?}", s.events));
     assert!(first.start_step <= 1, "{first:?}");
-    assert!(s.robots[0].min_clearance.robot <= -0.09, "{:?}", s.robots[0].min_clearance);
+    assert!(s.robots[0].min_clearance[Kind::Robot] <= -0.09, "{:?}", s.robots[0].min_clearance);
 }
 
 #[test]
@@ -112,10 +112,10 @@ fn near_misses_are_measured_and_not_contacts() {
             ],
         );
         let s = run(&sc, &p, &SimOptions::default());
-        let hits = s.contacts(ContactKind::RobotRobot).count();
+        let hits = s.contacts(Kind::Robot).count();
         assert_eq!(hits > 0, contact, "gap {gap}: {:?}", s.episodes);
         if !contact {
-            let m = s.robots[0].min_clearance.robot;
+            let m = s.robots[0].min_clearance[Kind::Robot];
             assert!((m - gap).abs() < 0.02, "gap {gap}: measured {m}");
         }
     }

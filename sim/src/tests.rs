@@ -75,7 +75,7 @@ fn a_straight_path_through_a_circle_hits_it_and_a_bent_one_does_not() {
     );
     let sc = scenario(&body);
     let (s, _) = run(&sc, &straight(&sc));
-    let hits: Vec<_> = s.contacts(ContactKind::RobotStatic).collect();
+    let hits: Vec<_> = s.contacts(Kind::Static).collect();
     assert_eq!(hits.len(), 1, "{:?}", s.episodes);
     assert_eq!((hits[0].a.as_str(), hits[0].b.as_str()), ("R1", "S1"));
     // Where they touch is on the circle's surface, on the robot's side.
@@ -87,8 +87,8 @@ fn a_straight_path_through_a_circle_hits_it_and_a_bent_one_does_not() {
     let t_touch = first_time(|t| traj.position(t).dist(Vec2::new(30.0, 30.3)) <= 2.5);
     assert!((hits[0].start_step as f64 - t_touch).abs() <= 2.0, "{} vs {t_touch}", hits[0].start_step);
     let r = &s.robots[0];
-    assert_eq!(r.contacts.robot_static, 1);
-    assert!(r.min_clearance.static_ <= 0.0, "{:?}", r.min_clearance);
+    assert_eq!(r.contacts[Kind::Static], 1);
+    assert!(r.min_clearance[Kind::Static] <= 0.0, "{:?}", r.min_clearance);
     assert!(r.arrived, "pushed around the circle, it still arrives");
 
     // Bent around the circle; the robot follows the polyline closely.
@@ -100,7 +100,7 @@ fn a_straight_path_through_a_circle_hits_it_and_a_bent_one_does_not() {
     let (s, _) = run(&sc, &bent);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
     let r = &s.robots[0];
-    assert!((r.min_clearance.static_ - planned).abs() < 0.1, "{:?} vs {planned}", r.min_clearance);
+    assert!((r.min_clearance[Kind::Static] - planned).abs() < 0.1, "{:?} vs {planned}", r.min_clearance);
     assert!(s.margin_episodes.is_empty());
     assert!(r.arrived);
 }
@@ -112,7 +112,7 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
     let p = straight(&sc);
     let opts = SimOptions { max_steps: Some(80), ..SimOptions::default() };
     let (s, trace) = run_with(&sc, &p, &opts);
-    let hits: Vec<_> = s.contacts(ContactKind::RobotRobot).collect();
+    let hits: Vec<_> = s.contacts(Kind::Robot).collect();
     // Exactly on one line the two push straight against each other: one episode that lasts
     // to the end, because neither can get past.
     assert_eq!(hits.len(), 1, "{:?}", s.episodes);
@@ -124,13 +124,13 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
     assert!((hits[0].start_step as f64 - t_meet).abs() <= 1.5, "{} vs {t_meet}", hits[0].start_step);
     assert_eq!(hits[0].end_step, None);
     assert!((hits[0].point.x - 30.0).abs() < 0.05 && (hits[0].point.y - 30.0).abs() < 1e-3, "{:?}", hits[0].point);
-    assert_eq!(s.robots[0].contacts.robot_robot, 1);
-    assert_eq!(s.robots[1].contacts.robot_robot, 1);
+    assert_eq!(s.robots[0].contacts[Kind::Robot], 1);
+    assert_eq!(s.robots[1].contacts[Kind::Robot], 1);
     assert!(!s.finished && s.robots.iter().all(|r| !r.arrived));
     assert_eq!(s.steps_simulated, 80);
     assert_eq!(trace.steps.len(), 81);
     // The margin went first, then the contact.
-    let m = s.margin_episodes.iter().find(|m| m.robot == "R1" && m.kind == ClearanceKind::Robot);
+    let m = s.margin_episodes.iter().find(|m| m.robot == "R1" && m.kind == Kind::Robot);
     let m = m.expect("a robot margin episode");
     assert!(m.start_step <= hits[0].start_step && m.other == "R2" && m.min <= 0.0, "{m:?}");
 
@@ -143,10 +143,10 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
     assert!(s.margin_episodes.is_empty(), "{:?}", s.margin_episodes);
     for r in &s.robots {
-        assert!(r.min_clearance.robot >= sc.d_safe, "{:?}", r.min_clearance);
+        assert!(r.min_clearance[Kind::Robot] >= sc.d_safe, "{:?}", r.min_clearance);
         // Measured once per step: closing at 1.6 per step, the samples straddle the
         // closest approach by up to 0.4 on each side, sqrt(1.5² + 0.4²) - 1 = 0.552.
-        assert!(r.min_clearance.robot >= 0.5 - 1e-3 && r.min_clearance.robot < 0.56, "{:?}", r.min_clearance);
+        assert!(r.min_clearance[Kind::Robot] >= 0.5 - 1e-3 && r.min_clearance[Kind::Robot] < 0.56, "{:?}", r.min_clearance);
     }
     assert!(s.finished);
 }
@@ -168,7 +168,7 @@ fn a_dynamic_obstacle_crossing_at_the_wrong_moment_hits_and_twenty_steps_later_d
 
     let sc = crossing(0.0);
     let (s, trace) = run(&sc, &p);
-    let hits: Vec<_> = s.contacts(ContactKind::RobotDynamic).collect();
+    let hits: Vec<_> = s.contacts(Kind::Dynamic).collect();
     assert_eq!(hits.len(), 1, "{:?}", s.episodes);
     assert_eq!((hits[0].a.as_str(), hits[0].b.as_str()), ("R1", "D1"));
     // Touching starts when the centres are 1.5 apart, a little before the crossing time.
@@ -176,7 +176,7 @@ fn a_dynamic_obstacle_crossing_at_the_wrong_moment_hits_and_twenty_steps_later_d
         hits[0].start_step as f64 <= t_cross + 1.0 && hits[0].start_step as f64 >= t_cross - 4.0,
         "{hits:?} {t_cross}"
     );
-    assert!(s.robots[0].min_clearance.dynamic < 0.0);
+    assert!(s.robots[0].min_clearance[Kind::Dynamic] < 0.0);
     // The records carry the obstacle exactly where the one motion function puts it.
     for rec in &trace.steps {
         assert_eq!(rec.dynamic[0], sc.dynamic_obstacles[0].position_at(rec.step as f64));
@@ -194,7 +194,7 @@ fn a_dynamic_obstacle_crossing_at_the_wrong_moment_hits_and_twenty_steps_later_d
     let sc = crossing(20.0);
     let (s, _) = run(&sc, &p);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
-    assert!(s.robots[0].min_clearance.dynamic > sc.d_safe, "{:?}", s.robots[0].min_clearance);
+    assert!(s.robots[0].min_clearance[Kind::Dynamic] > sc.d_safe, "{:?}", s.robots[0].min_clearance);
 }
 
 #[test]
@@ -217,17 +217,17 @@ fn straight_paths_arrive_on_time_and_clearance_matches_the_geometry() {
     assert!(arrival >= (l / params.max_speed).ceil() as u64 && arrival <= bound, "arrived at {arrival}, bound {bound}");
     // Closest approach: 5 - 2 - 0.5.
     let c = s.robots[0].min_clearance;
-    assert!((c.static_ - 2.5).abs() < 0.05, "{c:?}");
+    assert!((c[Kind::Static] - 2.5).abs() < 0.05, "{c:?}");
     let circle = Shape::Circle { center: Vec2::new(30.0, 35.0), radius: 2.0 };
     let world = Aabb::new(Vec2::new(0.0, 0.0), Vec2::new(60.0, 60.0));
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = circle.sdf(st.position) - 0.5;
-        assert!((st.clearance.static_ - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance.static_);
+        assert!((st.clearance[Kind::Static] - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance[Kind::Static]);
         let wall = world.inner_margin(st.position) - 0.5;
-        assert!((st.clearance.wall - wall).abs() < 1e-3, "step {}: {} vs {wall}", rec.step, st.clearance.wall);
-        assert_eq!(st.clearance.robot, f64::INFINITY);
-        assert_eq!(st.clearance.dynamic, f64::INFINITY);
+        assert!((st.clearance[Kind::Wall] - wall).abs() < 1e-3, "step {}: {} vs {wall}", rec.step, st.clearance[Kind::Wall]);
+        assert_eq!(st.clearance[Kind::Robot], f64::INFINITY);
+        assert_eq!(st.clearance[Kind::Dynamic], f64::INFINITY);
     }
     assert!(s.episodes.is_empty() && s.margin_episodes.is_empty());
     assert!((s.robots[0].travelled - l).abs() < 0.1, "{}", s.robots[0].travelled);
@@ -275,17 +275,17 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     assert!(to_line < bounding + 0.5, "the bounding circle would be hit: {to_line} < {}", bounding + 0.5);
     let (s, trace, rect) = corner_run(d);
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
-    let c = s.robots[0].min_clearance.static_;
+    let c = s.robots[0].min_clearance[Kind::Static];
     assert!((c - 1.0).abs() < 0.05, "{c}");
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = rect.sdf(st.position) - 0.5;
-        assert!((st.clearance.static_ - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance.static_);
+        assert!((st.clearance[Kind::Static] - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance[Kind::Static]);
     }
 
     // 0.3 from the corner: the robot (radius 0.5) clips the corner itself.
     let (s, _, _) = corner_run(0.3);
-    let hits: Vec<_> = s.contacts(ContactKind::RobotStatic).collect();
+    let hits: Vec<_> = s.contacts(Kind::Static).collect();
     assert_eq!(hits.len(), 1, "{:?}", s.episodes);
     // Coming down towards the box, the disk meets the top face just before the corner.
     let q = hits[0].point;
@@ -375,9 +375,9 @@ fn the_trace_round_trips_through_json() {
     let sc1 = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     let (_, lone) = run(&sc1, &straight(&sc1));
     let text = serde_json::to_string(&lone.steps[0]).expect("serialises");
-    assert!(text.contains("\"robot\":null") && text.contains("\"static\":null"), "{text}");
+    assert!(text.contains("\"robot_robot\":null") && text.contains("\"robot_static\":null"), "{text}");
     let back: StepRecord = serde_json::from_str(&text).expect("reads back");
-    assert_eq!(back.robots[0].clearance.robot, f64::INFINITY);
+    assert_eq!(back.robots[0].clearance[Kind::Robot], f64::INFINITY);
     assert!(serde_json::to_string(&trace).expect("serialises").contains("\"robot_static\""));
 }
 
@@ -425,7 +425,7 @@ fn a_robot_against_a_wall_is_a_wall_contact_and_the_run_stops_at_rest() {
     // Goal right at the wall's reach: the path ends with the disk touching x = 60.
     let sc = scenario(&robot("R1", [50.0, 30.0], [59.5, 30.0]));
     let (s, trace) = run(&sc, &straight(&sc));
-    let walls: Vec<_> = s.contacts(ContactKind::RobotWall).collect();
+    let walls: Vec<_> = s.contacts(Kind::Wall).collect();
     assert_eq!(walls.len(), 1, "{:?}", s.episodes);
     assert_eq!(walls[0].b, "wall-xmax");
     assert!((walls[0].point.x - 60.0).abs() < 0.05, "{:?}", walls[0].point);
@@ -453,30 +453,29 @@ fn a_pair_that_touches_again_within_one_step_is_one_episode() {
     let touch = |started: bool| Touch { started, pair, point: Some(Vec2::new(1.0, 2.0)) };
     let mut events = Vec::new();
     let at = |run: &mut Run, g: u64, started: bool, events: &mut Vec<Event>| {
-        run.collisions.push(touch(started));
-        run.handle_touches(g.div_ceil(10), g, events);
+        run.touch(g.div_ceil(10), g, touch(started), events);
     };
     at(&mut run, 3, true, &mut events); // step 1
     at(&mut run, 8, false, &mut events);
     at(&mut run, 18, true, &mut events); // 10 physics steps later: the same episode
     at(&mut run, 25, false, &mut events); // step 3
     let (rec, _) = run.end_step(3, std::mem::take(&mut events));
-    assert!(rec.events.iter().all(|e| e.kind != EventKind::ContactEnded), "{:?}", rec.events);
+    assert!(rec.events.iter().all(|e| !matches!(e, Event::ContactEnded { .. })), "{:?}", rec.events);
     // At the end of step 4, 15 physics steps after the separation, it is final.
     let (rec, _) = run.end_step(4, Vec::new());
-    let ended: Vec<_> = rec.events.iter().filter(|e| e.kind == EventKind::ContactEnded).collect();
+    let ended: Vec<_> = rec.events.iter().filter(|e| matches!(e, Event::ContactEnded { .. })).collect();
     assert_eq!(ended.len(), 1, "{:?}", rec.events);
-    assert_eq!(ended[0].step, 3);
+    assert_eq!(ended[0].step(), 3);
     at(&mut run, 47, true, &mut events); // step 5: a new episode
-    assert_eq!(run.episodes.len(), 2, "{:?}", run.episodes);
-    assert_eq!((run.episodes[0].start_step, run.episodes[0].end_step), (1, Some(3)));
-    assert_eq!((run.episodes[1].start_step, run.episodes[1].end_step), (5, None));
-    assert_eq!(run.episodes[0].point, Vec2::new(1.0, 2.0));
-    assert_eq!(run.robots[0].contacts.robot_robot, 2);
-    assert_eq!(run.robots[1].contacts.robot_robot, 2);
+    assert_eq!(run.contacts.episodes.len(), 2, "{:?}", run.contacts.episodes);
+    assert_eq!((run.contacts.episodes[0].start_step, run.contacts.episodes[0].end_step), (1, Some(3)));
+    assert_eq!((run.contacts.episodes[1].start_step, run.contacts.episodes[1].end_step), (5, None));
+    assert_eq!(run.contacts.episodes[0].point, Vec2::new(1.0, 2.0));
+    assert_eq!(run.contacts.counts[0][Kind::Robot], 2);
+    assert_eq!(run.contacts.counts[1][Kind::Robot], 2);
     // 11 physics steps apart is no longer within one step.
     at(&mut run, 50, false, &mut events);
     at(&mut run, 61, true, &mut events);
-    assert_eq!(run.episodes.len(), 3);
-    assert_eq!(run.episodes[1].end_step, Some(5));
+    assert_eq!(run.contacts.episodes.len(), 3);
+    assert_eq!(run.contacts.episodes[1].end_step, Some(5));
 }

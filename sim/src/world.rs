@@ -2,7 +2,7 @@
 //! clearance queries. Everything rapier (glam, `f32`) stays in this module and the loop;
 //! the public types speak planner `Vec2` (`f64`).
 
-use crate::trace::ClearanceKind;
+use crate::kind::Kind;
 use coati_planner::{Scenario, Shape, Vec2};
 use rapier2d::parry::partitioning::{Bvh, BvhBuildStrategy};
 use rapier2d::prelude::*;
@@ -40,6 +40,16 @@ impl Body {
             3 => Some(Body::Dynamic(i)),
             4 => Some(Body::Wall(i)),
             _ => None,
+        }
+    }
+
+    /// What a robot touching this body touches.
+    pub(crate) fn kind(self) -> Kind {
+        match self {
+            Body::Robot(_) => Kind::Robot,
+            Body::Static(_) => Kind::Static,
+            Body::Dynamic(_) => Kind::Dynamic,
+            Body::Wall(_) => Kind::Wall,
         }
     }
 
@@ -258,18 +268,18 @@ impl World {
     /// Clearance from robot `i` to the nearest thing of `kind` and what that thing is, or
     /// `None` when there is nothing of that kind. For a ball robot: the signed distance
     /// from its centre to the other shape's surface (negative inside) minus its radius.
-    pub(crate) fn clearance(&self, i: usize, kind: ClearanceKind) -> Option<(f64, Body)> {
+    pub(crate) fn clearance(&self, i: usize, kind: Kind) -> Option<(f64, Body)> {
         let robot = self.robots[i];
         let base = match kind {
-            ClearanceKind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(robot.body),
+            Kind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(robot.body),
             _ => QueryFilter::default(),
         };
         let broad = self.physics.query_pipeline_with_filter(base);
         let query = match kind {
-            ClearanceKind::Robot => broad,
-            ClearanceKind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
-            ClearanceKind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
-            ClearanceKind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
+            Kind::Robot => broad,
+            Kind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
+            Kind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
+            Kind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
         };
         if query.bvh.is_empty() {
             return None;

@@ -176,13 +176,13 @@ fn summarise(sc: &Scenario, b: &Bounds, label: &str, runs: &[RunOutcome]) -> Row
     let arrived: Vec<f64> = runs.iter().filter_map(|r| r.report.makespan).map(|x| x as f64).collect();
     let mut contacts = [0.0; 4];
     for r in runs {
-        for (k, (_, n)) in r.report.contacts.by_kind().iter().enumerate() {
-            contacts[k] += *n as f64 / runs.len() as f64;
+        for (k, n) in r.report.contacts.iter() {
+            contacts[k.index()] += *n as f64 / runs.len() as f64;
         }
     }
     let min_clearance = runs
         .iter()
-        .flat_map(|r| r.report.min_clearance.by_kind().into_iter().filter_map(|(_, v)| v))
+        .flat_map(|r| r.report.min_clearance.iter().filter_map(|(_, v)| *v))
         .fold(None, |acc: Option<f64>, v| Some(acc.map_or(v, |a| a.min(v))));
     Row {
         scenario: sc.name.clone(),

@@ -13,7 +13,7 @@ use crate::files;
 use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow, bail};
 use coati_planner::{PlanRequest, Scenario};
-use coati_sim::SimOptions;
+use coati_sim::{Kind, SimOptions};
 use coati_validate::Report;
 use coati_validate::regress::{self, Results, RunResult, Status};
 use coati_validate::report::digest;
@@ -194,10 +194,10 @@ fn summary_text(results: &Results) -> String {
             "{:<10} {:<36} contacts {}/{}/{}/{}  {}\n",
             status_name(r.status),
             r.id,
-            c.robot_robot,
-            c.robot_static,
-            c.robot_dynamic,
-            c.robot_wall,
+            c[Kind::Robot],
+            c[Kind::Static],
+            c[Kind::Dynamic],
+            c[Kind::Wall],
             if r.report.verdict.clean() { "clean" } else { "violation" }
         ));
         for f in &r.findings {

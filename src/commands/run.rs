@@ -11,6 +11,7 @@ use crate::record::Recorder;
 use crate::table::{PaperTable, fixed};
 use anyhow::{Result, bail};
 use coati_planner::{Plan, PlannerKind, Scenario};
+use coati_sim::Kind;
 use coati_validate::Report;
 use std::time::Instant;
 
@@ -105,10 +106,10 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
     }
     out.push_str(&arrival.render(100));
 
-    let kinds = ["robot-robot", "robot-static", "robot-dynamic", "robot-wall"];
-    let mut contacts = PaperTable::new("\nContact episodes in physics", kinds.iter().map(|s| s.to_string()).collect());
+    let kinds = Kind::ALL.iter().map(|k| k.label().to_string()).collect();
+    let mut contacts = PaperTable::new("\nContact episodes in physics", kinds);
     for (_, r) in results {
-        contacts.row(r.planner.clone(), r.contacts.by_kind().iter().map(|(_, n)| n.to_string()).collect());
+        contacts.row(r.planner.clone(), r.contacts.iter().map(|(_, n)| n.to_string()).collect());
     }
     out.push_str(&contacts.render(100));
 
@@ -119,11 +120,7 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
     for (_, r) in results {
         clearance.row(
             r.planner.clone(),
-            r.min_clearance
-                .by_kind()
-                .iter()
-                .map(|(_, v)| v.map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into()))
-                .collect(),
+            Kind::MARGIN.iter().map(|&k| r.min_clearance[k].map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into())).collect(),
         );
     }
     out.push_str(&clearance.render(100));

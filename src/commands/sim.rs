@@ -7,7 +7,7 @@ use crate::record::{Destination, Recorder, recording_name};
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
 use coati_planner::{Plan, Scenario};
-use coati_sim::{Observer, SimOptions, Summary, TraceCollector};
+use coati_sim::{Kind, Observer, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
 use std::path::{Path, PathBuf};
@@ -153,13 +153,13 @@ pub fn robot_table(r: &Report) -> String {
             rr.arrival_step.map(|s| s.to_string()).unwrap_or_else(|| "never".into()),
             fixed(rr.planned_length, 3),
             fixed(rr.travelled_length, 3),
-            rr.contacts.robot_robot,
-            rr.contacts.robot_static,
-            rr.contacts.robot_dynamic,
-            rr.contacts.robot_wall,
-            opt(rr.min_clearance.robot_robot),
-            opt(rr.min_clearance.robot_static),
-            opt(rr.min_clearance.robot_dynamic),
+            rr.contacts[Kind::Robot],
+            rr.contacts[Kind::Static],
+            rr.contacts[Kind::Dynamic],
+            rr.contacts[Kind::Wall],
+            opt(rr.min_clearance[Kind::Robot]),
+            opt(rr.min_clearance[Kind::Static]),
+            opt(rr.min_clearance[Kind::Dynamic]),
         ));
     }
     let c = r.contacts;
@@ -169,13 +169,13 @@ pub fn robot_table(r: &Report) -> String {
         r.totals.arrival_steps,
         fixed(r.totals.planned_length, 3),
         fixed(r.totals.travelled_length, 3),
-        c.robot_robot,
-        c.robot_static,
-        c.robot_dynamic,
-        c.robot_wall,
-        opt(r.min_clearance.robot_robot),
-        opt(r.min_clearance.robot_static),
-        opt(r.min_clearance.robot_dynamic),
+        c[Kind::Robot],
+        c[Kind::Static],
+        c[Kind::Dynamic],
+        c[Kind::Wall],
+        opt(r.min_clearance[Kind::Robot]),
+        opt(r.min_clearance[Kind::Static]),
+        opt(r.min_clearance[Kind::Dynamic]),
     ));
     out.push_str(&format!("verdict: {}\n", verdict_text(&r.verdict)));
     if !r.verdict.all_arrived {

@@ -6,6 +6,7 @@
 //! than the tolerance. The opposite changes are improvements; they are reported and pass.
 
 use crate::report::{REPORT_FORMAT, Report};
+use coati_sim::Kind;
 use coati_planner::scenario::{InputError, Problem};
 use serde::{Deserialize, Serialize};
 
@@ -43,7 +44,8 @@ pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Findi
             better.push(Finding { regression, message })
         }
     };
-    for ((kind, b), (_, c)) in baseline.contacts.by_kind().into_iter().zip(current.contacts.by_kind()) {
+    for (kind, &b) in baseline.contacts.iter() {
+        let c = current.contacts[kind];
         if c != b {
             note(c > b, format!("contacts {kind}: {b} -> {c}"));
         }
@@ -69,8 +71,8 @@ pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Findi
             note(rb.arrived, format!("robot {}: {} -> {}", rb.id, step(rb.arrival_step), step(rc.arrival_step)));
         }
     }
-    for ((kind, b), (_, c)) in baseline.min_clearance.by_kind().into_iter().zip(current.min_clearance.by_kind()) {
-        if let (Some(b), Some(c)) = (b, c) {
+    for kind in Kind::MARGIN {
+        if let (Some(b), Some(c)) = (baseline.min_clearance[kind], current.min_clearance[kind]) {
             if c < b - tolerance {
                 note(true, format!("min clearance {kind}: {b} -> {c} (down {:.4}, tolerance {tolerance})", b - c));
             } else if c > b + tolerance {
@@ -264,6 +266,13 @@ fn xml(s: &str) -> String {
 mod tests {
     use super::*;
     use crate::report::{Contacts, MinClearance, RobotReport, TimingMs, Totals, Verdict};
+    use coati_sim::PerKind;
+
+    fn contacts(kind: Kind, n: u32) -> Contacts {
+        let mut c = Contacts::default();
+        c[kind] = n;
+        c
+    }
 
     fn report(contacts: Contacts, min_rr: f64, arrived: bool) -> Report {
         let clean = contacts.total() == 0;
@@ -276,7 +285,7 @@ mod tests {
             trace_digest: "t".into(),
             verdict: Verdict { collision_free: clean, margins_ok: clean && min_rr >= 1.0, all_arrived: arrived },
             contacts,
-            min_clearance: MinClearance { robot_robot: Some(min_rr), robot_static: Some(2.0), robot_dynamic: None },
+            min_clearance: PerKind([Some(min_rr), Some(2.0), None, None]),
             makespan: arrived.then_some(40),
             steps_simulated: 50,
             totals: Totals { planned_length: 10.0, travelled_length: 10.1, arrival_steps: 40 },
@@ -299,7 +308,7 @@ mod tests {
     #[test]
     fn more_contacts_fewer_arrivals_and_lost_clearance_regress() {
         let base = report(Contacts::default(), 1.5, true);
-        let cur = report(Contacts { robot_static: 2, ..Contacts::default() }, 1.3, false);
+        let cur = report(contacts(Kind::Static, 2), 1.3, false);
         let f = compare(&base, &cur, 0.05);
         let msgs: Vec<&str> = f.iter().map(|x| x.message.as_str()).collect();
         assert_eq!(
@@ -318,7 +327,7 @@ mod tests {
 
     #[test]
     fn improvements_pass_and_small_clearance_changes_are_noise() {
-        let base = report(Contacts { robot_robot: 1, ..Contacts::default() }, 0.9, true);
+        let base = report(contacts(Kind::Robot, 1), 0.9, true);
         let cur = report(Contacts::default(), 0.93, true);
         let f = compare(&base, &cur, 0.05);
         assert!(f.iter().all(|x| !x.regression), "{f:?}");

@@ -4,10 +4,11 @@
 //! [`Summary`]; only `timing_ms` depends on the machine. Numbers are rounded to six
 //! decimals so that reports read well and diff cleanly; digests keep the exact values.
 
-use coati_planner::plan::json_error_text;
+use coati_planner::plan::{json_error_text, nominal_steps};
 use coati_planner::scenario::{InputError, Problem, repeated_ids};
 use coati_planner::{Plan, Scenario};
-use coati_sim::{ClearanceKind, ContactCounts, EventKind, Summary};
+use coati_sim::kind::margin_kinds;
+use coati_sim::{Kind, PerKind, Summary};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -29,57 +30,14 @@ impl Verdict {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Contacts {
-    pub robot_robot: u32,
-    pub robot_static: u32,
-    pub robot_dynamic: u32,
-    pub robot_wall: u32,
-}
+/// Contact episodes by kind (in a report's totals, robot-robot episodes are counted once per
+/// pair; per robot, every episode the robot took part in).
+pub type Contacts = PerKind<u32>;
 
-impl Contacts {
-    pub fn total(&self) -> u32 {
-        self.robot_robot + self.robot_static + self.robot_dynamic + self.robot_wall
-    }
-
-    /// The counts by name, in the report's order.
-    pub fn by_kind(&self) -> [(&'static str, u32); 4] {
-        [
-            ("robot_robot", self.robot_robot),
-            ("robot_static", self.robot_static),
-            ("robot_dynamic", self.robot_dynamic),
-            ("robot_wall", self.robot_wall),
-        ]
-    }
-}
-
-impl From<&ContactCounts> for Contacts {
-    fn from(c: &ContactCounts) -> Self {
-        Contacts {
-            robot_robot: c.robot_robot,
-            robot_static: c.robot_static,
-            robot_dynamic: c.robot_dynamic,
-            robot_wall: c.robot_wall,
-        }
-    }
-}
-
-/// Smallest surface-to-surface clearance of each kind over the run; `null` when the
-/// scenario has nothing of that kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MinClearance {
-    pub robot_robot: Option<f64>,
-    pub robot_static: Option<f64>,
-    pub robot_dynamic: Option<f64>,
-}
-
-impl MinClearance {
-    pub fn by_kind(&self) -> [(&'static str, Option<f64>); 3] {
-        [("robot_robot", self.robot_robot), ("robot_static", self.robot_static), ("robot_dynamic", self.robot_dynamic)]
-    }
-}
+/// Smallest surface-to-surface clearance of each kind held to `d_safe` over the run;
+/// `None` when the scenario has nothing of that kind (no wall entry: walls only count as
+/// contacts).
+pub type MinClearance = PerKind<Option<f64>>;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,6 +59,7 @@ pub struct RobotReport {
     pub planned_length: f64,
     pub travelled_length: f64,
     pub contacts: Contacts,
+    #[serde(with = "margin_kinds")]
     pub min_clearance: MinClearance,
     /// What the plan's `times` ask beyond the robot's limits, if anything.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -144,6 +103,7 @@ pub struct Report {
     pub trace_digest: String,
     pub verdict: Verdict,
     pub contacts: Contacts,
+    #[serde(with = "margin_kinds")]
     pub min_clearance: MinClearance,
     /// Step at which the last robot arrived; `null` when some robot never did.
     pub makespan: Option<u64>,
@@ -176,25 +136,19 @@ impl Report {
         let mut robots = Vec::with_capacity(scenario.robots.len());
         let mut totals = Totals::default();
         let mut contacts = Contacts::default();
-        let mut min = [f64::INFINITY; 3];
+        let mut min = PerKind::<f64>::NONE;
         let mut margins_ok = true;
         for (robot, rs) in scenario.robots.iter().zip(&summary.robots) {
             let planned = plan.robot(&robot.id).map(|p| p.length()).unwrap_or(0.0);
-            let c = Contacts::from(&rs.contacts);
             let mc = rs.min_clearance;
-            for (k, v) in [mc.robot, mc.static_, mc.dynamic].into_iter().enumerate() {
-                min[k] = min[k].min(v);
-            }
-            if ClearanceKind::MARGIN.iter().any(|&k| mc.get(k) < d_safe) {
+            min = min.min(&mc);
+            if Kind::MARGIN.iter().any(|&k| mc[k] < d_safe) {
                 margins_ok = false;
             }
             totals.planned_length += planned;
             totals.travelled_length += rs.travelled;
             totals.arrival_steps += rs.arrival_step.unwrap_or(summary.steps_simulated);
-            contacts.robot_robot += c.robot_robot;
-            contacts.robot_static += c.robot_static;
-            contacts.robot_dynamic += c.robot_dynamic;
-            contacts.robot_wall += c.robot_wall;
+            contacts = contacts.zip_with(&rs.contacts, |a, b| a + b);
             let flags = rs
                 .demands
                 .iter()
@@ -210,43 +164,29 @@ impl Report {
                 id: robot.id.clone(),
                 arrived: rs.arrived,
                 arrival_step: rs.arrival_step,
-                nominal_steps: (planned / robot.params.max_speed - 1e-9).ceil().max(0.0) as u64,
+                nominal_steps: nominal_steps(planned, robot.params.max_speed),
                 planned_length: r6(planned),
                 travelled_length: r6(rs.travelled),
-                contacts: c,
-                min_clearance: MinClearance {
-                    robot_robot: finite(mc.robot),
-                    robot_static: finite(mc.static_),
-                    robot_dynamic: finite(mc.dynamic),
-                },
+                contacts: rs.contacts,
+                min_clearance: margin_minima(&mc),
                 flags,
             });
         }
         // Robot-robot episodes are counted once per pair in the totals, not once per robot.
-        contacts.robot_robot = summary.contacts(coati_sim::ContactKind::RobotRobot).count() as u32;
+        contacts[Kind::Robot] = summary.contacts(Kind::Robot).count() as u32;
         let all_arrived = summary.robots.iter().all(|r| r.arrived);
         let makespan =
             if all_arrived { summary.robots.iter().filter_map(|r| r.arrival_step).max().or(Some(0)) } else { None };
         let events = summary
             .events
             .iter()
-            .map(|e| {
-                let kind = match e.kind {
-                    EventKind::ContactStarted => "contact_started",
-                    EventKind::ContactEnded => "contact_ended",
-                    EventKind::MarginStarted => "margin_started",
-                    EventKind::MarginEnded => "margin_ended",
-                    EventKind::Arrived => "arrived",
-                };
-                let what = e.contact.map(contact_name).or(e.margin.map(|m| clearance_name(m).to_string()));
-                ReportEvent {
-                    step: e.step,
-                    kind: kind.into(),
-                    a: e.a.clone(),
-                    b: e.b.clone(),
-                    what,
-                    value: e.value.map(r6),
-                }
+            .map(|e| ReportEvent {
+                step: e.step(),
+                kind: e.name().into(),
+                a: e.robot().to_string(),
+                b: e.other().map(String::from),
+                what: e.kind().map(|k| k.name().to_string()),
+                value: e.value().map(r6),
             })
             .collect();
         totals.planned_length = r6(totals.planned_length);
@@ -260,11 +200,7 @@ impl Report {
             trace_digest: summary.digest.clone(),
             verdict: Verdict { collision_free: summary.episodes.is_empty(), margins_ok, all_arrived },
             contacts,
-            min_clearance: MinClearance {
-                robot_robot: finite(min[0]),
-                robot_static: finite(min[1]),
-                robot_dynamic: finite(min[2]),
-            },
+            min_clearance: margin_minima(&min),
             makespan,
             steps_simulated: summary.steps_simulated,
             totals,
@@ -336,23 +272,10 @@ fn r3(x: f64) -> f64 {
     (x * 1e3).round() / 1e3
 }
 
-pub fn contact_name(k: coati_sim::ContactKind) -> String {
-    match k {
-        coati_sim::ContactKind::RobotRobot => "robot_robot",
-        coati_sim::ContactKind::RobotStatic => "robot_static",
-        coati_sim::ContactKind::RobotDynamic => "robot_dynamic",
-        coati_sim::ContactKind::RobotWall => "robot_wall",
-    }
-    .into()
-}
-
-fn clearance_name(k: ClearanceKind) -> &'static str {
-    match k {
-        ClearanceKind::Robot => "robot_robot",
-        ClearanceKind::Static => "robot_static",
-        ClearanceKind::Dynamic => "robot_dynamic",
-        ClearanceKind::Wall => "robot_wall",
-    }
+/// The minima of the kinds held to `d_safe`, rounded; `None` where there is nothing of a
+/// kind (and always for the walls).
+fn margin_minima(c: &PerKind<f64>) -> MinClearance {
+    PerKind::from_fn(|k| if Kind::MARGIN.contains(&k) { finite(c[k]) } else { None })
 }
 
 #[cfg(test)]

@@ -1,0 +1,254 @@
+//! One run, step by step: the controller drives every robot through the physics steps of a
+//! step, contacts become episodes after each physics step, and at the end of each step the
+//! clearances are measured, arrivals and margins noted and the [`StepRecord`] built.
+
+use crate::contacts::{Contacts, Margins};
+use crate::controller::{Controller, Target};
+use crate::digest::TraceDigest;
+use crate::event::Event;
+use crate::kind::Kind;
+use crate::trace::{Clearance, Demand, Observer, ObserverError, RobotState, RobotSummary, StepRecord, Summary};
+use crate::world::{self, Body, Collisions, World};
+use crate::{SimOptions, default_max_steps, dynamic_end};
+use coati_planner::{Plan, Scenario, Trajectory, Vec2, timing};
+
+struct RobotRun {
+    trajectory: Trajectory,
+    /// The reference is on its last leg from this time on: arrival only counts then, so a
+    /// path that passes near its goal earlier is still driven to the end.
+    last_leg: f64,
+    mass: f64,
+    arrival_step: Option<u64>,
+    travelled: f64,
+    min_clearance: Clearance,
+    demands: Vec<Demand>,
+}
+
+pub(crate) struct Run<'a> {
+    scenario: &'a Scenario,
+    opts: SimOptions,
+    controller: Controller,
+    pub(crate) world: World,
+    collisions: Collisions,
+    /// Robot positions before the current physics step, for the distance travelled.
+    before: Vec<Vec2>,
+    robots: Vec<RobotRun>,
+    pub(crate) max_steps: u64,
+    pub(crate) contacts: Contacts,
+    margins: Margins,
+    events: Vec<Event>,
+    digest: TraceDigest,
+}
+
+impl<'a> Run<'a> {
+    pub(crate) fn new(scenario: &'a Scenario, plan: &Plan, opts: &SimOptions) -> Run<'a> {
+        let dt = 1.0 / opts.substeps as f64;
+        let world = World::new(scenario, dt, opts.density);
+        let ordered = plan.ordered(scenario);
+        let mut robots = Vec::with_capacity(scenario.robots.len());
+        for ((r, rp), body) in scenario.robots.iter().zip(&ordered).zip(&world.robots) {
+            let trajectory = Trajectory::for_plan(rp, &r.params);
+            let knots = trajectory.knot_times();
+            let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
+            let demands = match &rp.times {
+                Some(times) => timing::demands(&rp.waypoints, times, &r.params),
+                None => Vec::new(),
+            };
+            robots.push(RobotRun {
+                trajectory,
+                last_leg,
+                mass: world.physics.bodies[body.body].mass() as f64,
+                arrival_step: None,
+                travelled: 0.0,
+                min_clearance: Clearance::NONE,
+                demands,
+            });
+        }
+        let max_steps = opts
+            .max_steps
+            .unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory), dynamic_end(scenario)));
+        let n = scenario.robots.len();
+        Run {
+            scenario,
+            opts: *opts,
+            controller: Controller { gain: opts.gain },
+            world,
+            collisions: Collisions::default(),
+            before: Vec::new(),
+            robots,
+            max_steps,
+            contacts: Contacts::new(n, opts.substeps),
+            margins: Margins::new(n),
+            events: Vec::new(),
+            digest: TraceDigest::new(),
+        }
+    }
+
+    /// Hands the record to the digest and every observer, and keeps its events.
+    pub(crate) fn publish(
+        &mut self,
+        record: StepRecord,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<(), ObserverError> {
+        self.digest.step(&record);
+        for o in observers.iter_mut() {
+            o.step(&record)?;
+        }
+        self.events.extend(record.events);
+        Ok(())
+    }
+
+    /// Step 0: a physics step of zero length lets rapier index the bodies (the clearance
+    /// queries need its BVH) and report what already touches at the start.
+    pub(crate) fn first_step(&mut self) -> (StepRecord, bool) {
+        let dt = self.world.physics.integration_parameters.dt;
+        self.world.physics.integration_parameters.dt = 0.0;
+        self.world.step(&self.collisions);
+        self.world.physics.integration_parameters.dt = dt;
+        let mut events = Vec::new();
+        self.contacts.physics_step(&self.collisions, &self.world, self.scenario, 0, 0, &mut events);
+        self.end_step(0, events)
+    }
+
+    /// Steps from time `step - 1` to `step`. Returns the record and whether the run is
+    /// finished (every robot arrived and at rest, every dynamic obstacle stopped).
+    pub(crate) fn step(&mut self, step: u64) -> (StepRecord, bool) {
+        let n = self.opts.substeps as u64;
+        let dt = 1.0 / n as f64;
+        let mut events = Vec::new();
+        for j in 0..n {
+            let t0 = (step - 1) as f64 + j as f64 * dt;
+            let t1 = (step - 1) as f64 + (j + 1) as f64 * dt;
+            for (d, &h) in self.scenario.dynamic_obstacles.iter().zip(&self.world.dynamics) {
+                self.world.physics.bodies[h].set_next_kinematic_translation(world::vector(d.position_at(t1)));
+            }
+            self.before.clear();
+            for (i, r) in self.robots.iter().enumerate() {
+                let robot = &self.scenario.robots[i];
+                let (p, v) = (self.world.robot_position(i), self.world.robot_velocity(i));
+                self.before.push(p);
+                let target = if r.arrival_step.is_some() {
+                    Target::Hold { goal: robot.goal }
+                } else {
+                    // The reference at the start of the physics step: the impulse sets the
+                    // velocity for the whole step, so p + v·dt lands where the reference
+                    // will be at its end, without a step of lag.
+                    let (position, velocity) = r.trajectory.state(t0);
+                    Target::Track { position, velocity }
+                };
+                let dv = self.controller.velocity_change(&robot.params, dt, p, v, target);
+                let impulse = world::vector(dv * r.mass);
+                self.world.physics.bodies[self.world.robots[i].body].apply_impulse(impulse, true);
+            }
+            self.world.step(&self.collisions);
+            for (i, r) in self.robots.iter_mut().enumerate() {
+                r.travelled += self.world.robot_position(i).dist(self.before[i]);
+            }
+            let g = (step - 1) * n + j + 1;
+            self.contacts.physics_step(&self.collisions, &self.world, self.scenario, step, g, &mut events);
+        }
+        self.end_step(step, events)
+    }
+
+    /// Measurement, arrivals, contact ends and margins at the end of `step`.
+    pub(crate) fn end_step(&mut self, step: u64, mut events: Vec<Event>) -> (StepRecord, bool) {
+        let t = step as f64;
+        let d_safe = self.scenario.d_safe;
+        self.world.refit_dynamics();
+
+        let mut states = Vec::with_capacity(self.robots.len());
+        let mut nearest = Vec::with_capacity(self.robots.len());
+        let mut arrivals = Vec::new();
+        for i in 0..self.robots.len() {
+            let robot = &self.scenario.robots[i];
+            let position = self.world.robot_position(i);
+            let velocity = self.world.robot_velocity(i);
+            let r = &mut self.robots[i];
+            if r.arrival_step.is_none() && t >= r.last_leg && position.dist(robot.goal) <= self.opts.arrival_tolerance {
+                r.arrival_step = Some(step);
+                arrivals.push(Event::Arrived { step, robot: robot.id.clone(), point: position });
+            }
+            let mut clearance = Clearance::NONE;
+            let mut others: [Option<Body>; 4] = [None; 4];
+            for kind in Kind::ALL {
+                if let Some((c, body)) = self.world.clearance(i, kind) {
+                    clearance[kind] = c;
+                    others[kind.index()] = Some(body);
+                }
+            }
+            let r = &mut self.robots[i];
+            r.min_clearance = r.min_clearance.min(&clearance);
+            states.push(RobotState {
+                position,
+                velocity,
+                reference: r.trajectory.position(t),
+                arrived: r.arrival_step.is_some(),
+                clearance,
+            });
+            nearest.push(others);
+        }
+
+        // Everything has come to rest: the robots, and the scripted obstacles, which could
+        // still hit a robot parked at its goal.
+        let finished = step as f64 >= dynamic_end(self.scenario)
+            && self
+                .robots
+                .iter()
+                .zip(&states)
+                .all(|(r, s)| r.arrival_step.is_some() && s.velocity.norm() < self.opts.rest_speed);
+        let last = finished || step >= self.max_steps;
+
+        // Separations that can no longer be undone (or the run is over).
+        self.contacts.settle(step, last, &mut events);
+        events.append(&mut arrivals);
+
+        for (i, state) in states.iter().enumerate() {
+            let robot = &self.scenario.robots[i].id;
+            for kind in Kind::MARGIN {
+                let other = nearest[i][kind.index()].map(|b| b.id(self.scenario).to_string());
+                self.margins.update(i, robot, kind, step, state.clearance[kind], d_safe, other, &mut events);
+            }
+        }
+
+        let dynamic = self.scenario.dynamic_obstacles.iter().map(|d| d.position_at(t)).collect();
+        (StepRecord { step, robots: states, dynamic, events }, finished)
+    }
+
+    pub(crate) fn finish(self, steps_simulated: u64, finished: bool) -> Summary {
+        let robots = self
+            .scenario
+            .robots
+            .iter()
+            .zip(self.robots)
+            .zip(self.contacts.counts)
+            .map(|((robot, r), contacts)| RobotSummary {
+                id: robot.id.clone(),
+                arrived: r.arrival_step.is_some(),
+                arrival_step: r.arrival_step,
+                travelled: r.travelled,
+                min_clearance: r.min_clearance,
+                contacts,
+                demands: r.demands,
+            })
+            .collect();
+        Summary {
+            steps_simulated,
+            substeps: self.opts.substeps,
+            finished,
+            robots,
+            dynamic_ids: self.scenario.dynamic_obstacles.iter().map(|d| d.id.clone()).collect(),
+            episodes: self.contacts.episodes,
+            margin_episodes: self.margins.episodes,
+            events: self.events,
+            digest: self.digest.hex(),
+        }
+    }
+
+    /// For tests of the debounce: the transitions of one physics step, as rapier would
+    /// report them.
+    #[cfg(test)]
+    pub(crate) fn touch(&mut self, step: u64, g: u64, touch: crate::world::Touch, events: &mut Vec<Event>) {
+        self.collisions.push(touch);
+        self.contacts.physics_step(&self.collisions, &self.world, self.scenario, step, g, events);
+    }
+}
