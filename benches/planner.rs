@@ -5,9 +5,11 @@
 //! `cargo bench --bench planner`. Files are parsed outside the timed loops, and every
 //! benchmark checks its answer, so a fast wrong result cannot pass.
 
-use coati_planner::coa::{CoaOptions, Randomness};
 use coati_planner::objective::{Scratch, plain_paper_terms};
-use coati_planner::{Evaluator, ObjectiveKind, ObjectiveSettings, PlanRequest, PlannerKind, Scenario, Vec2};
+use coati_planner::options::DEFAULT_SOUND_MARGIN;
+use coati_planner::{
+    Control, Evaluator, ObjectiveKind, ObjectiveSettings, PlanOptions, PlanRequest, PlannerKind, Scenario, Vec2,
+};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
@@ -55,7 +57,7 @@ fn evaluations(c: &mut Criterion) {
                 f
             })
         });
-        for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(coati_planner::DEFAULT_SOUND_MARGIN)] {
+        for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(DEFAULT_SOUND_MARGIN)] {
             let ev = Evaluator::new(&sc, 10, settings);
             let mut scratch = Scratch::default();
             let expected = ev.evaluate(&t, &mut scratch).total;
@@ -77,17 +79,13 @@ fn coa_runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("coa_30x1000");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     for kind in [ObjectiveKind::Paper, ObjectiveKind::Sound] {
-        let settings = if kind == ObjectiveKind::Paper {
-            ObjectiveSettings::paper()
-        } else {
-            ObjectiveSettings::sound(coati_planner::DEFAULT_SOUND_MARGIN)
-        };
-        let opts = CoaOptions { randomness: Randomness::default_for(kind), ..CoaOptions::default() };
-        let ev = Evaluator::new(&sc, opts.waypoints, settings);
-        let expected = coati_planner::coa::run(&sc, &ev, &opts, 1).objective.total;
+        let opts = PlanOptions { objective: kind, ..PlanOptions::default() };
+        let ev = Evaluator::new(&sc, opts.waypoints, opts.objective_settings());
+        let run = || coati_planner::coa::run(&sc, &ev, &opts, None, 1, &Control::NONE).expect("never stopped");
+        let expected = run().objective.total;
         g.bench_function(format!("seed12/{}", kind.name()), |b| {
             b.iter(|| {
-                let r = coati_planner::coa::run(&sc, &ev, &opts, 1);
+                let r = run();
                 assert_eq!(r.objective.total, expected, "same seed, same result");
                 r.objective.total
             })
@@ -101,7 +99,8 @@ fn other_planners(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     // COA with the sound objective, seeded by five Theta* members: the configuration that is
     // clean in physics, timed here with the Theta* planning it includes.
-    let warm = PlanRequest { warm_start: 5, ..PlanRequest::new(PlannerKind::Coa, 1) };
+    let mut warm = PlanRequest::new(PlannerKind::Coa, 1);
+    warm.options.warm_start = 5;
     for (name, label, req) in [
         ("akay2023-s2", "astar", PlanRequest::new(PlannerKind::Astar, 1)),
         ("akay2023-s2", "thetastar", PlanRequest::new(PlannerKind::Thetastar, 1)),
@@ -112,16 +111,19 @@ fn other_planners(c: &mut Criterion) {
         ("seed12", "coa-sound-warm5", warm),
     ] {
         let sc = load(name);
-        let expected = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}")).to_json();
+        let expected = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json();
         g.bench_function(format!("{name}/{label}"), |b| {
             b.iter(|| {
-                let p = coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}"));
+                let p = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
                 assert_eq!(p.robots.len(), sc.robots.len());
                 p
             })
         });
         // The answer does not change between iterations either.
-        assert_eq!(coati_planner::plan(&sc, &req).unwrap_or_else(|e| panic!("{e}")).to_json(), expected);
+        assert_eq!(
+            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json(),
+            expected
+        );
     }
     let sc = load("akay2023-s2");
     g.bench_function("akay2023-s2/bounds", |b| {

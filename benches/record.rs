@@ -18,7 +18,7 @@ mod files;
 #[path = "../src/record.rs"]
 mod record;
 
-use coati_planner::{Plan, PlanRequest, PlannerKind, Scenario};
+use coati_planner::{Control, Plan, PlanRequest, PlannerKind, Scenario};
 use coati_sim::{Observer, SimOptions, simulate};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
@@ -58,7 +58,7 @@ fn run(sc: &Scenario, plan: &Plan, bytes: &[u8], opts: &SimOptions, rrd: Option<
 }
 
 fn bench_plan(c: &mut Criterion, sc: &Scenario, kind: PlannerKind) {
-    let plan = coati_planner::plan(sc, &PlanRequest::new(kind, 1)).expect("the scenario plans");
+    let plan = coati_planner::plan(sc, &PlanRequest::new(kind, 1), &Control::NONE).expect("the scenario plans");
     let bytes = plan.to_json().into_bytes();
     let opts = SimOptions::default();
     let dir = tempfile::tempdir().expect("a temporary directory");

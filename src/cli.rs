@@ -1,6 +1,8 @@
 //! The command line (clap derive). Parsing only: the commands live in `commands/`.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use coati_planner::{PlanOptions, PlannerKind};
+use coati_sim::SimOptions;
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -32,88 +34,14 @@ pub enum Command {
     Gen(GenArgs),
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PlannerName {
-    /// The paper's Coati Optimization Algorithm.
-    Coa,
-    /// The paper's grid A* baseline.
-    Astar,
-    /// Any-angle Theta* on the same grid: the single-robot shortest-path baseline.
-    Thetastar,
-    /// Robots planned one after another in space and time, waiting for each other.
-    Prioritized,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ObjectiveName {
-    /// Eq. 2 to 5 of the paper: waypoints only, at equal indices.
-    Paper,
-    /// The same terms on the continuous, timed motion.
-    Sound,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum InitName {
-    Uniform,
-    Line,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum RandomnessName {
-    PerDimension,
-    PerCoati,
-}
-
-/// Settings of the planners.
+/// The seed and the planners' options ([`PlanOptions`], their one definition).
 #[derive(Args, Debug, Clone)]
 pub struct PlannerOpts {
     /// Seed of the random generator (recorded in every plan and report).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// COA's objective.
-    #[arg(long, value_enum, default_value_t = ObjectiveName::Sound)]
-    pub objective: ObjectiveName,
-    /// COA: waypoints per robot, start and goal included.
-    #[arg(long, default_value_t = 10)]
-    pub waypoints: usize,
-    /// COA: iterations T.
-    #[arg(long, default_value_t = 1000)]
-    pub iterations: usize,
-    /// COA: population size.
-    #[arg(long, default_value_t = 30)]
-    pub population: usize,
-    /// COA: initial population.
-    #[arg(long, value_enum, default_value_t = InitName::Line)]
-    pub init: InitName,
-    /// COA: noise of the line initialisation, as a fraction of the world's size.
-    #[arg(long, default_value_t = 0.05)]
-    pub line_noise: f64,
-    /// COA: draw r and K once per dimension or once per coati and phase
-    /// [default: per-coati with the paper objective, per-dimension with the sound one].
-    #[arg(long, value_enum)]
-    pub randomness: Option<RandomnessName>,
-    /// COA: members of the initial population seeded from the thetastar paths (0: none).
-    #[arg(long, default_value_t = 0)]
-    pub warm_start: usize,
-    /// Clearance planned beyond d_safe, map units (sound objective and prioritized)
-    /// [default: 0.25 for coa, 0.5 for prioritized].
-    #[arg(long)]
-    pub margin: Option<f64>,
-    /// Prioritized: the longest wait tried at one place, steps.
-    #[arg(long, default_value_t = 400.0)]
-    pub max_wait: f64,
-    /// Prioritized: orders tried after the first fails.
-    #[arg(long, default_value_t = 10)]
-    pub retries: usize,
-    /// Grid planners: map units per cell.
-    #[arg(long, default_value_t = 1.0)]
-    pub grid_resolution: f64,
-    /// The memory COA may plan to use, MB.
-    #[arg(long, default_value_t = 4096)]
-    pub max_memory: u64,
-    /// Grid planners: the most grid nodes a search may allocate.
-    #[arg(long, default_value_t = 16_000_000)]
-    pub max_cells: usize,
+    #[command(flatten)]
+    pub options: PlanOptions,
 }
 
 #[derive(Args, Debug)]
@@ -121,26 +49,12 @@ pub struct PlanArgs {
     /// Scenario file (format v1, TOML).
     pub scenario: PathBuf,
     #[arg(long, value_enum)]
-    pub planner: PlannerName,
+    pub planner: PlannerKind,
     #[command(flatten)]
     pub opts: PlannerOpts,
     /// Where to write the plan (default: recordings/<scenario>-<planner>-s<seed>.plan.json).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
-}
-
-/// How plans are executed.
-#[derive(Args, Debug, Clone)]
-pub struct SimOpts {
-    /// Physics steps per step.
-    #[arg(long, default_value_t = 10)]
-    pub substeps: u32,
-    /// Last step to simulate (default: three times the longest nominal arrival).
-    #[arg(long)]
-    pub max_steps: Option<u64>,
-    /// A robot has arrived when its centre is this close to its goal.
-    #[arg(long, default_value_t = 0.5)]
-    pub arrival_tolerance: f64,
 }
 
 /// Where the Rerun recording of each executed plan goes.
@@ -175,7 +89,7 @@ pub struct SimArgs {
     #[arg(long)]
     pub plan: PathBuf,
     #[command(flatten)]
-    pub sim: SimOpts,
+    pub sim: SimOptions,
     /// Write the validation report (coati-report/1) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -195,11 +109,11 @@ pub struct RunArgs {
     pub scenario: PathBuf,
     /// Planners to compare (repeat the option); default coa and astar.
     #[arg(long = "planner", value_enum)]
-    pub planners: Vec<PlannerName>,
+    pub planners: Vec<PlannerKind>,
     #[command(flatten)]
     pub opts: PlannerOpts,
     #[command(flatten)]
-    pub sim: SimOpts,
+    pub sim: SimOptions,
     /// Directory for the plans, reports and recordings.
     #[arg(long, default_value = "recordings")]
     pub out: PathBuf,
@@ -240,6 +154,10 @@ pub struct RegressArgs {
     /// Write zeros for the timings, so that results files compare byte for byte.
     #[arg(long)]
     pub no_timings: bool,
+    /// A plan or trace digest that differs from the baseline's fails the run (without it,
+    /// a changed digest is only reported).
+    #[arg(long)]
+    pub exact: bool,
 }
 
 #[derive(Args, Debug)]

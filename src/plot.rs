@@ -3,9 +3,9 @@
 //! planner, grouped bars) and the convergence of COA's best objective per iteration.
 //! Drawn with `plotters`' SVG backend, which needs no system library.
 
-use crate::commands::compare::RunOutcome;
 use anyhow::{Result, anyhow};
 use coati_planner::{Scenario, Shape, Vec2};
+use coati_validate::stats::RunOutcome;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

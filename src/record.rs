@@ -198,20 +198,12 @@ pub struct Recorder {
     before_run: Option<std::thread::JoinHandle<Result<()>>>,
 }
 
-/// The name a recording is given: `<scenario>-<planner>-s<seed>`, as the other outputs.
-pub fn recording_name(scenario: &Scenario, plan: &Plan) -> String {
-    let planner = plan.planner.as_deref().unwrap_or("external");
-    match plan.seed {
-        Some(s) => format!("{}-{planner}-s{s}", scenario.name),
-        None => format!("{}-{planner}", scenario.name),
-    }
-}
-
 impl Recorder {
     /// Opens the destination and starts logging everything known before the run (the
     /// blueprint, the map and the planned paths) on a thread of its own.
     pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder> {
-        let name = recording_name(scenario, plan);
+        // Named as the run's other outputs.
+        let name = coati_planner::plan::run_id(&scenario.name, plan.planner.as_deref(), plan.seed);
         let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name);
         let (rec, file) = match &destination {
             Destination::File(path) => {

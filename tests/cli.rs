@@ -135,5 +135,5 @@ fn plans_that_do_not_fit_exit_2_naming_robot_and_waypoint() {
     let foreign = write(dir.path(), "report.json", "{\"format\": \"coati-report/1\"}");
     let o = coati(&["sim", scenario("akay2023-s1").to_str().unwrap(), "--plan", &foreign]);
     assert_eq!(code(&o), 2);
-    assert!(stderr(&o).contains("format: is \"coati-report/1\"; this tool reads \"coati-plan/1\""), "{}", stderr(&o));
+    assert!(stderr(&o).contains("format: is \"coati-report/1\"; expected \"coati-plan/1\" (a plan)"), "{}", stderr(&o));
 }

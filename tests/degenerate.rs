@@ -4,17 +4,7 @@
 
 use crate::common::*;
 
-const SCENARIO: &str = r#"name = "degenerate"
-[world]
-min = [0.0, 0.0]
-max = [40.0, 30.0]
-[robot]
-radius = 1.0
-max_speed = 1.0
-max_accel = 0.5
-[safety]
-d_safe = 1.0
-[[robots]]
+const BODY: &str = r#"[[robots]]
 id = "R1"
 start = [5.0, 25.0]
 goal = [5.0, 25.0]
@@ -34,10 +24,14 @@ radius = 1.5
 speed = 0.5
 "#;
 
+fn scenario_file(dir: &std::path::Path) -> String {
+    write(dir, "s.toml", &scenario_text("degenerate", [40.0, 30.0], 1.0, BODY))
+}
+
 #[test]
 fn every_planner_handles_the_degenerate_scenario() {
     let dir = tempdir();
-    let sc = write(dir.path(), "s.toml", SCENARIO);
+    let sc = scenario_file(dir.path());
     let out = dir.path().join("out");
     let o = coati(&[
         "run",
@@ -59,10 +53,7 @@ fn every_planner_handles_the_degenerate_scenario() {
     ]);
     let text = stdout(&o);
     for planner in ["coa", "astar", "thetastar", "prioritized"] {
-        let r: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out.join(format!("degenerate-{planner}-s1.report.json"))).unwrap(),
-        )
-        .unwrap();
+        let r = json(&out.join(format!("degenerate-{planner}-s1.report.json")));
         if planner == "coa" {
             // COA moves every intermediate waypoint, R1's too: after 30 iterations its path
             // still wanders a little, but it comes back.
@@ -80,7 +71,7 @@ fn every_planner_handles_the_degenerate_scenario() {
 #[test]
 fn a_single_segment_and_a_plan_that_waits_are_executed() {
     let dir = tempdir();
-    let sc = write(dir.path(), "s.toml", SCENARIO);
+    let sc = scenario_file(dir.path());
     let cases = [
         ("single", r#"[{"id": "R1", "waypoints": [[5, 25]]}, {"id": "R2", "waypoints": [[5, 5], [35, 5]]}]"#, 0),
         (
@@ -109,11 +100,11 @@ fn a_single_segment_and_a_plan_that_waits_are_executed() {
             "--no-rrd",
         ]);
         assert_eq!(code(&o), 0, "{name}: {}{}", stdout(&o), stderr(&o));
-        let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
+        let t = json(&trace);
         // R2 is still at its start at the step it was told to wait until.
         let x = t["steps"][leave]["robots"][1]["position"][0].as_f64().unwrap();
         assert!((x - 5.0).abs() < 0.05, "{name}: R2 at x = {x} at step {leave}");
-        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+        let r = json(&rep);
         assert!(r["robots"][1]["arrival_step"].as_u64().unwrap() > leave as u64 + 30, "{name}: {r}");
     }
 }

@@ -5,7 +5,6 @@
 use crate::common::*;
 use std::path::Path;
 use std::process::Command;
-use std::time::Duration;
 
 /// Every file below `dir`, as relative paths.
 fn files(dir: &Path) -> Vec<String> {
@@ -65,27 +64,14 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     let base = dir.path().join("baselines");
     std::fs::create_dir(&base).unwrap();
     let out = dir.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_coati"))
-        .args([
-            "regress",
-            "--suite",
-            &s,
-            "--baseline",
-            base.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--bless",
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1200));
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(code(&o), 130, "{}", stderr(&o));
-    let err = stderr(&o);
+    let mut run = Running::start(
+        dir.path(),
+        &["regress", "--suite", &s, "--baseline", base.to_str().unwrap(), "--out", out.to_str().unwrap(), "--bless"],
+    );
+    run.wait_for("regress: running 6 runs");
+    run.signal("INT");
+    let (code, _, err) = run.finish();
+    assert_eq!(code, 130, "{err}");
     assert!(
         err.contains("coati: interrupted after ")
             && err.contains("of 6 runs; no results, JUnit file or baseline was written"),

@@ -4,17 +4,7 @@
 use crate::common::*;
 
 /// One robot driving through a circle, or around it.
-const SCENARIO: &str = r#"name = "one-circle"
-[world]
-min = [0.0, 0.0]
-max = [40.0, 20.0]
-[robot]
-radius = 1.0
-max_speed = 1.0
-max_accel = 0.5
-[safety]
-d_safe = 1.0
-[[robots]]
+const BODY: &str = r#"[[robots]]
 id = "R1"
 start = [2.0, 10.0]
 goal = [38.0, 10.0]
@@ -25,7 +15,7 @@ radius = 3.0
 "#;
 
 fn report(dir: &std::path::Path, waypoints: &str) -> (i32, serde_json::Value, String) {
-    let sc = write(dir, "s.toml", SCENARIO);
+    let sc = write(dir, "s.toml", &scenario_text("one-circle", [40.0, 20.0], 1.0, BODY));
     let plan = write(
         dir,
         "p.json",
@@ -35,9 +25,8 @@ fn report(dir: &std::path::Path, waypoints: &str) -> (i32, serde_json::Value, St
     );
     let rep = dir.join("r.json");
     let o = coati(&["sim", &sc, "--plan", &plan, "--report", rep.to_str().unwrap(), "--no-rrd"]);
-    let json =
-        std::fs::read_to_string(&rep).map(|t| serde_json::from_str(&t).unwrap()).unwrap_or(serde_json::Value::Null);
-    (code(&o), json, stdout(&o) + &stderr(&o))
+    let report = if rep.exists() { json(&rep) } else { serde_json::Value::Null };
+    (code(&o), report, stdout(&o) + &stderr(&o))
 }
 
 #[test]
@@ -79,32 +68,56 @@ fn reports_repeat_exactly_but_for_the_timings() {
     assert_eq!(a["trace_digest"].as_str().unwrap().len(), 64);
 }
 
+/// Every bundled scenario with the paper's two planners, executed to the end. No robot
+/// beats its limits in physics: it cannot arrive before its straight start–goal distance
+/// (less the arrival tolerance) at `max_speed` allows, nor drive less than that. A*'s plans
+/// are deterministic, and their contact episodes are the known ones (robot-robot,
+/// robot-static, robot-dynamic, robot-wall), the same as in the committed baselines.
 #[test]
 fn every_bundled_scenario_runs_to_the_end_with_the_papers_planners() {
+    let astar_contacts = [
+        ("seed12", [3, 0, 0, 0]),
+        ("akay2023-s1", [2, 0, 0, 0]),
+        ("akay2023-s2", [1, 0, 0, 0]),
+        ("circle8", [19, 0, 0, 0]),
+        ("corridor-swap", [16, 9, 0, 0]),
+    ];
     let dir = tempdir();
-    for name in ["seed12", "akay2023-s1", "akay2023-s2", "circle8", "corridor-swap"] {
+    for (name, contacts) in astar_contacts {
         let out = dir.path().join(name);
-        let o = coati(&[
-            "run",
-            scenario(name).to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--iterations",
-            "50",
-            "--no-rrd",
-        ]);
+        let file = scenario(name);
+        let o =
+            coati(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--iterations", "50", "--no-rrd"]);
         assert_eq!(code(&o), 0, "{name}: {}", stderr(&o));
         for planner in ["coa", "astar"] {
-            let r: serde_json::Value = serde_json::from_str(
-                &std::fs::read_to_string(out.join(format!("{name}-{planner}-s1.report.json"))).unwrap(),
-            )
-            .unwrap();
-            let steps = r["steps_simulated"].as_u64().unwrap();
-            assert!(steps > 0, "{name} {planner}");
-            for robot in r["robots"].as_array().unwrap() {
-                if robot["arrived"] == true {
-                    assert!(robot["arrival_step"].as_u64().unwrap() <= steps);
+            let r = json(&out.join(format!("{name}-{planner}-s1.report.json")));
+            let plan = json(&out.join(format!("{name}-{planner}-s1.plan.json")));
+            for (robot, path) in r["robots"].as_array().unwrap().iter().zip(plan["robots"].as_array().unwrap()) {
+                let points = path["waypoints"].as_array().unwrap();
+                let xy = |p: &serde_json::Value| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+                let ((x0, y0), (x1, y1)) = (xy(&points[0]), xy(&points[points.len() - 1]));
+                let straight = ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt();
+                let travelled = robot["travelled_length"].as_f64().unwrap();
+                assert!(
+                    travelled >= straight - 0.5 - 1e-3,
+                    "{name} {planner} {}: drove {travelled} of {straight}",
+                    robot["id"]
+                );
+                if let Some(step) = robot["arrival_step"].as_u64() {
+                    // Every bundled scenario's robots have max_speed 1.
+                    assert!(
+                        step as f64 >= straight - 0.5 - 1e-9,
+                        "{name} {planner} {}: arrived at {step}, {straight} away",
+                        robot["id"]
+                    );
                 }
+            }
+            if planner == "astar" {
+                let got: Vec<u64> = ["robot_robot", "robot_static", "robot_dynamic", "robot_wall"]
+                    .iter()
+                    .map(|k| r["contacts"][k].as_u64().unwrap())
+                    .collect();
+                assert_eq!(got, contacts, "{name} astar");
             }
         }
     }

@@ -146,3 +146,28 @@ fn bad_baselines_and_suites_exit_2_and_touch_nothing() {
     );
     assert_eq!(std::fs::read_to_string(&file).unwrap(), good, "baselines untouched");
 }
+
+/// A run whose plan and trace differ from the baseline's while every count is the same is
+/// reported (in the summary and the JUnit file) and passes; with `--exact` it fails.
+#[test]
+fn a_changed_digest_is_reported_and_fails_only_with_exact() {
+    let dir = tempdir();
+    let s = suite(dir.path());
+    assert_eq!(code(&regress(dir.path(), &s, &["--bless"])), 0);
+    let file = dir.path().join("baselines/akay2023-s1-thetastar-s1.report.json");
+    let mut base = json(&file);
+    let real = base["trace_digest"].as_str().unwrap().to_string();
+    base["trace_digest"] = serde_json::json!("0".repeat(64));
+    std::fs::write(&file, serde_json::to_string_pretty(&base).unwrap()).unwrap();
+    let junit = dir.path().join("junit.xml");
+    let o = regress(dir.path(), &s, &["--junit", junit.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+    let line = format!("changed: trace digest 000000000000 -> {}", &real[..12]);
+    assert!(stdout(&o).contains(&line), "{}", stdout(&o));
+    assert!(stdout(&o).contains("5 runs: 5 pass, 0 improved, 0 regressed"), "{}", stdout(&o));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains(&format!("<system-out>{}</system-out>", line.replace('>', "&gt;"))), "{xml}");
+    let o = regress(dir.path(), &s, &["--exact"]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    assert!(stdout(&o).contains(&format!("worse: trace digest 000000000000 -> {}", &real[..12])), "{}", stdout(&o));
+}

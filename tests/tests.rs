@@ -4,6 +4,7 @@
 mod cli;
 mod common;
 mod degenerate;
+mod determinism;
 mod faults;
 mod physics_reports;
 mod record;

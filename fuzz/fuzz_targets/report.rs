@@ -5,7 +5,7 @@
 #![no_main]
 
 use coati_validate::Report;
-use coati_validate::regress::{self, DEFAULT_CLEARANCE_TOLERANCE, Results};
+use coati_validate::regress::{self, Strictness, Results};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -17,10 +17,10 @@ fuzz_target!(|data: &[u8]| {
                 Ok(again) => again,
                 Err(e) => panic!("to_json of a report does not parse: {e}\n{written}"),
             };
-            let same = regress::compare(&report, &report, DEFAULT_CLEARANCE_TOLERANCE);
+            let same = regress::compare(&report, &report, Strictness::default());
             assert!(same.is_empty(), "a report differs from itself: {same:?}");
             assert_eq!(regress::status(&same), regress::Status::Pass);
-            let _ = regress::compare(&report, &again, DEFAULT_CLEARANCE_TOLERANCE);
+            let _ = regress::compare(&report, &again, Strictness::default());
             let _ = report.without_timing();
         }
         Err(e) => assert!(!e.problems.is_empty(), "an error without a problem"),

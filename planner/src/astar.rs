@@ -2,155 +2,87 @@
 //! Euclidean heuristic, static obstacles inflated by `radius + d_safe`, each dynamic
 //! obstacle's centre predicted at the candidate node's arrival time (path cost so far /
 //! `max_speed`), a successor rejected when the robot disk would violate `radius + d_safe`
-//! clearance from the predicted obstacle disk. Robots are planned independently.
-//!
-//! Why not `pathfinding::astar`: its successor function is given a node but not the cost
-//! at which the node was reached, and here the successors depend on that cost (it is the
-//! time at which the dynamic obstacles are predicted). A flat-array search on the grid is
-//! also several times faster than a hash-map one. The search is still a plain A*: each
-//! node is expanded once, at its lowest cost, so it ends in bounded time.
+//! clearance from the predicted obstacle disk. Robots are planned independently. The search
+//! is the shared flat-array best-first search of the grid planners.
 
 use crate::PlanError;
+use crate::control::Control;
 use crate::geom::Vec2;
-use crate::grid::{Grid, GridOptions, Grids, MOVES};
+use crate::grid::{Grid, Grids, MOVES};
+use crate::options::PlanOptions;
+use crate::plan::RobotPlan;
 use crate::scenario::Scenario;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
-/// One robot's grid path: the waypoints (collinear runs merged, exact start and goal at the
-/// ends) and the arrival time the search assumed at each.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TimedPath {
-    pub points: Vec<Vec2>,
-    pub times: Vec<f64>,
-    /// Nodes the search expanded.
-    pub expanded: usize,
-}
-
-/// An entry of the open list; shared with Theta*.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Open {
-    pub f: f64,
-    pub h: f64,
-    pub seq: u64,
-    pub cell: usize,
-}
-
-impl PartialEq for Open {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Open {
-    /// A max-heap pops the lowest f first, then the lowest h, then the oldest entry.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f).then(o.h.total_cmp(&self.h)).then(o.seq.cmp(&self.seq))
-    }
-}
+use crate::search::Search;
 
 /// Plans every robot of `scenario` independently, in scenario order.
-pub fn plan_all(scenario: &Scenario, opts: &GridOptions) -> Result<Vec<TimedPath>, PlanError> {
+pub fn plan_all(scenario: &Scenario, opts: &PlanOptions, control: &Control) -> Result<Vec<RobotPlan>, PlanError> {
+    opts.validate()?;
     let mut grids = Grids::new(scenario, opts);
     let mut out = Vec::with_capacity(scenario.robots.len());
     for i in 0..scenario.robots.len() {
-        out.push(plan_robot(scenario, i, grids.for_robot(i)?)?);
+        out.push(plan_robot(scenario, i, grids.for_robot(i)?, control)?);
     }
     Ok(out)
 }
 
-/// A* for robot `i` on `grid`.
-pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid) -> Result<TimedPath, PlanError> {
+/// A* for robot `i` on `grid`: the waypoints (collinear runs merged, exact start and goal
+/// at the ends) and, as `times`, the arrival time the search assumed at each.
+pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid, control: &Control) -> Result<RobotPlan, PlanError> {
     let robot = &scenario.robots[i];
     let speed = robot.params.max_speed;
-    let snap = |p: Vec2, which: &'static str| {
-        grid.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell {
-            robot: robot.id.clone(),
-            which,
-            point: [p.x, p.y],
-            resolution: grid.resolution,
-        })
-    };
-    let s = snap(robot.start, "start")?;
-    let goal = snap(robot.goal, "goal")?;
+    let s = grid.snap(robot, robot.start, "start")?;
+    let goal = grid.snap(robot, robot.goal, "goal")?;
     let goal_p = grid.point(goal);
     let clear: Vec<f64> =
         scenario.dynamic_obstacles.iter().map(|d| robot.params.radius + d.radius + scenario.d_safe).collect();
 
-    let n = grid.cells();
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    let mut closed = vec![false; n];
-    let mut heap = BinaryHeap::new();
-    let mut seq = 0u64;
-    g[s] = robot.start.dist(grid.point(s));
-    let h0 = grid.point(s).dist(goal_p);
-    heap.push(Open { f: g[s] + h0, h: h0, seq, cell: s });
-    let mut expanded = 0usize;
-    while let Some(Open { cell, .. }) = heap.pop() {
-        if closed[cell] {
-            continue;
-        }
-        closed[cell] = true;
-        expanded += 1;
+    let mut search = Search::new(grid.cells());
+    search.relax(s, robot.start.dist(grid.point(s)), grid.point(s).dist(goal_p), None);
+    while let Some(cell) = search.pop(control)? {
         if cell == goal {
             break;
         }
-        let gc = g[cell];
+        let gc = search.g[cell];
         for &(di, dj, len) in &MOVES {
             let Some(nb) = grid.neighbour(cell, di, dj) else { continue };
-            if closed[nb] || grid.is_blocked(nb) {
+            if search.is_closed(nb) || grid.is_blocked(nb) {
                 continue;
             }
             let gn = gc + len * grid.resolution;
-            if gn >= g[nb] {
+            if gn >= search.g[nb] {
                 continue;
             }
             let p = grid.point(nb);
             let t = gn / speed;
-            let hit = scenario.dynamic_obstacles.iter().zip(&clear).any(|(d, &c)| p.dist(d.position_at(t)) < c);
-            if hit {
+            if scenario.dynamic_obstacles.iter().zip(&clear).any(|(d, &c)| p.dist(d.position_at(t)) < c) {
                 continue;
             }
-            g[nb] = gn;
-            parent[nb] = cell as u32;
-            seq += 1;
-            let h = p.dist(goal_p);
-            heap.push(Open { f: gn + h, h, seq, cell: nb });
+            search.relax(nb, gn, p.dist(goal_p), Some(cell));
         }
     }
-    if !closed[goal] {
+    if !search.is_closed(goal) {
         return Err(PlanError::Unreachable {
             robot: robot.id.clone(),
             planner: "astar",
-            detail: format!("the search expanded all {expanded} reachable grid nodes without reaching the goal"),
+            detail: format!(
+                "the search expanded all {} reachable grid nodes without reaching the goal",
+                search.expanded
+            ),
         });
     }
 
-    // Walk back, then merge collinear runs (constant speed keeps the times linear).
-    let mut cells = vec![goal];
-    while let Some(&c) = cells.last() {
-        if c == s {
-            break;
-        }
-        cells.push(parent[c] as usize);
-    }
-    cells.reverse();
+    // The route, then collinear runs merged (constant speed keeps the times linear).
+    let cells = search.route(goal);
     let mut points = vec![robot.start];
     let mut costs = vec![0.0];
     for &c in &cells {
         points.push(grid.point(c));
-        costs.push(g[c]);
+        costs.push(search.g[c]);
     }
     points.push(robot.goal);
-    costs.push(g[goal] + goal_p.dist(robot.goal));
+    costs.push(search.g[goal] + goal_p.dist(robot.goal));
     let (points, costs) = merge_collinear(points, costs);
-    Ok(TimedPath { times: costs.iter().map(|c| c / speed).collect(), points, expanded })
+    Ok(RobotPlan::new(&robot.id, points, Some(costs.iter().map(|c| c / speed).collect())))
 }
 
 /// Drops repeated points and interior points on a straight run between their neighbours.
@@ -221,13 +153,13 @@ mod tests {
                 14.0,
                 &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 2.0]\ngoal = [{:?}, {:?}]\n{OBSTACLES}", g[0], g[1]),
             );
-            let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
-            let path = plan_robot(&sc, 0, &grid).unwrap();
+            let grid = Grid::new(&sc, 1.0, 2.0, &PlanOptions::default()).unwrap();
+            let path = plan_robot(&sc, 0, &grid, &Control::NONE).unwrap();
             let truth = brute_force(&grid, grid.nearest_free(sc.robots[0].start).unwrap());
             let goal = grid.nearest_free(sc.robots[0].goal).unwrap();
-            let len: f64 = path.points.windows(2).map(|w| w[0].dist(w[1])).sum();
+            let len = path.length();
             assert!((len - truth[goal]).abs() < 1e-9, "goal {g:?}: A* {len} vs brute force {}", truth[goal]);
-            assert!((path.times.last().unwrap() - len).abs() < 1e-9, "times are cost / max_speed");
+            assert!((path.times.as_ref().unwrap().last().unwrap() - len).abs() < 1e-9, "times are cost / max_speed");
         }
     }
 
@@ -238,10 +170,10 @@ mod tests {
             14.0,
             &format!("[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n{OBSTACLES}"),
         );
-        let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
-        let path = plan_robot(&sc, 0, &grid).unwrap();
+        let grid = Grid::new(&sc, 1.0, 2.0, &PlanOptions::default()).unwrap();
+        let path = plan_robot(&sc, 0, &grid, &Control::NONE).unwrap();
         // Every unit step along the merged path is a grid node outside every inflated obstacle.
-        for w in path.points.windows(2) {
+        for w in path.waypoints.windows(2) {
             let steps = (w[0].dist(w[1]) / 1.0).round().max(1.0) as usize;
             for k in 0..=steps {
                 let p = w[0].lerp(w[1], k as f64 / steps as f64);
@@ -258,13 +190,13 @@ mod tests {
         // would get there (t = 8): the robot must pass elsewhere or later.
         let rest = "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [10.0, 13.0]\ngoal = [10.0, 1.0]\nradius = 1.5\nspeed = 0.75\n";
         let sc = with_world(20.0, 14.0, rest);
-        let grid = Grid::new(&sc, 1.0, 2.0, &GridOptions::default()).unwrap();
-        let path = plan_robot(&sc, 0, &grid).unwrap();
+        let grid = Grid::new(&sc, 1.0, 2.0, &PlanOptions::default()).unwrap();
+        let path = plan_robot(&sc, 0, &grid, &Control::NONE).unwrap();
         let d = &sc.dynamic_obstacles[0];
-        for (p, t) in path.points.iter().zip(&path.times) {
+        for (p, t) in path.waypoints.iter().zip(path.times.as_ref().unwrap()) {
             assert!(p.dist(d.position_at(*t)) >= 1.0 + 1.5 + 1.0, "{p:?} at {t}");
         }
-        let len: f64 = path.points.windows(2).map(|w| w[0].dist(w[1])).sum();
+        let len = path.length();
         assert!(len > 16.0 + 0.5, "the straight line is 16 long and blocked; got {len}");
     }
 
@@ -272,7 +204,7 @@ mod tests {
     fn unreachable_goal_is_a_clear_error() {
         let walled = "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [9.0, 0.0]\nmax = [11.0, 14.0]\n";
         let sc = with_world(20.0, 14.0, walled);
-        let err = plan_all(&sc, &GridOptions::default()).unwrap_err();
+        let err = plan_all(&sc, &PlanOptions::default(), &Control::NONE).unwrap_err();
         assert!(
             err.to_string().starts_with("robot R1: astar found no path to the goal: the search expanded all "),
             "{err}"
@@ -282,10 +214,13 @@ mod tests {
     #[test]
     fn too_large_a_grid_is_refused_with_the_option_to_change() {
         let sc = with_world(20.0, 14.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 7.0]\ngoal = [18.0, 7.0]\n");
-        let err = plan_all(&sc, &GridOptions { resolution: 0.01, max_cells: 1_000_000 }).unwrap_err();
+        let opts = PlanOptions { grid_resolution: 0.01, max_cells: 1_000_000, ..PlanOptions::default() };
+        let err = plan_all(&sc, &opts, &Control::NONE).unwrap_err();
         assert_eq!(
-            err.to_string(),
+            err.describe(crate::OptionNames::Flags),
             "the grid would have 2803401 nodes (2001 x 1401 at 0.01 map units per cell), more than the limit of 1000000; use a coarser --grid-resolution or raise --max-cells"
         );
+        // A suite file names the same options by their keys.
+        assert!(err.to_string().ends_with("; use a coarser grid_resolution or raise max_cells"), "{err}");
     }
 }

@@ -9,7 +9,7 @@
 //! - phase 2, every member: a local step within bounds shrinking as lb/t, ub/t (Eq. 10, 11);
 //! - greedy selection after each phase (Eq. 9, 12).
 //!
-//! Where the paper is silent, the choice is an option (see [`CoaOptions`]). Candidates are
+//! Where the paper is silent, the choice is an option (see [`PlanOptions`]). Candidates are
 //! clipped to the global bounds in both phases; the widely copied MATLAB reference clips
 //! phase-2 candidates to [lb/t, ub/t], which collapses the search toward the origin, and
 //! is not reproduced.
@@ -17,77 +17,15 @@
 //! Determinism: member `i` draws from its own ChaCha8 stream `i` of the run's seed, and
 //! members are evaluated in parallel, so the result does not depend on thread scheduling.
 
+use crate::control::{Control, Stop};
 use crate::geom::{Aabb, Vec2};
 use crate::objective::{Evaluator, Scratch};
+use crate::options::{Init, PlanOptions, Randomness};
 use crate::plan::Objective;
 use crate::scenario::Scenario;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-
-/// How the initial population is drawn (the paper does not say).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Init {
-    /// Uniform over the world: the textbook COA.
-    Uniform,
-    /// Evenly spaced on the start–goal segment, plus uniform noise of ±`line_noise` of the
-    /// world's size on each axis.
-    Line,
-}
-
-/// Whether r and K of Eq. 6, 8 and 11 are drawn once per dimension or once per coati
-/// and phase. The paper's symbols carry no dimension index; the MATLAB reference draws
-/// them per coati. Measured here (README): per coati is better with the paper objective,
-/// per dimension with the sound one, so each objective gets that as its default.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Randomness {
-    PerDimension,
-    PerCoati,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct CoaOptions {
-    /// Population size (paper: 30).
-    pub population: usize,
-    /// Iterations T (paper: 1000).
-    pub iterations: usize,
-    /// Waypoints per robot N, start and goal included.
-    pub waypoints: usize,
-    pub init: Init,
-    /// Noise of [`Init::Line`], as a fraction of the world's size.
-    pub line_noise: f64,
-    pub randomness: Randomness,
-    /// Paths to seed the first members with (one per robot, any number of points; they are
-    /// resampled to N waypoints). Member 0 gets them exactly, the next `warm_members - 1`
-    /// with the line noise added; the rest are drawn as `init` says.
-    pub warm_paths: Option<Vec<Vec<Vec2>>>,
-    pub warm_members: usize,
-}
-
-impl Randomness {
-    /// The measured better choice for an objective (see [`Randomness`]).
-    pub fn default_for(kind: crate::ObjectiveKind) -> Randomness {
-        match kind {
-            crate::ObjectiveKind::Paper => Randomness::PerCoati,
-            crate::ObjectiveKind::Sound => Randomness::PerDimension,
-        }
-    }
-}
-
-impl Default for CoaOptions {
-    fn default() -> Self {
-        CoaOptions {
-            population: 30,
-            iterations: 1000,
-            waypoints: 10,
-            init: Init::Line,
-            line_noise: 0.05,
-            randomness: Randomness::PerDimension,
-            warm_paths: None,
-            warm_members: 0,
-        }
-    }
-}
 
 /// The best team found, its objective, and the best value after each iteration.
 #[derive(Clone, Debug)]
@@ -108,24 +46,36 @@ struct Member {
     scratch: Scratch,
 }
 
-/// Runs COA on `scenario` with the objective of `evaluator`.
+/// Runs COA on `scenario` with the objective of `evaluator`, the first `opts.warm_start`
+/// members seeded from `warm` (one path per robot, any number of points; they are resampled
+/// to N waypoints: member 0 gets them exactly, the next ones with the line noise added).
+/// `control` is checked before every iteration.
 /// Preconditions: `opts.waypoints >= 2`, `opts.population >= 2`.
-pub fn run(scenario: &Scenario, evaluator: &Evaluator, opts: &CoaOptions, seed: u64) -> CoaResult {
-    let mut coa = Coa::new(scenario, evaluator, opts, seed);
+pub fn run(
+    scenario: &Scenario,
+    evaluator: &Evaluator,
+    opts: &PlanOptions,
+    warm: Option<&[Vec<Vec2>]>,
+    seed: u64,
+    control: &Control,
+) -> Result<CoaResult, Stop> {
+    let mut coa = Coa::new(scenario, evaluator, opts, warm, seed);
     let mut convergence = Vec::with_capacity(opts.iterations);
     for t in 1..=opts.iterations {
+        control.check()?;
         coa.iterate(t);
         convergence.push(coa.best().1);
     }
     let team = coa.best().0.to_vec();
     let objective = evaluator.evaluate(&team, &mut Scratch::default());
-    CoaResult { team, objective, convergence }
+    Ok(CoaResult { team, objective, convergence })
 }
 
 /// A COA population between iterations.
 pub struct Coa<'a> {
     evaluator: &'a Evaluator,
-    opts: &'a CoaOptions,
+    opts: &'a PlanOptions,
+    randomness: Randomness,
     world: Aabb,
     members: Vec<Member>,
     /// Per dimension: a start or goal, which no move changes.
@@ -134,11 +84,16 @@ pub struct Coa<'a> {
 
 impl<'a> Coa<'a> {
     /// The initial population, evaluated.
-    pub fn new(scenario: &Scenario, evaluator: &'a Evaluator, opts: &'a CoaOptions, seed: u64) -> Self {
+    pub fn new(
+        scenario: &Scenario,
+        evaluator: &'a Evaluator,
+        opts: &'a PlanOptions,
+        warm: Option<&[Vec<Vec2>]>,
+        seed: u64,
+    ) -> Self {
         let n = opts.waypoints;
         let world = scenario.world;
-        let warm: Vec<Vec<Vec2>> =
-            opts.warm_paths.as_ref().map(|paths| paths.iter().map(|p| resample(p, n)).collect()).unwrap_or_default();
+        let warm: Vec<Vec<Vec2>> = warm.map(|paths| paths.iter().map(|p| resample(p, n)).collect()).unwrap_or_default();
         let mut members: Vec<Member> = (0..opts.population)
             .map(|i| {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -151,7 +106,7 @@ impl<'a> Coa<'a> {
                             robot.start
                         } else if k == n - 1 {
                             robot.goal
-                        } else if i < opts.warm_members && !warm.is_empty() {
+                        } else if i < opts.warm_start && !warm.is_empty() {
                             let w = warm[r][k];
                             if i == 0 { w } else { clip(w + noise(&mut rng, &world, opts.line_noise), &world) }
                         } else {
@@ -173,7 +128,7 @@ impl<'a> Coa<'a> {
             mem.f = evaluator.evaluate(&mem.x, &mut mem.scratch).total;
         });
         let fixed = (0..scenario.robots.len() * n).map(|d| d % n == 0 || d % n == n - 1).collect();
-        Coa { evaluator, opts, world, members, fixed }
+        Coa { evaluator, opts, randomness: opts.randomness(), world, members, fixed }
     }
 
     /// The best member's team and objective value.
@@ -189,7 +144,7 @@ impl<'a> Coa<'a> {
 
     /// Iteration `t` (1-based): both phases, each followed by greedy selection.
     pub fn iterate(&mut self, t: usize) {
-        let (evaluator, opts, world) = (self.evaluator, self.opts, self.world);
+        let (evaluator, opts, world, randomness) = (self.evaluator, self.opts, self.world, self.randomness);
         let fixed = &self.fixed;
         let half = opts.population / 2;
         let ig = self.members[best_index(&self.members)].x.clone();
@@ -202,7 +157,7 @@ impl<'a> Coa<'a> {
             let Member { x, f, cand, ground, rng, scratch: sc } = mem;
 
             // Phase 1: exploration (Eq. 6 to 9).
-            let mut draw = Draw::new(opts.randomness, rng);
+            let mut draw = Draw::new(randomness, rng);
             if i < half {
                 // Eq. 6: x' = x + r·(Ig − K·x).
                 for d in 0..x.len() {
@@ -249,7 +204,7 @@ impl<'a> Coa<'a> {
             }
 
             // Phase 2: exploitation (Eq. 10 to 12).
-            let mut draw = Draw::new(opts.randomness, rng);
+            let mut draw = Draw::new(randomness, rng);
             for d in 0..x.len() {
                 if fixed[d] {
                     cand[d] = x[d];
@@ -394,16 +349,16 @@ mod tests {
         for settings in [ObjectiveSettings::paper(), ObjectiveSettings::sound(0.25)] {
             for randomness in [Randomness::PerDimension, Randomness::PerCoati] {
                 for init in [Init::Uniform, Init::Line] {
-                    let opts = CoaOptions {
+                    let opts = PlanOptions {
                         population: 8,
                         iterations: 0,
                         waypoints: 6,
-                        randomness,
+                        randomness: Some(randomness),
                         init,
-                        ..CoaOptions::default()
+                        ..PlanOptions::default()
                     };
                     let ev = Evaluator::new(&sc, opts.waypoints, settings);
-                    let mut coa = Coa::new(&sc, &ev, &opts, 3);
+                    let mut coa = Coa::new(&sc, &ev, &opts, None, 3);
                     let mut before: Vec<f64> = coa.members().map(|(_, f)| f).collect();
                     for t in 1..=40 {
                         coa.iterate(t);
@@ -429,11 +384,10 @@ mod tests {
     #[test]
     fn same_seed_same_team_other_seed_other_team() {
         let sc = two_robots();
-        let opts = CoaOptions { population: 10, iterations: 50, waypoints: 5, ..CoaOptions::default() };
+        let opts = PlanOptions { population: 10, iterations: 50, waypoints: 5, ..PlanOptions::default() };
         let ev = Evaluator::new(&sc, opts.waypoints, ObjectiveSettings::sound(0.25));
-        let a = run(&sc, &ev, &opts, 7);
-        let b = run(&sc, &ev, &opts, 7);
-        let c = run(&sc, &ev, &opts, 8);
+        let run = |seed| run(&sc, &ev, &opts, None, seed, &Control::NONE).unwrap();
+        let (a, b, c) = (run(7), run(7), run(8));
         assert_eq!(a.team, b.team);
         assert_eq!(a.convergence, b.convergence);
         assert_ne!(a.team, c.team);
@@ -449,16 +403,9 @@ mod tests {
             vec![sc.robots[0].start, Vec2::new(20.0, 32.0), sc.robots[0].goal],
             vec![sc.robots[1].start, sc.robots[1].goal],
         ];
-        let opts = CoaOptions {
-            population: 4,
-            iterations: 0,
-            waypoints: 5,
-            warm_paths: Some(paths.clone()),
-            warm_members: 2,
-            ..CoaOptions::default()
-        };
+        let opts = PlanOptions { population: 4, iterations: 0, waypoints: 5, warm_start: 2, ..PlanOptions::default() };
         let ev = Evaluator::new(&sc, 5, ObjectiveSettings::paper());
-        let coa = Coa::new(&sc, &ev, &opts, 1);
+        let coa = Coa::new(&sc, &ev, &opts, Some(&paths), 1);
         let first: Vec<Vec2> = coa.members().next().unwrap().0.to_vec();
         assert_eq!(&first[..5], &resample(&paths[0], 5)[..]);
         assert_eq!(&first[5..], &resample(&paths[1], 5)[..]);

@@ -268,21 +268,6 @@ fn rect_segment_sdf(bx: &Aabb, a: Vec2, b: Vec2) -> f64 {
     }
 }
 
-/// Whether segment `a`-`b` meets segment `c`-`d` (touching counts).
-pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let d1 = (b - a).cross(c - a);
-    let d2 = (b - a).cross(d - a);
-    let d3 = (d - c).cross(a - c);
-    let d4 = (d - c).cross(b - c);
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
-        return true;
-    }
-    let on = |p: Vec2, q: Vec2, r: Vec2, cr: f64| {
-        cr == 0.0 && r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
-    };
-    on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
-}
-
 /// The angle of `v` in (−π, π], computed with `+ − × ÷` and `sqrt` only, so that it is
 /// the same on every machine (the platform's `atan2` may differ in the last bits).
 /// Accurate to about 1e-15.
@@ -382,13 +367,5 @@ mod tests {
             assert!((portable_atan2(y, x) - y.atan2(x)).abs() < 1e-14, "{x} {y}");
         }
         assert_eq!(portable_atan2(0.0, -1.0), std::f64::consts::PI);
-    }
-
-    #[test]
-    fn segments_intersect_cases() {
-        let o = Vec2::new(0.0, 0.0);
-        assert!(segments_intersect(o, Vec2::new(2.0, 2.0), Vec2::new(0.0, 2.0), Vec2::new(2.0, 0.0)));
-        assert!(!segments_intersect(o, Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)));
-        assert!(segments_intersect(o, Vec2::new(2.0, 0.0), Vec2::new(2.0, 0.0), Vec2::new(3.0, 5.0)));
     }
 }

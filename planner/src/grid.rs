@@ -4,22 +4,8 @@
 
 use crate::PlanError;
 use crate::geom::{Shape, Vec2};
-use crate::scenario::Scenario;
-
-/// Grid planner settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GridOptions {
-    /// Map units per cell (paper: 1.0).
-    pub resolution: f64,
-    /// Largest number of nodes a search may allocate.
-    pub max_cells: usize,
-}
-
-impl Default for GridOptions {
-    fn default() -> Self {
-        GridOptions { resolution: 1.0, max_cells: 16_000_000 }
-    }
-}
+use crate::options::PlanOptions;
+use crate::scenario::{Robot, Scenario};
 
 #[derive(Clone, Debug)]
 pub struct Grid {
@@ -43,15 +29,11 @@ pub const MOVES: [(i64, i64, f64); 8] = [
 ];
 
 impl Grid {
-    /// The grid for robots of radius `radius`, obstacles inflated by `inflation`.
-    pub fn new(scenario: &Scenario, radius: f64, inflation: f64, opts: &GridOptions) -> Result<Grid, PlanError> {
-        let res = opts.resolution;
-        if !(res.is_finite() && res > 0.0) {
-            return Err(PlanError::Option {
-                option: "--grid-resolution".into(),
-                message: format!("must be a positive number, got {res}"),
-            });
-        }
+    /// The grid for robots of radius `radius`, obstacles inflated by `inflation`, with
+    /// the options' `grid_resolution` (positive, as [`PlanOptions::validate`] checks) and
+    /// at most `max_cells` nodes.
+    pub fn new(scenario: &Scenario, radius: f64, inflation: f64, opts: &PlanOptions) -> Result<Grid, PlanError> {
+        let res = opts.grid_resolution;
         let size = scenario.world.size();
         let nx = (size.x / res).floor() as usize + 1;
         let ny = (size.y / res).floor() as usize + 1;
@@ -121,6 +103,17 @@ impl Grid {
         Some(j as usize * self.nx + i as usize)
     }
 
+    /// The free node nearest to `robot`'s `which` (its start or goal) at `p`, or an error
+    /// saying that a finer grid is needed.
+    pub fn snap(&self, robot: &Robot, p: Vec2, which: &'static str) -> Result<usize, PlanError> {
+        self.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell {
+            robot: robot.id.clone(),
+            which,
+            point: [p.x, p.y],
+            resolution: self.resolution,
+        })
+    }
+
     /// The free node nearest to `p` among the four corners of its cell (and, failing
     /// those, the ring around them).
     pub fn nearest_free(&self, p: Vec2) -> Option<usize> {
@@ -145,13 +138,13 @@ impl Grid {
 /// One grid per distinct robot radius of a scenario, built when first asked for.
 pub struct Grids<'a> {
     scenario: &'a Scenario,
-    opts: GridOptions,
+    opts: &'a PlanOptions,
     grids: Vec<(f64, Grid)>,
 }
 
 impl<'a> Grids<'a> {
-    pub fn new(scenario: &'a Scenario, opts: &GridOptions) -> Self {
-        Grids { scenario, opts: *opts, grids: Vec::new() }
+    pub fn new(scenario: &'a Scenario, opts: &'a PlanOptions) -> Self {
+        Grids { scenario, opts, grids: Vec::new() }
     }
 
     /// The grid of robot `i` (its radius, obstacles inflated by radius + d_safe).
@@ -160,7 +153,7 @@ impl<'a> Grids<'a> {
         let k = match self.grids.iter().position(|(r, _)| *r == radius) {
             Some(k) => k,
             None => {
-                self.grids.push((radius, Grid::new(self.scenario, radius, self.scenario.inflation(i), &self.opts)?));
+                self.grids.push((radius, Grid::new(self.scenario, radius, self.scenario.inflation(i), self.opts)?));
                 self.grids.len() - 1
             }
         };

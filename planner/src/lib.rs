@@ -18,10 +18,13 @@ pub mod control;
 pub mod generate;
 pub mod geom;
 pub mod grid;
+pub mod input;
 pub mod objective;
+pub mod options;
 pub mod plan;
 pub mod prioritized;
 pub mod scenario;
+mod search;
 pub mod tangent;
 pub mod thetastar;
 pub mod timing;
@@ -33,44 +36,75 @@ mod testutil;
 
 pub use control::{Control, Stop};
 pub use geom::{Aabb, Shape, Vec2};
+pub use input::{InputError, Problem};
 pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
+pub use options::{OptionError, OptionNames, PlanOptions};
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
-pub use scenario::{
-    DynamicObstacle, InputError, Parsed, Problem, Robot, RobotParams, Scenario, StaticObstacle, repeated_ids,
-};
+pub use scenario::{DynamicObstacle, Parsed, Robot, RobotParams, Scenario, StaticObstacle};
 pub use timing::Trajectory;
 
 use serde_json::json;
 use std::collections::BTreeMap;
+use std::fmt;
 
-/// A planner that ran and could not produce a plan, or was asked for something impossible.
+/// A planner that ran and could not produce a plan, was asked for something impossible,
+/// or was stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
     #[error("robot {robot}: {planner} found no path to the goal: {detail}")]
     Unreachable { robot: String, planner: &'static str, detail: String },
-    #[error(
-        "the grid would have {cells} nodes ({nx} x {ny} at {resolution} map units per cell), more than the limit of {limit}; use a coarser --grid-resolution or raise --max-cells"
-    )]
+    #[error("{}", self.describe(OptionNames::Keys))]
     GridTooLarge { cells: usize, nx: usize, ny: usize, limit: usize, resolution: f64 },
-    #[error("robot {robot}: its {which} [{}, {}] has no free grid node nearby at {resolution} map units per cell; use a finer --grid-resolution", point[0], point[1])]
+    #[error("{}", self.describe(OptionNames::Keys))]
     NoFreeCell { robot: String, which: &'static str, point: [f64; 2], resolution: f64 },
-    #[error("{option}: {message}")]
-    Option { option: String, message: String },
-    #[error(
-        "COA would need about {needed_mb} MB ({population} members of {robots} robots x {waypoints} waypoints, and the sampled trajectories), more than --max-memory {limit_mb} MB; lower --population or --waypoints, or raise --max-memory"
-    )]
+    #[error(transparent)]
+    Option(#[from] OptionError),
+    #[error("{}", self.describe(OptionNames::Keys))]
     Memory { needed_mb: u64, population: usize, robots: usize, waypoints: usize, limit_mb: u64 },
+    /// Cancelled, or out of time.
+    #[error("planning stopped: {0}")]
+    Stopped(#[from] Stop),
+}
+
+impl PlanError {
+    /// The message, naming options as `names` says (the binary names them as flags).
+    pub fn describe(&self, names: OptionNames) -> String {
+        let o = |key: &str| names.name(key);
+        match self {
+            PlanError::GridTooLarge { cells, nx, ny, limit, resolution } => format!(
+                "the grid would have {cells} nodes ({nx} x {ny} at {resolution} map units per cell), more than the limit of {limit}; use a coarser {} or raise {}",
+                o("grid_resolution"),
+                o("max_cells")
+            ),
+            PlanError::NoFreeCell { robot, which, point, resolution } => format!(
+                "robot {robot}: its {which} [{}, {}] has no free grid node nearby at {resolution} map units per cell; use a finer {}",
+                point[0],
+                point[1],
+                o("grid_resolution")
+            ),
+            PlanError::Option(e) => e.describe(names),
+            PlanError::Memory { needed_mb, population, robots, waypoints, limit_mb } => format!(
+                "COA would need about {needed_mb} MB ({population} members of {robots} robots x {waypoints} waypoints, and the sampled trajectories), more than {} {limit_mb} MB; lower {} or {}, or raise {}",
+                o("max_memory"),
+                o("population"),
+                o("waypoints"),
+                o("max_memory")
+            ),
+            other => other.to_string(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum PlannerKind {
-    /// The paper's Coati Optimization Algorithm ([`coa`]).
+    /// The paper's Coati Optimization Algorithm.
     Coa,
-    /// The paper's grid A* baseline ([`astar`]).
+    /// The paper's grid A* baseline.
     Astar,
-    /// Any-angle Theta* on the same grid ([`thetastar`]).
+    /// Any-angle Theta* on the same grid: the single-robot shortest-path baseline.
     Thetastar,
-    /// Robots one after another in space and time ([`prioritized`]).
+    /// Robots planned one after another in space and time, waiting for each other.
     Prioritized,
 }
 
@@ -95,6 +129,17 @@ impl PlannerKind {
     pub fn is_stochastic(self) -> bool {
         matches!(self, PlannerKind::Coa)
     }
+
+    /// The names of every planner, for messages: `coa, astar, thetastar, prioritized`.
+    pub fn names() -> String {
+        PlannerKind::ALL.map(PlannerKind::name).join(", ")
+    }
+}
+
+impl fmt::Display for PlannerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Everything a planner run depends on besides the scenario.
@@ -102,148 +147,89 @@ impl PlannerKind {
 pub struct PlanRequest {
     pub planner: PlannerKind,
     pub seed: u64,
-    pub objective: ObjectiveSettings,
-    pub coa: coa::CoaOptions,
-    /// COA: members of the initial population seeded from the `thetastar` paths.
-    pub warm_start: usize,
-    pub grid: grid::GridOptions,
-    pub prioritized: prioritized::PrioritizedOptions,
-    /// The memory a planner may plan to use, MB (checked before it allocates).
-    pub max_memory_mb: u64,
+    pub options: PlanOptions,
 }
 
 impl PlanRequest {
+    /// The planner with every option at its default.
     pub fn new(planner: PlannerKind, seed: u64) -> Self {
-        PlanRequest {
-            planner,
-            seed,
-            objective: ObjectiveSettings::sound(DEFAULT_SOUND_MARGIN),
-            coa: coa::CoaOptions::default(),
-            warm_start: 0,
-            grid: grid::GridOptions::default(),
-            prioritized: prioritized::PrioritizedOptions::default(),
-            max_memory_mb: 4096,
-        }
+        PlanRequest { planner, seed, options: PlanOptions::default() }
     }
 }
 
-/// Extra clearance the sound objective asks for beyond `d_safe` by default, map units:
-/// room for the controller's tracking error in physics.
-pub const DEFAULT_SOUND_MARGIN: f64 = 0.25;
-
-/// Runs the requested planner on `scenario`. The same scenario and request always give
-/// the same plan, bit for bit.
-pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
+/// Runs the requested planner on `scenario`, stopping when `control` says so. The same
+/// scenario and request always give the same plan, bit for bit.
+pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result<Plan, PlanError> {
+    let o = &req.options;
+    o.validate()?;
     let mut options = BTreeMap::new();
     let (robots, objective, convergence) = match req.planner {
         PlannerKind::Coa => {
-            let c = &req.coa;
-            if c.waypoints < 2 {
-                return Err(PlanError::Option {
-                    option: "--waypoints".into(),
-                    message: format!("must be at least 2 (start and goal), got {}", c.waypoints),
-                });
-            }
-            if c.population < 2 {
-                return Err(PlanError::Option {
-                    option: "--population".into(),
-                    message: format!("must be at least 2, got {}", c.population),
-                });
-            }
-            let needed_mb = coa_memory_mb(scenario, c, rayon::current_num_threads());
-            if needed_mb > req.max_memory_mb {
+            let needed_mb = coa_memory_mb(scenario, o, rayon::current_num_threads());
+            if needed_mb > o.max_memory {
                 return Err(PlanError::Memory {
                     needed_mb,
-                    population: c.population,
+                    population: o.population,
                     robots: scenario.robots.len(),
-                    waypoints: c.waypoints,
-                    limit_mb: req.max_memory_mb,
+                    waypoints: o.waypoints,
+                    limit_mb: o.max_memory,
                 });
             }
-            let evaluator = Evaluator::new(scenario, c.waypoints, req.objective);
-            let mut c = c.clone();
-            if req.warm_start > 0 {
-                if req.warm_start > c.population {
-                    return Err(PlanError::Option {
-                        option: "--warm-start".into(),
-                        message: format!("seeds {} members but the population has {}", req.warm_start, c.population),
-                    });
-                }
-                c.warm_paths = Some(thetastar::plan_all(scenario, &req.grid)?);
-                c.warm_members = req.warm_start;
-                options.insert("warm_start".into(), json!(req.warm_start));
+            let settings = o.objective_settings();
+            let evaluator = Evaluator::new(scenario, o.waypoints, settings);
+            let warm = if o.warm_start > 0 {
+                options.insert("warm_start".into(), json!(o.warm_start));
+                let paths = thetastar::plan_all(scenario, o, control)?;
+                Some(paths.into_iter().map(|p| p.waypoints).collect::<Vec<_>>())
+            } else {
+                None
+            };
+            let result = coa::run(scenario, &evaluator, o, warm.as_deref(), req.seed, control)?;
+            options.insert("objective".into(), json!(o.objective.name()));
+            options.insert("waypoints".into(), json!(o.waypoints));
+            options.insert("population".into(), json!(o.population));
+            options.insert("iterations".into(), json!(o.iterations));
+            options.insert("init".into(), json!(o.init));
+            options.insert("randomness".into(), json!(o.randomness()));
+            if o.init == options::Init::Line || o.warm_start > 0 {
+                options.insert("line_noise".into(), json!(o.line_noise));
             }
-            let c = &c;
-            let result = coa::run(scenario, &evaluator, c, req.seed);
-            options.insert("objective".into(), json!(req.objective.kind.name()));
-            options.insert("waypoints".into(), json!(c.waypoints));
-            options.insert("population".into(), json!(c.population));
-            options.insert("iterations".into(), json!(c.iterations));
-            options.insert(
-                "init".into(),
-                json!(match c.init {
-                    coa::Init::Uniform => "uniform",
-                    coa::Init::Line => "line",
-                }),
-            );
-            options.insert(
-                "randomness".into(),
-                json!(match c.randomness {
-                    coa::Randomness::PerDimension => "per-dimension",
-                    coa::Randomness::PerCoati => "per-coati",
-                }),
-            );
-            if c.init == coa::Init::Line || c.warm_members > 0 {
-                options.insert("line_noise".into(), json!(c.line_noise));
+            if o.objective == ObjectiveKind::Sound {
+                options.insert("margin".into(), json!(settings.margin));
             }
-            if req.objective.kind == ObjectiveKind::Sound {
-                options.insert("margin".into(), json!(req.objective.margin));
-            }
+            let n = o.waypoints;
             let robots = scenario
                 .robots
                 .iter()
                 .enumerate()
-                .map(|(i, r)| RobotPlan {
-                    id: r.id.clone(),
-                    waypoints: result.team[i * c.waypoints..(i + 1) * c.waypoints].to_vec(),
-                    times: None,
-                })
+                .map(|(i, r)| RobotPlan::new(&r.id, result.team[i * n..(i + 1) * n].to_vec(), None))
                 .collect();
             (robots, Some(result.objective), Some(result.convergence))
         }
         PlannerKind::Astar => {
-            options.insert("grid_resolution".into(), json!(req.grid.resolution));
-            let paths = astar::plan_all(scenario, &req.grid)?;
-            let robots = scenario
-                .robots
-                .iter()
-                .zip(paths)
-                .map(|(r, p)| RobotPlan { id: r.id.clone(), waypoints: p.points, times: Some(p.times) })
-                .collect();
-            (robots, None, None)
+            options.insert("grid_resolution".into(), json!(o.grid_resolution));
+            (astar::plan_all(scenario, o, control)?, None, None)
         }
         PlannerKind::Thetastar => {
-            options.insert("grid_resolution".into(), json!(req.grid.resolution));
-            let paths = thetastar::plan_all(scenario, &req.grid)?;
-            let robots = scenario
-                .robots
-                .iter()
-                .zip(paths)
-                .map(|(r, p)| RobotPlan { id: r.id.clone(), waypoints: p, times: None })
-                .collect();
-            (robots, None, None)
+            options.insert("grid_resolution".into(), json!(o.grid_resolution));
+            (thetastar::plan_all(scenario, o, control)?, None, None)
         }
         PlannerKind::Prioritized => {
-            let p = &req.prioritized;
+            let p = prioritized::PrioritizedOptions {
+                margin: o.prioritized_margin(),
+                max_wait: o.max_wait,
+                retries: o.retries,
+                ..prioritized::PrioritizedOptions::default()
+            };
             options.insert("margin".into(), json!(p.margin));
             options.insert("max_wait".into(), json!(p.max_wait));
             options.insert("retries".into(), json!(p.retries));
-            let paths = prioritized::plan_all(scenario, p)?;
+            let paths = prioritized::plan_all(scenario, &p)?;
             let robots = scenario
                 .robots
                 .iter()
                 .zip(paths)
-                .map(|(r, (pts, times))| RobotPlan { id: r.id.clone(), waypoints: pts, times: Some(times) })
+                .map(|(r, (pts, times))| RobotPlan::new(&r.id, pts, Some(times)))
                 .collect();
             (robots, None, None)
         }
@@ -261,8 +247,8 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
 /// What COA will allocate, MB, rounded up: three teams per member (current, candidate,
 /// ground iguana) and, per thread, the sound objective's samples of the longest trajectory
 /// the world allows (every segment a diagonal, at cruise speed, stopping at each waypoint).
-pub fn coa_memory_mb(scenario: &Scenario, c: &coa::CoaOptions, threads: usize) -> u64 {
-    let (m, n) = (scenario.robots.len() as f64, c.waypoints as f64);
+pub fn coa_memory_mb(scenario: &Scenario, o: &PlanOptions, threads: usize) -> u64 {
+    let (m, n) = (scenario.robots.len() as f64, o.waypoints as f64);
     let team = m * n * 16.0;
     let slowest =
         scenario.robots.iter().map(|r| r.params).fold(f64::INFINITY, |a, p| a.min(p.max_speed.min(p.max_accel)));
@@ -271,6 +257,6 @@ pub fn coa_memory_mb(scenario: &Scenario, c: &coa::CoaOptions, threads: usize) -
         (n - 1.0) * (scenario.world.size().norm() / cruise + 2.0 / timing::TimingModel::DEFAULT.accel_fraction);
     let samples = horizon / ObjectiveSettings::paper().sample_dt + 1.0;
     let scratch = m * samples * 16.0 * 1.1;
-    let bytes = c.population as f64 * 3.0 * team + threads as f64 * scratch;
+    let bytes = o.population as f64 * 3.0 * team + threads as f64 * scratch;
     (bytes / 1e6).ceil() as u64
 }

@@ -4,11 +4,13 @@
 //! says whether a plan fits its scenario, naming the robot and the waypoint when not.
 
 use crate::geom::{Vec2, polyline_length};
-use crate::scenario::{InputError, Problem, Scenario, repeated_ids};
+use crate::input::{InputError, JsonFormat, Problem, read_json, repeated_ids, write_json};
+use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
 pub const PLAN_FORMAT: &str = "coati-plan/1";
+const FORMAT: JsonFormat = JsonFormat { tag: PLAN_FORMAT, what: "plan" };
 
 /// How close (map units) a plan's first and last waypoints must be to the scenario's
 /// start and goal: tools that print coordinates rounded to a few decimals still fit.
@@ -34,6 +36,7 @@ pub struct Plan {
     pub convergence: Option<Vec<f64>>,
 }
 
+/// One robot's path, optionally timed: what every planner returns for each robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotPlan {
@@ -45,6 +48,10 @@ pub struct RobotPlan {
 }
 
 impl RobotPlan {
+    pub fn new(id: &str, waypoints: Vec<Vec2>, times: Option<Vec<f64>>) -> RobotPlan {
+        RobotPlan { id: id.to_string(), waypoints, times }
+    }
+
     pub fn length(&self) -> f64 {
         polyline_length(&self.waypoints)
     }
@@ -79,34 +86,12 @@ impl Plan {
 
     /// Reads a plan file's text. `source` names the file in messages.
     pub fn parse(text: &str, source: &str) -> Result<Plan, InputError> {
-        let one = |position: Option<(usize, usize)>, entry: &str, message: String| InputError {
-            source: source.to_string(),
-            problems: vec![Problem { position, entry: entry.to_string(), message }],
-        };
-        // Check the format first, so a foreign file gets that message and not a field's.
-        let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| one(Some((e.line(), e.column())), "", format!("malformed JSON: {}", json_error_text(&e))))?;
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(PLAN_FORMAT) => {}
-            Some(other) => {
-                return Err(one(None, "format", format!("is {other:?}; this tool reads {PLAN_FORMAT:?}")));
-            }
-            None => {
-                return Err(one(
-                    None,
-                    "format",
-                    format!("missing; a plan file starts with \"format\": \"{PLAN_FORMAT}\""),
-                ));
-            }
-        }
-        serde_json::from_str(text).map_err(|e| one(Some((e.line(), e.column())), "", json_error_text(&e)))
+        read_json(text, source, FORMAT)
     }
 
     /// Serialises the plan with two-space indentation; the same plan gives the same bytes.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        write_json(self)
     }
 
     pub fn robot(&self, id: &str) -> Option<&RobotPlan> {
@@ -209,7 +194,7 @@ impl Plan {
                 );
             }
         }
-        if problems.is_empty() { Ok(()) } else { Err(InputError { source: source.to_string(), problems }) }
+        InputError::check(source, problems)
     }
 
     /// Paths in the scenario's robot order (call after [`Plan::check`]).
@@ -236,16 +221,6 @@ pub fn run_id(scenario: &str, planner: Option<&str>, seed: Option<u64>) -> Strin
     match seed {
         Some(s) => format!("{scenario}-{planner}-s{s}"),
         None => format!("{scenario}-{planner}"),
-    }
-}
-
-/// A serde_json error's message without the " at line L column C" it appends (the
-/// position is reported separately).
-pub fn json_error_text(e: &serde_json::Error) -> String {
-    let s = e.to_string();
-    match s.rfind(" at line ") {
-        Some(i) => s[..i].to_string(),
-        None => s,
     }
 }
 
@@ -326,7 +301,7 @@ mod tests {
         let e = Plan::parse("{\"format\": \"coati-report/1\"}", "p.json").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "p.json: 1 problem\n  p.json: format: is \"coati-report/1\"; this tool reads \"coati-plan/1\""
+            "p.json: 1 problem\n  p.json: format: is \"coati-report/1\"; expected \"coati-plan/1\" (a plan)"
         );
         let e = Plan::parse("{\"format\": \"coati-plan/1\",\n \"robots\": [}", "p.json").unwrap_err();
         assert!(e.to_string().starts_with("p.json: 1 problem\n  p.json:2:13: malformed JSON"), "{e}");

@@ -307,6 +307,13 @@ pub struct Bounds {
     pub robots: Vec<(f64, Option<f64>)>,
 }
 
+impl Bounds {
+    /// How far `total` lies above the shortest-paths bound, percent; `None` without one.
+    pub fn gap_percent(&self, total: f64) -> Option<f64> {
+        self.shortest.map(|sp| 100.0 * (total - sp) / sp)
+    }
+}
+
 /// Both lower bounds on the total distance of `scenario`.
 pub fn bounds(scenario: &Scenario) -> Bounds {
     let mut robots = Vec::with_capacity(scenario.robots.len());

@@ -9,121 +9,92 @@
 //! the timing model's cruise speed (these plans carry no `times`, so the timing model
 //! drives them) and along each segment every half step, not only at its end.
 //!
-//! The search keeps its own arrays rather than `pathfinding::astar` for the reason given in
-//! [`crate::astar`]: successors depend on the cost at which a node was reached.
+//! The search is the grid planners' shared best-first search.
 
 use crate::PlanError;
-use crate::astar::Open;
+use crate::control::Control;
 use crate::geom::Vec2;
-use crate::grid::{Grid, GridOptions, Grids, MOVES};
+use crate::grid::{Grid, Grids, MOVES};
+use crate::options::PlanOptions;
+use crate::plan::RobotPlan;
 use crate::scenario::Scenario;
+use crate::search::Search;
 use crate::tangent::Map;
 use crate::timing::TimingModel;
-use std::collections::BinaryHeap;
 
-/// Plans every robot of `scenario` independently, in scenario order.
-pub fn plan_all(scenario: &Scenario, opts: &GridOptions) -> Result<Vec<Vec<Vec2>>, PlanError> {
+/// Plans every robot of `scenario` independently, in scenario order (paths without
+/// `times`: the timing model drives them).
+pub fn plan_all(scenario: &Scenario, opts: &PlanOptions, control: &Control) -> Result<Vec<RobotPlan>, PlanError> {
+    opts.validate()?;
     let mut grids = Grids::new(scenario, opts);
     let mut out = Vec::with_capacity(scenario.robots.len());
     for i in 0..scenario.robots.len() {
-        out.push(plan_robot(scenario, i, grids.for_robot(i)?)?);
+        let points = plan_robot(scenario, i, grids.for_robot(i)?, control)?;
+        out.push(RobotPlan::new(&scenario.robots[i].id, points, None));
     }
     Ok(out)
 }
 
 /// Theta* for robot `i` on `grid`.
-pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid) -> Result<Vec<Vec2>, PlanError> {
+pub fn plan_robot(scenario: &Scenario, i: usize, grid: &Grid, control: &Control) -> Result<Vec<Vec2>, PlanError> {
     let robot = &scenario.robots[i];
     let map = Map::new(scenario, robot.params.radius, scenario.inflation(i), &[robot.start, robot.goal]);
     if map.segment_free(robot.start, robot.goal) && dynamic_free(scenario, i, robot.start, robot.goal, 0.0) {
         return Ok(vec![robot.start, robot.goal]);
     }
     let speed = TimingModel::DEFAULT.cruise_fraction * robot.params.max_speed;
-    let snap = |p: Vec2, which: &'static str| {
-        grid.nearest_free(p).ok_or_else(|| PlanError::NoFreeCell {
-            robot: robot.id.clone(),
-            which,
-            point: [p.x, p.y],
-            resolution: grid.resolution,
-        })
-    };
-    let s = snap(robot.start, "start")?;
-    let goal = snap(robot.goal, "goal")?;
+    let s = grid.snap(robot, robot.start, "start")?;
+    let goal = grid.snap(robot, robot.goal, "goal")?;
     let goal_p = robot.goal;
 
-    // Node `n` (the grid's cells) plus one extra node for the exact start.
-    let n = grid.cells();
-    let start_node = n;
+    // The grid's nodes, plus one extra node for the exact start.
+    let start_node = grid.cells();
     let pos = |c: usize| if c == start_node { robot.start } else { grid.point(c) };
-    let mut g = vec![f64::INFINITY; n + 1];
-    let mut parent = vec![u32::MAX; n + 1];
-    let mut closed = vec![false; n + 1];
-    let mut heap = BinaryHeap::new();
-    let mut seq = 0u64;
-    g[start_node] = 0.0;
-    g[s] = robot.start.dist(grid.point(s));
-    parent[s] = start_node as u32;
-    let h0 = grid.point(s).dist(goal_p);
-    heap.push(Open { f: g[s] + h0, h: h0, seq, cell: s });
-    while let Some(Open { cell, .. }) = heap.pop() {
-        if closed[cell] {
-            continue;
-        }
-        closed[cell] = true;
+    let mut search = Search::new(start_node + 1);
+    search.g[start_node] = 0.0;
+    search.relax(s, robot.start.dist(grid.point(s)), grid.point(s).dist(goal_p), Some(start_node));
+    while let Some(cell) = search.pop(control)? {
         if cell == goal {
             break;
         }
-        let p = parent[cell] as usize;
+        let p = search.parent[cell] as usize;
         for &(di, dj, _) in &MOVES {
             let Some(nb) = grid.neighbour(cell, di, dj) else { continue };
-            if closed[nb] || grid.is_blocked(nb) {
+            if search.is_closed(nb) || grid.is_blocked(nb) {
                 continue;
             }
             let q = grid.point(nb);
             // Path 2 of Theta*: straight from the parent when it keeps the clearance.
+            let g = &search.g;
             let mut best: Option<(f64, usize)> = None;
-            if map.segment_free(pos(p), q) {
-                let gn = g[p] + pos(p).dist(q);
-                if dynamic_free(scenario, i, pos(p), q, g[p] / speed) {
-                    best = Some((gn, p));
-                }
+            if map.segment_free(pos(p), q) && dynamic_free(scenario, i, pos(p), q, g[p] / speed) {
+                best = Some((g[p] + pos(p).dist(q), p));
             }
-            if best.is_none() && map.segment_free(pos(cell), q) {
-                let gn = g[cell] + pos(cell).dist(q);
-                if dynamic_free(scenario, i, pos(cell), q, g[cell] / speed) {
-                    best = Some((gn, cell));
-                }
+            if best.is_none()
+                && map.segment_free(pos(cell), q)
+                && dynamic_free(scenario, i, pos(cell), q, g[cell] / speed)
+            {
+                best = Some((g[cell] + pos(cell).dist(q), cell));
             }
-            let Some((gn, from)) = best else { continue };
-            if gn < g[nb] {
-                g[nb] = gn;
-                parent[nb] = from as u32;
-                seq += 1;
-                let h = q.dist(goal_p);
-                heap.push(Open { f: gn + h, h, seq, cell: nb });
+            if let Some((gn, from)) = best {
+                search.relax(nb, gn, q.dist(goal_p), Some(from));
             }
         }
     }
-    if !closed[goal] {
+    if !search.is_closed(goal) {
         return Err(PlanError::Unreachable {
             robot: robot.id.clone(),
             planner: "thetastar",
             detail: "every reachable grid node was expanded without reaching the goal".into(),
         });
     }
-    let mut nodes = vec![goal];
-    while let Some(&c) = nodes.last() {
-        if c == start_node {
-            break;
-        }
-        nodes.push(parent[c] as usize);
-    }
-    nodes.reverse();
+    let nodes = search.route(goal);
     let mut points: Vec<Vec2> = nodes.iter().map(|&c| pos(c)).collect();
     // The exact goal: straight from the last turn when possible, else via the goal's node.
     if nodes.len() >= 2 {
         let before = nodes[nodes.len() - 2];
-        if map.segment_free(pos(before), goal_p) && dynamic_free(scenario, i, pos(before), goal_p, g[before] / speed) {
+        let t = search.g[before] / speed;
+        if map.segment_free(pos(before), goal_p) && dynamic_free(scenario, i, pos(before), goal_p, t) {
             points.pop();
         }
     }
@@ -158,8 +129,8 @@ mod tests {
     #[test]
     fn free_space_is_the_straight_line() {
         let sc = with_world(40.0, 20.0, "[[robots]]\nid = \"R1\"\nstart = [2.0, 3.0]\ngoal = [37.5, 17.25]\n");
-        let paths = plan_all(&sc, &GridOptions::default()).unwrap();
-        assert_eq!(paths[0], vec![Vec2::new(2.0, 3.0), Vec2::new(37.5, 17.25)]);
+        let paths = plan_all(&sc, &PlanOptions::default(), &Control::NONE).unwrap();
+        assert_eq!(paths[0].waypoints, vec![Vec2::new(2.0, 3.0), Vec2::new(37.5, 17.25)]);
     }
 
     #[test]
@@ -169,7 +140,7 @@ mod tests {
             20.0,
             "[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [38.0, 10.0]\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [20.0, 10.0]\nradius = 3.0\n",
         );
-        let path = &plan_all(&sc, &GridOptions::default()).unwrap()[0];
+        let path = &plan_all(&sc, &PlanOptions::default(), &Control::NONE).unwrap()[0].waypoints;
         let len: f64 = path.windows(2).map(|w| w[0].dist(w[1])).sum();
         // The exact shortest path: two tangents and an arc around the inflated circle (r 5).
         let exact = 2.0 * (18.0f64 * 18.0 - 25.0).sqrt() + 5.0 * (std::f64::consts::PI - 2.0 * (5.0f64 / 18.0).acos());
@@ -186,7 +157,7 @@ mod tests {
         // cruise speed (0.8) would (t ≈ 22.5): the path bends around where it will be.
         let rest = "[[robots]]\nid = \"R1\"\nstart = [2.0, 10.0]\ngoal = [38.0, 10.0]\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [20.0, 19.0]\ngoal = [20.0, 1.0]\nradius = 1.5\nspeed = 0.4\n";
         let sc = with_world(40.0, 20.0, rest);
-        let path = &plan_all(&sc, &GridOptions::default()).unwrap()[0];
+        let path = &plan_all(&sc, &PlanOptions::default(), &Control::NONE).unwrap()[0].waypoints;
         assert!(path.len() > 2, "{path:?}");
         let mut t = 0.0;
         for w in path.windows(2) {

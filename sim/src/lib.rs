@@ -32,6 +32,8 @@ mod proptests;
 mod robustness;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod testutil;
 
 pub use controller::{Controller, Target};
 pub use event::Event;
@@ -41,25 +43,39 @@ pub use trace::{
     RobotSummary, StepRecord, Summary, Trace, TraceCollector,
 };
 
-use coati_planner::{InputError, Plan, Scenario, Trajectory};
+use coati_planner::{InputError, OptionError, OptionNames, Plan, Scenario, Trajectory};
 use run::Run;
+use serde::{Deserialize, Serialize};
 
-/// How a plan is executed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How a plan is executed: the simulator's options, defined once (as
+/// [`coati_planner::PlanOptions`] is for the planners). The first three are options of the
+/// command line and of suite files; the others are fixed settings of the simulator.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[serde(default, deny_unknown_fields)]
 pub struct SimOptions {
-    /// Physics steps per step (per unit of time).
+    /// Physics steps per step.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SimOptions::default().substeps))]
     pub substeps: u32,
-    /// Last step to simulate; `None` for [`default_max_steps`].
+    /// Last step to simulate (default: three times the longest nominal arrival).
+    #[cfg_attr(feature = "cli", arg(long))]
     pub max_steps: Option<u64>,
     /// A robot has arrived when its centre is this close to its goal (map units).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SimOptions::default().arrival_tolerance))]
     pub arrival_tolerance: f64,
     /// The controller's position gain, 1/step (see [`Controller::gain`]).
+    #[serde(skip)]
+    #[cfg_attr(feature = "cli", arg(skip = SimOptions::default().gain))]
     pub gain: f64,
     /// Robot mass per unit of disk area; it only matters when bodies of different sizes
     /// push each other.
+    #[serde(skip)]
+    #[cfg_attr(feature = "cli", arg(skip = SimOptions::default().density))]
     pub density: f64,
     /// A robot is at rest below this speed (map units per step). The run finishes once
     /// every robot has arrived and is at rest; 0.01 is a hundredth of a map unit per step.
+    #[serde(skip)]
+    #[cfg_attr(feature = "cli", arg(skip = SimOptions::default().rest_speed))]
     pub rest_speed: f64,
 }
 
@@ -97,8 +113,8 @@ pub(crate) fn dynamic_end(scenario: &Scenario) -> f64 {
 pub enum SimError {
     #[error("the plan does not fit the scenario: {0}")]
     Plan(#[from] InputError),
-    #[error("simulation option {option}: {message}")]
-    Option { option: &'static str, message: String },
+    #[error(transparent)]
+    Option(#[from] OptionError),
     #[error("scenario: {0}")]
     Scenario(String),
     /// An observer could not do its work (a recording that cannot be written).
@@ -106,23 +122,33 @@ pub enum SimError {
     Observer(ObserverError),
 }
 
+impl SimError {
+    /// The message, naming options as `names` says (the binary names them as flags).
+    pub fn describe(&self, names: OptionNames) -> String {
+        match self {
+            SimError::Option(e) => e.describe(names),
+            other => other.to_string(),
+        }
+    }
+}
+
 impl SimOptions {
-    pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |option: &'static str, message: String| Err(SimError::Option { option, message });
+    /// Checks every option under its key.
+    pub fn validate(&self) -> Result<(), OptionError> {
         if self.substeps == 0 {
-            return bad("substeps", "must be at least 1 (physics steps per step), got 0".into());
+            return Err(OptionError::new("substeps", "must be at least 1 (physics steps per step), got 0"));
         }
         if self.max_steps == Some(0) {
-            return bad("max_steps", "must be at least 1, got 0; leave it unset for the default".into());
+            return Err(OptionError::new("max_steps", "must be at least 1, got 0; leave it unset for the default"));
         }
-        for (option, x) in [
+        for (key, x) in [
             ("arrival_tolerance", self.arrival_tolerance),
             ("gain", self.gain),
             ("density", self.density),
             ("rest_speed", self.rest_speed),
         ] {
             if !(x.is_finite() && x > 0.0) {
-                return bad(option, format!("must be a positive finite number, got {x}"));
+                return Err(OptionError::new(key, format!("must be a positive finite number, got {x}")));
             }
         }
         Ok(())

@@ -4,7 +4,8 @@
 //! geometry, so each property is tried on a few cases only.
 
 use super::*;
-use coati_planner::{Aabb, DynamicObstacle, PLAN_FORMAT, Robot, RobotParams, RobotPlan, Vec2};
+use crate::testutil::straight;
+use coati_planner::{Aabb, DynamicObstacle, Robot, RobotParams, Vec2};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -35,24 +36,6 @@ fn scenario(robots: Vec<Robot>, dynamic_obstacles: Vec<DynamicObstacle>) -> Scen
         robots,
         static_obstacles: Vec::new(),
         dynamic_obstacles,
-    }
-}
-
-/// Every robot straight from its start to its goal, untimed.
-fn straight(sc: &Scenario) -> Plan {
-    Plan {
-        format: PLAN_FORMAT.into(),
-        scenario: sc.name.clone(),
-        planner: None,
-        seed: None,
-        options: Default::default(),
-        robots: sc
-            .robots
-            .iter()
-            .map(|r| RobotPlan { id: r.id.clone(), waypoints: vec![r.start, r.goal], times: None })
-            .collect(),
-        objective: None,
-        convergence: None,
     }
 }
 

@@ -3,35 +3,21 @@
 //! through, and clearances must not invent contacts.
 
 use super::*;
-use coati_planner::{RobotPlan, Vec2};
+use crate::testutil::{self, path, plan, run_with};
+use coati_planner::Vec2;
 
-fn scenario(text: &str) -> Scenario {
-    let full = format!(
-        "name = \"t\"\n[world]\nmin = [0.0, 0.0]\nmax = [100.0, 40.0]\n[robot]\nradius = 1.0\nmax_speed = 1.0\nmax_accel = 0.5\n[safety]\nd_safe = 0.5\n{text}"
-    );
-    match Scenario::parse(&full, "test") {
-        Ok(p) => p.scenario,
-        Err(e) => panic!("{e}"),
-    }
+/// A 100 × 40 world of robots of radius 1 and `d_safe` 0.5, then `body`.
+fn scenario(body: &str) -> Scenario {
+    testutil::scenario([100.0, 40.0], 1.0, 0.5, body)
 }
 
-fn plan(sc: &Scenario, robots: Vec<(&str, Vec<[f64; 2]>, Option<Vec<f64>>)>) -> Plan {
-    let robots = robots
-        .into_iter()
-        .map(|(id, pts, times)| RobotPlan {
-            id: id.into(),
-            waypoints: pts.into_iter().map(Vec2::from).collect(),
-            times,
-        })
-        .collect();
-    Plan::new(&sc.name, robots)
+/// A plan of `(id, points, times)` entries.
+fn timed_plan(sc: &Scenario, robots: Vec<(&str, Vec<[f64; 2]>, Option<Vec<f64>>)>) -> Plan {
+    plan(sc, robots.into_iter().map(|(id, pts, times)| path(id, &pts, times)).collect())
 }
 
 fn run(sc: &Scenario, p: &Plan, opts: &SimOptions) -> Summary {
-    match simulate(sc, p, opts, &mut []) {
-        Ok(s) => s,
-        Err(e) => panic!("{e}"),
-    }
+    run_with(sc, p, opts).0
 }
 
 /// A robot parked at (50, 20) (start = goal) and a dynamic obstacle of `radius` crossing
@@ -40,7 +26,7 @@ fn crossing(speed: f64, radius: f64, robot_radius: f64) -> Summary {
     let sc = scenario(&format!(
         "[[robots]]\nid = \"R1\"\nstart = [50.0, 20.0]\ngoal = [50.0, 20.0]\nradius = {robot_radius:?}\n[[dynamic_obstacles]]\nid = \"D1\"\nstart = [10.0, 20.0]\ngoal = [95.0, 20.0]\nradius = {radius:?}\nspeed = {speed:?}\n"
     ));
-    let p = plan(&sc, vec![("R1", vec![[50.0, 20.0], [50.0, 20.0]], None)]);
+    let p = timed_plan(&sc, vec![("R1", vec![[50.0, 20.0], [50.0, 20.0]], None)]);
     // Long enough for the slowest crossing to reach the robot.
     let steps = (60.0 / speed).ceil() as u64 + 10;
     run(&sc, &p, &SimOptions { max_steps: Some(steps), ..SimOptions::default() })
@@ -84,8 +70,10 @@ fn robots_that_start_touching_are_a_contact_at_once() {
         "[[robots]]\nid = \"R1\"\nstart = [20.0, 20.0]\ngoal = [20.0, 30.0]\n[[robots]]\nid = \"R2\"\nstart = [24.0, 20.0]\ngoal = [24.0, 30.0]\n",
     );
     sc.robots[1].start = Vec2::new(21.9, 20.0);
-    let p =
-        plan(&sc, vec![("R1", vec![[20.0, 20.0], [20.0, 30.0]], None), ("R2", vec![[21.9, 20.0], [24.0, 30.0]], None)]);
+    let p = timed_plan(
+        &sc,
+        vec![("R1", vec![[20.0, 20.0], [20.0, 30.0]], None), ("R2", vec![[21.9, 20.0], [24.0, 30.0]], None)],
+    );
     let s = run(&sc, &p, &SimOptions::default());
     let first = s.contacts(Kind::Robot).next().unwrap_or_else(|| panic!("no contact: {:?}", s.events));
     assert!(first.start_step <= 1, "{first:?}");
@@ -104,7 +92,7 @@ fn near_misses_are_measured_and_not_contacts() {
         sc.robots[1].start = Vec2::new(50.0, y);
         sc.robots[1].goal = Vec2::new(50.0, y);
         // R1 passes slowly (timed) so the parked robot is not pushed before the closest point.
-        let p = plan(
+        let p = timed_plan(
             &sc,
             vec![
                 ("R1", vec![[10.0, 20.0], [90.0, 20.0]], Some(vec![0.0, 200.0])),

@@ -2,62 +2,13 @@
 //! or from the planner's own trajectory and geometry functions.
 
 use super::*;
+use crate::testutil::{self, path, plan, robot, run, run_with, straight};
 use coati_planner::timing::TimingModel;
-use coati_planner::{Aabb, RobotPlan, Shape, Vec2};
+use coati_planner::{Aabb, Shape, Vec2};
 
-const HEADER: &str = r#"
-name = "t"
-[world]
-min = [0.0, 0.0]
-max = [60.0, 60.0]
-[robot]
-radius = 0.5
-max_speed = 1.0
-max_accel = 0.5
-[safety]
-d_safe = 0.2
-"#;
-
+/// A 60 × 60 world of robots of radius 0.5 and `d_safe` 0.2, then `body`.
 fn scenario(body: &str) -> Scenario {
-    let text = format!("{HEADER}{body}");
-    match Scenario::parse(&text, "test") {
-        Ok(p) => p.scenario,
-        Err(e) => panic!("{e}"),
-    }
-}
-
-fn robot(id: &str, start: [f64; 2], goal: [f64; 2]) -> String {
-    format!(
-        "[[robots]]\nid = \"{id}\"\nstart = [{:?}, {:?}]\ngoal = [{:?}, {:?}]\n",
-        start[0], start[1], goal[0], goal[1]
-    )
-}
-
-fn plan(sc: &Scenario, robots: Vec<RobotPlan>) -> Plan {
-    Plan::new(&sc.name, robots)
-}
-
-fn path(id: &str, points: &[[f64; 2]], times: Option<Vec<f64>>) -> RobotPlan {
-    RobotPlan { id: id.into(), waypoints: points.iter().map(|&p| Vec2::from(p)).collect(), times }
-}
-
-/// Every robot straight from its start to its goal, untimed.
-fn straight(sc: &Scenario) -> Plan {
-    let robots = sc.robots.iter().map(|r| path(&r.id, &[r.start.into(), r.goal.into()], None)).collect();
-    plan(sc, robots)
-}
-
-fn run_with(sc: &Scenario, p: &Plan, opts: &SimOptions) -> (Summary, Trace) {
-    let mut collector = TraceCollector::new();
-    let summary = match simulate(sc, p, opts, &mut [&mut collector]) {
-        Ok(s) => s,
-        Err(e) => panic!("{e}"),
-    };
-    (summary, collector.into_trace())
-}
-
-fn run(sc: &Scenario, p: &Plan) -> (Summary, Trace) {
-    run_with(sc, p, &SimOptions::default())
+    testutil::scenario([60.0, 60.0], 0.5, 0.2, body)
 }
 
 /// First time (sampled every 0.01 steps) at which `f` holds.
@@ -146,7 +97,11 @@ fn head_on_robots_collide_once_and_offset_ones_keep_their_margin() {
         assert!(r.min_clearance[Kind::Robot] >= sc.d_safe, "{:?}", r.min_clearance);
         // Measured once per step: closing at 1.6 per step, the samples straddle the
         // closest approach by up to 0.4 on each side, sqrt(1.5² + 0.4²) - 1 = 0.552.
-        assert!(r.min_clearance[Kind::Robot] >= 0.5 - 1e-3 && r.min_clearance[Kind::Robot] < 0.56, "{:?}", r.min_clearance);
+        assert!(
+            r.min_clearance[Kind::Robot] >= 0.5 - 1e-3 && r.min_clearance[Kind::Robot] < 0.56,
+            "{:?}",
+            r.min_clearance
+        );
     }
     assert!(s.finished);
 }
@@ -223,9 +178,19 @@ fn straight_paths_arrive_on_time_and_clearance_matches_the_geometry() {
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = circle.sdf(st.position) - 0.5;
-        assert!((st.clearance[Kind::Static] - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance[Kind::Static]);
+        assert!(
+            (st.clearance[Kind::Static] - exact).abs() < 1e-3,
+            "step {}: {} vs {exact}",
+            rec.step,
+            st.clearance[Kind::Static]
+        );
         let wall = world.inner_margin(st.position) - 0.5;
-        assert!((st.clearance[Kind::Wall] - wall).abs() < 1e-3, "step {}: {} vs {wall}", rec.step, st.clearance[Kind::Wall]);
+        assert!(
+            (st.clearance[Kind::Wall] - wall).abs() < 1e-3,
+            "step {}: {} vs {wall}",
+            rec.step,
+            st.clearance[Kind::Wall]
+        );
         assert_eq!(st.clearance[Kind::Robot], f64::INFINITY);
         assert_eq!(st.clearance[Kind::Dynamic], f64::INFINITY);
     }
@@ -280,7 +245,12 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     for rec in &trace.steps {
         let st = &rec.robots[0];
         let exact = rect.sdf(st.position) - 0.5;
-        assert!((st.clearance[Kind::Static] - exact).abs() < 1e-3, "step {}: {} vs {exact}", rec.step, st.clearance[Kind::Static]);
+        assert!(
+            (st.clearance[Kind::Static] - exact).abs() < 1e-3,
+            "step {}: {} vs {exact}",
+            rec.step,
+            st.clearance[Kind::Static]
+        );
     }
 
     // 0.3 from the corner: the robot (radius 0.5) clips the corner itself.
@@ -406,14 +376,20 @@ fn a_timed_plan_too_fast_for_the_robot_is_executed_and_flagged() {
 fn bad_options_and_plans_are_errors_that_name_the_problem() {
     let sc = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     let p = straight(&sc);
-    let opts = SimOptions { substeps: 0, ..SimOptions::default() };
-    let e = simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("substeps"), "{e}");
-    let opts = SimOptions { arrival_tolerance: f64::NAN, ..SimOptions::default() };
-    let e = simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("arrival_tolerance"), "{e}");
-    let opts = SimOptions { max_steps: Some(0), ..SimOptions::default() };
-    assert!(matches!(simulate(&sc, &p, &opts, &mut []), Err(SimError::Option { option: "max_steps", .. })));
+    let error = |opts: SimOptions| simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
+    assert_eq!(
+        error(SimOptions { substeps: 0, ..SimOptions::default() }),
+        "substeps: must be at least 1 (physics steps per step), got 0"
+    );
+    assert_eq!(
+        error(SimOptions { arrival_tolerance: f64::NAN, ..SimOptions::default() }),
+        "arrival_tolerance: must be a positive finite number, got NaN"
+    );
+    let e = simulate(&sc, &p, &SimOptions { max_steps: Some(0), ..SimOptions::default() }, &mut []).unwrap_err();
+    assert_eq!(
+        e.describe(OptionNames::Flags),
+        "--max-steps: must be at least 1, got 0; leave it unset for the default"
+    );
     let wrong = plan(&sc, vec![path("R1", &[[15.0, 30.0], [40.0, 30.0]], None)]);
     let e = simulate(&sc, &wrong, &SimOptions::default(), &mut []);
     assert!(matches!(&e, Err(SimError::Plan(_))), "{e:?}");

@@ -6,7 +6,7 @@
 //! `NAME:key=value,key=value` with the options of `coati run` (`coa:warm-start=5`), so
 //! variants of one planner can stand side by side.
 
-use super::options_from_pairs;
+use super::flag_error;
 use super::sim::execute;
 use crate::cli::{CompareArgs, CompareFormat};
 use crate::files;
@@ -14,12 +14,12 @@ use crate::plot;
 use crate::progress::Progress;
 use crate::table::fixed;
 use anyhow::{Result, anyhow, bail};
-use coati_planner::tangent::{Bounds, bounds};
-use coati_planner::{Plan, PlanRequest, PlannerKind, Scenario};
-use coati_sim::SimOptions;
-use coati_validate::Report;
+use coati_planner::tangent::bounds;
+use coati_planner::{Control, PlanRequest, PlannerKind, Scenario};
+use coati_sim::{Kind, SimOptions};
+use coati_validate::stats::{Row, RunOutcome, summarise};
+use coati_validate::suite::RunOptions;
 use rayon::prelude::*;
-use serde::Serialize;
 use std::time::Instant;
 
 /// A planner with its options, as named on the command line.
@@ -33,10 +33,9 @@ impl Spec {
     pub fn parse(s: &str) -> Result<Spec> {
         let (name, rest) = s.split_once(':').unwrap_or((s, ""));
         let kind = PlannerKind::from_name(name).ok_or_else(|| {
-            let known: Vec<&str> = PlannerKind::ALL.iter().map(|p| p.name()).collect();
             anyhow!(
                 "--planner {s:?}: unknown planner {name:?}; use one of {} (optionally NAME:key=value,...)",
-                known.join(", ")
+                PlannerKind::names()
             )
         })?;
         let mut pairs = Vec::new();
@@ -48,40 +47,9 @@ impl Spec {
     }
 
     fn request(&self, seed: u64) -> Result<(PlanRequest, SimOptions)> {
-        options_from_pairs(self.kind, seed, &self.pairs).map_err(|e| anyhow!("--planner {:?}: {e}", self.label))
+        let o = RunOptions::from_pairs(&self.pairs).map_err(|e| anyhow!("--planner {:?}: {e}", self.label))?;
+        Ok((PlanRequest { planner: self.kind, seed, options: o.plan }, o.sim))
     }
-}
-
-/// One executed run.
-pub struct RunOutcome {
-    pub seed: u64,
-    pub plan: Plan,
-    pub report: Report,
-}
-
-/// The summary of one scenario and planner over its runs.
-#[derive(Clone, Debug, Serialize)]
-pub struct Row {
-    pub scenario: String,
-    pub planner: String,
-    pub runs: usize,
-    pub seeds: Vec<u64>,
-    pub distance_mean: f64,
-    pub distance_std: f64,
-    pub distance_best: f64,
-    pub distance_worst: f64,
-    /// Mean gap to the shortest-paths bound, percent; `None` when the bound does not exist.
-    pub gap_percent: Option<f64>,
-    /// Mean over the runs where every robot arrived.
-    pub makespan_mean: Option<f64>,
-    pub arrival_steps_mean: f64,
-    /// Contact episodes per run, by kind.
-    pub contacts_mean: [f64; 4],
-    /// Share of runs with no contact, margins kept and every robot arrived.
-    pub clean_share: f64,
-    /// Smallest clearance to anything (robots, static, dynamic) over all runs.
-    pub min_clearance: Option<f64>,
-    pub plan_ms_mean: f64,
 }
 
 pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
@@ -131,7 +99,7 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
     for (si, sc) in scenarios.iter().enumerate() {
         let b = bounds(sc);
         for (pi, spec) in specs.iter().enumerate() {
-            rows.push(summarise(sc, &b, &spec.label, &results[si][pi]));
+            rows.push(summarise(&sc.name, &b, &spec.label, &results[si][pi]));
         }
         if let Some(dir) = &args.plot {
             files::ensure_dir(dir)?;
@@ -157,50 +125,11 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
 
 fn one_run(sc: &Scenario, req: &PlanRequest, sim: &SimOptions, seed: u64) -> Result<RunOutcome> {
     let started = Instant::now();
-    let plan = coati_planner::plan(sc, req)?;
+    let plan = coati_planner::plan(sc, req, &Control::NONE).map_err(flag_error)?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json();
     let (_, report) = execute(sc, &plan, json.as_bytes(), sim, &mut [], plan_ms)?;
     Ok(RunOutcome { seed, plan, report })
-}
-
-fn mean(xs: impl Iterator<Item = f64>) -> f64 {
-    let v: Vec<f64> = xs.collect();
-    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
-}
-
-fn summarise(sc: &Scenario, b: &Bounds, label: &str, runs: &[RunOutcome]) -> Row {
-    let d: Vec<f64> = runs.iter().map(|r| r.report.totals.planned_length).collect();
-    let m = mean(d.iter().copied());
-    let var = if d.len() > 1 { d.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (d.len() - 1) as f64 } else { 0.0 };
-    let arrived: Vec<f64> = runs.iter().filter_map(|r| r.report.makespan).map(|x| x as f64).collect();
-    let mut contacts = [0.0; 4];
-    for r in runs {
-        for (k, n) in r.report.contacts.iter() {
-            contacts[k.index()] += *n as f64 / runs.len() as f64;
-        }
-    }
-    let min_clearance = runs
-        .iter()
-        .flat_map(|r| r.report.min_clearance.iter().filter_map(|(_, v)| *v))
-        .fold(None, |acc: Option<f64>, v| Some(acc.map_or(v, |a| a.min(v))));
-    Row {
-        scenario: sc.name.clone(),
-        planner: label.to_string(),
-        runs: runs.len(),
-        seeds: runs.iter().map(|r| r.seed).collect(),
-        distance_mean: m,
-        distance_std: var.sqrt(),
-        distance_best: d.iter().copied().fold(f64::INFINITY, f64::min),
-        distance_worst: d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        gap_percent: b.shortest.map(|sp| 100.0 * (m - sp) / sp),
-        makespan_mean: (arrived.len() == runs.len()).then(|| mean(arrived.iter().copied())),
-        arrival_steps_mean: mean(runs.iter().map(|r| r.report.totals.arrival_steps as f64)),
-        contacts_mean: contacts,
-        clean_share: runs.iter().filter(|r| r.report.verdict.clean()).count() as f64 / runs.len() as f64,
-        min_clearance,
-        plan_ms_mean: mean(runs.iter().map(|r| r.report.timing_ms.plan)),
-    }
 }
 
 /// `1-30` for a run of consecutive seeds, the list otherwise.
@@ -245,7 +174,7 @@ fn cells(r: &Row) -> Vec<String> {
         r.gap_percent.map(|g| fixed(g, 2)).unwrap_or_else(|| "-".into()),
         r.makespan_mean.map(|m| fixed(m, 1)).unwrap_or_else(|| "not all arrived".into()),
         fixed(r.arrival_steps_mean, 1),
-        format!("{}/{}/{}/{}", fixed(c[0], 1), fixed(c[1], 1), fixed(c[2], 1), fixed(c[3], 1)),
+        Kind::ALL.map(|k| fixed(c[k], 1)).join("/"),
         format!("{}%", fixed(100.0 * r.clean_share, 0)),
         r.min_clearance.map(|m| fixed(m, 3)).unwrap_or_else(|| "-".into()),
         fixed(r.plan_ms_mean, 1),
@@ -296,8 +225,9 @@ fn markdown(rows: &[Row]) -> String {
 }
 
 fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "scenario,planner,runs,seeds,distance_mean,distance_std,distance_best,distance_worst,gap_percent,makespan_mean,arrival_steps_mean,contacts_robot_robot,contacts_robot_static,contacts_robot_dynamic,contacts_robot_wall,clean_share,min_clearance,plan_ms_mean\n",
+    let contacts = Kind::ALL.map(|k| format!("contacts_{}", k.name())).join(",");
+    let mut out = format!(
+        "scenario,planner,runs,seeds,distance_mean,distance_std,distance_best,distance_worst,gap_percent,makespan_mean,arrival_steps_mean,{contacts},clean_share,min_clearance,plan_ms_mean\n",
     );
     let opt = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
     for r in rows {
@@ -315,10 +245,10 @@ fn csv(rows: &[Row]) -> String {
             opt(r.gap_percent),
             opt(r.makespan_mean),
             r.arrival_steps_mean,
-            c[0],
-            c[1],
-            c[2],
-            c[3],
+            c[Kind::Robot],
+            c[Kind::Static],
+            c[Kind::Dynamic],
+            c[Kind::Wall],
             r.clean_share,
             opt(r.min_clearance),
             r.plan_ms_mean

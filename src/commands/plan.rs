@@ -1,20 +1,21 @@
 //! `coati plan`: one planner, the paper's per-robot table, the plan file.
 
-use super::{Outcome, output_path, planner_kind, request};
+use super::{Outcome, flag_error, output_path, request};
 use crate::cli::PlanArgs;
 use crate::files;
 use crate::table::{PaperTable, fixed};
 use anyhow::Result;
-use coati_planner::{Plan, Scenario};
+use coati_planner::plan::nominal_steps;
+use coati_planner::{Control, Plan, Scenario};
 use std::path::Path;
 use std::time::Instant;
 
 pub fn run(args: &PlanArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
-    let kind = planner_kind(args.planner);
-    let req = request(kind, &args.opts)?;
+    let kind = args.planner;
+    let req = request(kind, &args.opts);
     let started = Instant::now();
-    let plan = coati_planner::plan(&scenario, &req)?;
+    let plan = coati_planner::plan(&scenario, &req, &Control::NONE).map_err(flag_error)?;
     let elapsed = started.elapsed();
     let out = match &args.output {
         Some(p) => p.clone(),
@@ -39,14 +40,14 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
     }
     let b = coati_planner::tangent::bounds(&scenario);
     let total = plan.total_length();
-    match b.shortest {
-        Some(sp) => println!(
+    match (b.shortest, b.gap_percent(total)) {
+        (Some(sp), Some(gap)) => println!(
             "lower bounds: straight lines {}, shortest paths {}; this plan is {}% above the shortest paths",
             fixed(b.straight, 4),
             fixed(sp, 4),
-            fixed(100.0 * (total - sp) / sp, 2)
+            fixed(gap, 2)
         ),
-        None => println!(
+        _ => println!(
             "lower bounds: straight lines {}; some robot has no path among the static obstacles",
             fixed(b.straight, 4)
         ),
@@ -68,7 +69,7 @@ pub fn plan_table(scenario: &Scenario, plans: &[&Plan]) -> String {
         let (mut s_total, mut d_total) = (0u64, 0.0);
         for robot in &scenario.robots {
             let len = plan.robot(&robot.id).map(|r| r.length()).unwrap_or(0.0);
-            let s = (len / robot.params.max_speed - 1e-9).ceil().max(0.0) as u64;
+            let s = nominal_steps(len, robot.params.max_speed);
             s_total += s;
             d_total += len;
             s_cells.push(s.to_string());

@@ -6,16 +6,15 @@
 //! are only ever written by `--bless`, each atomically.
 
 use super::Outcome;
-use super::options_from_pairs;
 use super::sim::execute;
 use crate::cli::{MergeArgs, RegressArgs};
 use crate::files;
 use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow, bail};
-use coati_planner::{PlanRequest, Scenario};
+use coati_planner::{Control, PlanRequest, Scenario};
 use coati_sim::{Kind, SimOptions};
 use coati_validate::Report;
-use coati_validate::regress::{self, Results, RunResult, Status};
+use coati_validate::regress::{self, Results, RunResult, Status, Strictness};
 use coati_validate::report::digest;
 use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
@@ -33,21 +32,6 @@ struct Prepared {
     sim: SimOptions,
     baseline: Option<Report>,
     baseline_path: PathBuf,
-}
-
-fn entry_options(run: &SuiteRun) -> Result<(PlanRequest, SimOptions)> {
-    let pairs: Vec<(String, String)> = run
-        .options
-        .iter()
-        .map(|(k, v)| {
-            let v = match v {
-                toml::Value::String(s) => s.clone(),
-                other => other.to_string(),
-            };
-            (k.clone(), v)
-        })
-        .collect();
-    options_from_pairs(run.planner, run.seed, &pairs)
 }
 
 pub fn run(args: &RegressArgs) -> Result<Outcome> {
@@ -73,7 +57,8 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
                 scenarios.len() - 1
             }
         };
-        let (request, sim) = entry_options(&run).with_context(context)?;
+        let request = PlanRequest { planner: run.planner, seed: run.seed, options: run.options.plan.clone() };
+        let sim = run.options.sim;
         let baseline_path = args.baseline.join(format!("{}.report.json", run.id));
         let baseline = if baseline_path.exists() {
             let text = files::read_text(&baseline_path)?;
@@ -97,6 +82,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = interrupted.clone();
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    eprintln!("regress: running {} runs on {} threads", prepared.len(), rayon::current_num_threads());
     let progress = Progress::new(prepared.len());
     let outcomes: Vec<Option<Result<RunResult>>> = prepared
         .par_iter()
@@ -172,13 +158,14 @@ fn zero_timing(mut r: RunResult) -> RunResult {
 
 fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<RunResult> {
     let started = Instant::now();
-    let plan = coati_planner::plan(scenario, &p.request).with_context(|| format!("run {}", p.run.id))?;
+    let plan =
+        coati_planner::plan(scenario, &p.request, &Control::NONE).map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json();
     files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
     let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms)?;
     let findings = match &p.baseline {
-        Some(b) => regress::compare(b, &report, args.tolerance),
+        Some(b) => regress::compare(b, &report, Strictness { tolerance: args.tolerance, exact: args.exact }),
         None => Vec::new(),
     };
     Ok(RunResult { index: p.run.index, id: p.run.id.clone(), status: regress::status(&findings), findings, report })
@@ -201,7 +188,7 @@ fn summary_text(results: &Results) -> String {
             if r.report.verdict.clean() { "clean" } else { "violation" }
         ));
         for f in &r.findings {
-            out.push_str(&format!("    {} {}\n", if f.regression { "worse:" } else { "better:" }, f.message));
+            out.push_str(&format!("    {} {}\n", f.kind.label(), f.message));
         }
     }
     out.push_str(&format!(

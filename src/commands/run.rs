@@ -3,14 +3,14 @@
 //! paper could not show.
 
 use super::plan::plan_table;
-use super::sim::{destination, execute, rrd_is_dir, sim_options, verdict_text};
-use super::{Outcome, output_path, planner_kind, request};
-use crate::cli::{PlannerName, RunArgs};
+use super::sim::{destination, execute, rrd_is_dir, verdict_text};
+use super::{Outcome, flag_error, output_path, request};
+use crate::cli::RunArgs;
 use crate::files;
 use crate::record::Recorder;
 use crate::table::{PaperTable, fixed};
-use anyhow::{Result, bail};
-use coati_planner::{Plan, PlannerKind, Scenario};
+use anyhow::{Result, anyhow, bail};
+use coati_planner::{Control, OptionNames, Plan, PlannerKind, Scenario};
 use coati_sim::Kind;
 use coati_validate::Report;
 use std::time::Instant;
@@ -24,7 +24,8 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
     let planners: Vec<PlannerKind> =
         if args.planners.is_empty() { vec![PlannerKind::Coa, PlannerKind::Astar] } else { dedup(&args.planners) };
-    let sim_opts = sim_options(&args.sim)?;
+    let sim_opts = args.sim;
+    sim_opts.validate().map_err(|e| anyhow!(e.describe(OptionNames::Flags)))?;
     if let Some(p) = &args.record.rrd
         && planners.len() > 1
         && !rrd_is_dir(p)
@@ -38,9 +39,9 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     files::ensure_dir(&args.out)?;
     let mut results: Vec<(Plan, Report)> = Vec::new();
     for &kind in &planners {
-        let req = request(kind, &args.opts)?;
+        let req = request(kind, &args.opts);
         let started = Instant::now();
-        let plan = coati_planner::plan(&scenario, &req)?;
+        let plan = coati_planner::plan(&scenario, &req, &Control::NONE).map_err(flag_error)?;
         let plan_ms = started.elapsed().as_secs_f64() * 1e3;
         let json = plan.to_json();
         let plan_path = output_path(&args.out, &scenario, kind, req.seed, "plan.json");
@@ -69,10 +70,9 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     Ok(if args.check && !clean { Outcome::Violation } else { Outcome::Clean })
 }
 
-fn dedup(names: &[PlannerName]) -> Vec<PlannerKind> {
+fn dedup(names: &[PlannerKind]) -> Vec<PlannerKind> {
     let mut out: Vec<PlannerKind> = Vec::new();
-    for &n in names {
-        let k = planner_kind(n);
+    for &k in names {
         if !out.contains(&k) {
             out.push(k);
         }
@@ -120,7 +120,10 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
     for (_, r) in results {
         clearance.row(
             r.planner.clone(),
-            Kind::MARGIN.iter().map(|&k| r.min_clearance[k].map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into())).collect(),
+            Kind::MARGIN
+                .iter()
+                .map(|&k| r.min_clearance[k].map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into()))
+                .collect(),
         );
     }
     out.push_str(&clearance.render(100));
@@ -163,7 +166,7 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
                     "  {:<12} {} ({}% above the shortest paths)\n",
                     p.planner.as_deref().unwrap_or("plan"),
                     fixed(total, 4),
-                    fixed(100.0 * (total - sp) / sp, 2)
+                    b.gap_percent(total).map(|g| fixed(g, 2)).unwrap_or_default()
                 ));
             }
         }

@@ -1,12 +1,13 @@
 //! `coati sim`: execute a plan from anywhere, print what happened, write the report.
 
 use super::Outcome;
-use crate::cli::{RecordOpts, SimArgs, SimOpts};
+use crate::cli::{RecordOpts, SimArgs};
 use crate::files;
-use crate::record::{Destination, Recorder, recording_name};
+use crate::record::{Destination, Recorder};
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
-use coati_planner::{Plan, Scenario};
+use coati_planner::plan::run_id;
+use coati_planner::{OptionNames, Plan, Scenario};
 use coati_sim::{Kind, Observer, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
@@ -55,20 +56,10 @@ fn default_recording(report: Option<&Path>, scenario: &Scenario, plan: &Plan) ->
             let stem = stem.strip_suffix(".report").unwrap_or(stem);
             r.with_file_name(format!("{stem}.rrd"))
         }
-        None => Path::new("recordings").join(format!("{}.rrd", recording_name(scenario, plan))),
+        None => {
+            Path::new("recordings").join(format!("{}.rrd", run_id(&scenario.name, plan.planner.as_deref(), plan.seed)))
+        }
     }
-}
-
-/// The simulator's options from the command line, checked.
-pub fn sim_options(o: &SimOpts) -> Result<SimOptions> {
-    let opts = SimOptions {
-        substeps: o.substeps,
-        max_steps: o.max_steps,
-        arrival_tolerance: o.arrival_tolerance,
-        ..SimOptions::default()
-    };
-    opts.validate().map_err(|e| anyhow!("{}", e.to_string().replace("simulation option ", "--").replace('_', "-")))?;
-    Ok(opts)
 }
 
 /// Executes `plan` with `observers` and builds its report. `plan_ms` is the planning time.
@@ -81,7 +72,8 @@ pub fn execute(
     plan_ms: f64,
 ) -> Result<(Summary, Report)> {
     let started = Instant::now();
-    let summary = coati_sim::simulate(scenario, plan, opts, observers).map_err(|e| anyhow!("{e}"))?;
+    let summary =
+        coati_sim::simulate(scenario, plan, opts, observers).map_err(|e| anyhow!(e.describe(OptionNames::Flags)))?;
     let sim_ms = started.elapsed().as_secs_f64() * 1e3;
     let report = Report::build(scenario, plan, plan_bytes, &summary, TimingMs { plan: plan_ms, sim: sim_ms });
     Ok((summary, report))
@@ -91,7 +83,7 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
     let plan = files::load_plan(&args.plan, &scenario)?;
     let bytes = files::read_text(&args.plan)?.into_bytes();
-    let opts = sim_options(&args.sim)?;
+    let opts = args.sim;
     let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
     let mut recorder = match destination(&args.record, default_rrd)? {
         Some(d) => Some(Recorder::new(d, &scenario, &plan)?),

@@ -5,12 +5,14 @@
 //!   simulator's [`coati_sim::Summary`].
 //! - [`suite`] reads the suite file and shards it; [`regress`] compares reports with
 //!   baselines, merges shard results and writes JUnit XML.
+//! - [`stats`] summarises many runs of one planner (`coati compare`).
 //!
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
 //! rapier: it reads what the simulator produced. It knows nothing of files on disk.
 
 pub mod regress;
 pub mod report;
+pub mod stats;
 pub mod suite;
 
 pub use report::{Report, Verdict};

@@ -4,13 +4,18 @@
 //! A change regresses a run when any contact count rises, a robot that arrived no longer
 //! does, a verdict part that held no longer holds, or a minimum clearance drops by more
 //! than the tolerance. The opposite changes are improvements; they are reported and pass.
+//! A plan or trace digest that differs from the baseline's is reported as a change (the
+//! run is no longer what it was, even if every count is), and fails only when asked for
+//! exact runs.
 
 use crate::report::{REPORT_FORMAT, Report};
+use coati_planner::input::{InputError, JsonFormat, Problem, read_json, write_json};
 use coati_sim::Kind;
-use coati_planner::scenario::{InputError, Problem};
 use serde::{Deserialize, Serialize};
 
-pub const RESULTS_FORMAT: &str = "coati-regress/1";
+/// Version 2: findings carry their kind (regression, improvement, change).
+pub const RESULTS_FORMAT: &str = "coati-regress/2";
+const FORMAT: JsonFormat = JsonFormat { tag: RESULTS_FORMAT, what: "results file of coati regress" };
 
 /// Minimum clearances may drop by this much (map units) before it counts as a regression:
 /// physics in f32 moves the last digits when anything upstream changes.
@@ -27,27 +32,68 @@ pub enum Status {
     Regressed,
 }
 
+/// What a finding says about a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FindingKind {
+    /// Worse than the baseline: the suite fails.
+    Regression,
+    /// Better: reported, passes.
+    Improvement,
+    /// Different but neither better nor worse (a digest): reported, passes.
+    Change,
+}
+
+impl FindingKind {
+    /// The word that introduces a finding in summaries.
+    pub fn label(self) -> &'static str {
+        match self {
+            FindingKind::Regression => "worse:",
+            FindingKind::Improvement => "better:",
+            FindingKind::Change => "changed:",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Finding {
-    pub regression: bool,
+    pub kind: FindingKind,
     pub message: String,
 }
 
-/// Every difference that matters between `baseline` and `current`, worse ones first.
-pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Finding> {
-    let mut worse = Vec::new();
-    let mut better = Vec::new();
-    let mut note = |regression: bool, message: String| {
-        if regression {
-            worse.push(Finding { regression, message })
-        } else {
-            better.push(Finding { regression, message })
-        }
-    };
+impl Finding {
+    pub fn is_regression(&self) -> bool {
+        self.kind == FindingKind::Regression
+    }
+}
+
+/// How strict the comparison is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Strictness {
+    /// How far a minimum clearance may drop (map units) before it is a regression.
+    pub tolerance: f64,
+    /// A changed plan or trace digest is a regression, not only a change.
+    pub exact: bool,
+}
+
+impl Default for Strictness {
+    fn default() -> Self {
+        Strictness { tolerance: DEFAULT_CLEARANCE_TOLERANCE, exact: false }
+    }
+}
+
+/// Every difference that matters between `baseline` and `current`: regressions first, then
+/// improvements, then changes.
+pub fn compare(baseline: &Report, current: &Report, strictness: Strictness) -> Vec<Finding> {
+    let tolerance = strictness.tolerance;
+    let mut found = Vec::new();
+    let mut note = |kind: FindingKind, message: String| found.push(Finding { kind, message });
+    let worse_or_better = |worse: bool| if worse { FindingKind::Regression } else { FindingKind::Improvement };
     for (kind, &b) in baseline.contacts.iter() {
         let c = current.contacts[kind];
         if c != b {
-            note(c > b, format!("contacts {kind}: {b} -> {c}"));
+            note(worse_or_better(c > b), format!("contacts {kind}: {b} -> {c}"));
         }
     }
     let (bv, cv) = (baseline.verdict, current.verdict);
@@ -57,41 +103,61 @@ pub fn compare(baseline: &Report, current: &Report, tolerance: f64) -> Vec<Findi
         ("all_arrived", bv.all_arrived, cv.all_arrived),
     ] {
         if b != c {
-            note(b, format!("verdict {name}: {b} -> {c}"));
+            note(worse_or_better(b), format!("verdict {name}: {b} -> {c}"));
         }
     }
     for rb in &baseline.robots {
         let Some(rc) = current.robots.iter().find(|r| r.id == rb.id) else {
-            note(true, format!("robot {} is in the baseline but not in the run", rb.id));
+            note(FindingKind::Regression, format!("robot {} is in the baseline but not in the run", rb.id));
             continue;
         };
         if rb.arrived != rc.arrived {
             let step =
                 |s: Option<u64>| s.map(|s| format!("arrived at step {s}")).unwrap_or_else(|| "never arrived".into());
-            note(rb.arrived, format!("robot {}: {} -> {}", rb.id, step(rb.arrival_step), step(rc.arrival_step)));
+            note(
+                worse_or_better(rb.arrived),
+                format!("robot {}: {} -> {}", rb.id, step(rb.arrival_step), step(rc.arrival_step)),
+            );
         }
     }
     for kind in Kind::MARGIN {
         if let (Some(b), Some(c)) = (baseline.min_clearance[kind], current.min_clearance[kind]) {
             if c < b - tolerance {
-                note(true, format!("min clearance {kind}: {b} -> {c} (down {:.4}, tolerance {tolerance})", b - c));
+                note(
+                    FindingKind::Regression,
+                    format!("min clearance {kind}: {b} -> {c} (down {:.4}, tolerance {tolerance})", b - c),
+                );
             } else if c > b + tolerance {
-                note(false, format!("min clearance {kind}: {b} -> {c} (up {:.4})", c - b));
+                note(FindingKind::Improvement, format!("min clearance {kind}: {b} -> {c} (up {:.4})", c - b));
             }
         }
     }
-    worse.extend(better);
-    worse
+    let changed = if strictness.exact { FindingKind::Regression } else { FindingKind::Change };
+    for (what, b, c) in [
+        ("plan", &baseline.plan_digest, &current.plan_digest),
+        ("trace", &baseline.trace_digest, &current.trace_digest),
+    ] {
+        if b != c {
+            note(changed, format!("{what} digest {} -> {}", short(b), short(c)));
+        }
+    }
+    found.sort_by_key(|f| f.kind);
+    found
+}
+
+/// The first twelve hex digits of a digest: enough to tell two apart in a summary.
+fn short(digest: &str) -> &str {
+    digest.get(..12).unwrap_or(digest)
 }
 
 /// The status a run gets from its findings.
 pub fn status(findings: &[Finding]) -> Status {
-    if findings.iter().any(|f| f.regression) {
+    if findings.iter().any(Finding::is_regression) {
         Status::Regressed
-    } else if findings.is_empty() {
-        Status::Pass
-    } else {
+    } else if findings.iter().any(|f| f.kind == FindingKind::Improvement) {
         Status::Improved
+    } else {
+        Status::Pass
     }
 }
 
@@ -128,43 +194,14 @@ impl Results {
     }
 
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        write_json(self)
     }
 
     pub fn parse(text: &str, source: &str) -> Result<Results, InputError> {
-        let one = |entry: &str, message: String| InputError {
-            source: source.into(),
-            problems: vec![Problem { position: None, entry: entry.into(), message }],
-        };
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            let what = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "malformed JSON" };
-            InputError {
-                source: source.into(),
-                problems: vec![Problem {
-                    position: Some((e.line(), e.column())),
-                    entry: String::new(),
-                    message: format!("{what}: {}", coati_planner::plan::json_error_text(&e)),
-                }],
-            }
-        })?;
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(RESULTS_FORMAT) => {}
-            Some(other) => {
-                return Err(one(
-                    "format",
-                    format!("is {other:?}; expected {RESULTS_FORMAT:?} (the --results file of coati regress)"),
-                ));
-            }
-            None => return Err(one("format", format!("missing; expected {RESULTS_FORMAT:?}"))),
-        }
-        let r: Results = serde_json::from_value(value).map_err(|e| one("", e.to_string()))?;
+        let r: Results = read_json(text, source, FORMAT)?;
         if let Some(bad) = r.runs.iter().find(|x| x.report.format != REPORT_FORMAT) {
-            return Err(one(
-                &format!("runs[{}].report.format", bad.index),
-                format!("is {:?}; expected {REPORT_FORMAT:?}", bad.report.format),
-            ));
+            let message = format!("is {:?}; expected {REPORT_FORMAT:?}", bad.report.format);
+            return Err(InputError::one(source, Problem::new(format!("runs[{}].report.format", bad.index), message)));
         }
         Ok(r)
     }
@@ -238,7 +275,8 @@ pub fn junit(results: &Results, times: bool) -> String {
         ));
         match r.status {
             Status::Regressed => {
-                let text: Vec<String> = r.findings.iter().filter(|f| f.regression).map(|f| f.message.clone()).collect();
+                let text: Vec<String> =
+                    r.findings.iter().filter(|f| f.is_regression()).map(|f| f.message.clone()).collect();
                 x.push_str(&format!(
                     "\n      <failure message=\"{}\">{}</failure>\n    ",
                     xml(&text.join("; ")),
@@ -247,7 +285,8 @@ pub fn junit(results: &Results, times: bool) -> String {
             }
             Status::Pass | Status::Improved => {
                 if !r.findings.is_empty() {
-                    let text: Vec<String> = r.findings.iter().map(|f| f.message.clone()).collect();
+                    let text: Vec<String> =
+                        r.findings.iter().map(|f| format!("{} {}", f.kind.label(), f.message)).collect();
                     x.push_str(&format!("\n      <system-out>{}</system-out>\n    ", xml(&text.join("\n"))));
                 }
             }
@@ -309,7 +348,7 @@ mod tests {
     fn more_contacts_fewer_arrivals_and_lost_clearance_regress() {
         let base = report(Contacts::default(), 1.5, true);
         let cur = report(contacts(Kind::Static, 2), 1.3, false);
-        let f = compare(&base, &cur, 0.05);
+        let f = compare(&base, &cur, Strictness::default());
         let msgs: Vec<&str> = f.iter().map(|x| x.message.as_str()).collect();
         assert_eq!(
             msgs,
@@ -329,11 +368,24 @@ mod tests {
     fn improvements_pass_and_small_clearance_changes_are_noise() {
         let base = report(contacts(Kind::Robot, 1), 0.9, true);
         let cur = report(Contacts::default(), 0.93, true);
-        let f = compare(&base, &cur, 0.05);
-        assert!(f.iter().all(|x| !x.regression), "{f:?}");
+        let f = compare(&base, &cur, Strictness::default());
+        assert!(f.iter().all(|x| !x.is_regression()), "{f:?}");
         assert_eq!(f[0].message, "contacts robot_robot: 1 -> 0");
         assert_eq!(status(&f), Status::Improved);
-        assert_eq!(status(&compare(&base, &base, 0.05)), Status::Pass);
+        assert_eq!(status(&compare(&base, &base, Strictness::default())), Status::Pass);
+    }
+
+    #[test]
+    fn a_changed_digest_is_a_change_and_fails_only_when_exact() {
+        let base = report(Contacts::default(), 1.5, true);
+        let mut cur = base.clone();
+        cur.trace_digest = "0123456789abcdef0123".into();
+        let f = compare(&base, &cur, Strictness::default());
+        assert_eq!(f, [Finding { kind: FindingKind::Change, message: "trace digest t -> 0123456789ab".into() }]);
+        assert_eq!(status(&f), Status::Pass);
+        let f = compare(&base, &cur, Strictness { exact: true, ..Strictness::default() });
+        assert_eq!(f[0].kind, FindingKind::Regression);
+        assert_eq!(status(&f), Status::Regressed);
     }
 
     fn results(indices: &[usize], shard: Option<&str>) -> Results {
@@ -421,7 +473,8 @@ mod tests {
     fn junit_names_the_regression() {
         let mut r = results(&[0], None);
         r.runs[0].status = Status::Regressed;
-        r.runs[0].findings = vec![Finding { regression: true, message: "contacts robot_static: 0 -> 2".into() }];
+        r.runs[0].findings =
+            vec![Finding { kind: FindingKind::Regression, message: "contacts robot_static: 0 -> 2".into() }];
         let x = junit(&r, false);
         assert!(x.contains("<testsuite name=\"nightly\" tests=\"1\" failures=\"1\" time=\"0.000\">"), "{x}");
         assert!(

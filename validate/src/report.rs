@@ -4,8 +4,8 @@
 //! [`Summary`]; only `timing_ms` depends on the machine. Numbers are rounded to six
 //! decimals so that reports read well and diff cleanly; digests keep the exact values.
 
-use coati_planner::plan::{json_error_text, nominal_steps};
-use coati_planner::scenario::{InputError, Problem, repeated_ids};
+use coati_planner::input::{InputError, JsonFormat, Problem, read_json, repeated_ids, write_json};
+use coati_planner::plan::nominal_steps;
 use coati_planner::{Plan, Scenario};
 use coati_sim::kind::margin_kinds;
 use coati_sim::{Kind, PerKind, Summary};
@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 pub const REPORT_FORMAT: &str = "coati-report/1";
+const FORMAT: JsonFormat = JsonFormat { tag: REPORT_FORMAT, what: "report" };
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -212,36 +213,12 @@ impl Report {
 
     /// Two-space indented JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        write_json(self)
     }
 
     /// Reads a report (or a baseline, which is a report). `source` names the file.
     pub fn parse(text: &str, source: &str) -> Result<Report, InputError> {
-        let one = |position: Option<(usize, usize)>, entry: &str, message: String| InputError {
-            source: source.to_string(),
-            problems: vec![Problem { position, entry: entry.to_string(), message }],
-        };
-        if text.trim().is_empty() {
-            return Err(one(None, "", "is empty; a report is a JSON object written by coati".into()));
-        }
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            let what = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "malformed JSON" };
-            one(Some((e.line(), e.column())), "", format!("{what}: {}", json_error_text(&e)))
-        })?;
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(REPORT_FORMAT) => {}
-            Some(other) => return Err(one(None, "format", format!("is {other:?}; expected {REPORT_FORMAT:?}"))),
-            None => {
-                return Err(one(
-                    None,
-                    "format",
-                    format!("missing; a report starts with \"format\": \"{REPORT_FORMAT}\""),
-                ));
-            }
-        }
-        let report: Report = serde_json::from_value(value).map_err(|e| one(None, "", e.to_string()))?;
+        let report: Report = read_json(text, source, FORMAT)?;
         // The comparison with a baseline matches robots by id: each must appear once.
         let problems: Vec<Problem> = repeated_ids(report.robots.iter().map(|r| r.id.as_str()))
             .into_iter()
@@ -256,9 +233,7 @@ impl Report {
                 }
             })
             .collect();
-        if !problems.is_empty() {
-            return Err(InputError { source: source.to_string(), problems });
-        }
+        InputError::check(source, problems)?;
         Ok(report)
     }
 
@@ -281,7 +256,7 @@ fn margin_minima(c: &PerKind<f64>) -> MinClearance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::regress::{DEFAULT_CLEARANCE_TOLERANCE, compare};
+    use crate::regress::{Strictness, compare};
 
     const BASELINE: &str = include_str!("../../scenarios/baselines/seed12-coa-s1.report.json");
 
@@ -306,6 +281,6 @@ mod tests {
         );
         // The file as written compares equal to itself.
         let r = Report::parse(BASELINE, "b.json").unwrap();
-        assert!(compare(&r, &r, DEFAULT_CLEARANCE_TOLERANCE).is_empty());
+        assert!(compare(&r, &r, Strictness::default()).is_empty());
     }
 }

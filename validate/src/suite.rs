@@ -9,11 +9,16 @@
 //! ```
 //! Each entry expands to one run per seed, in file order; a run's id is
 //! `<name or scenario file stem>-<planner>-s<seed>` and its baseline is
-//! `<baseline dir>/<id>.report.json`.
+//! `<baseline dir>/<id>.report.json`. An entry's `options` are [`RunOptions`]: the keys of
+//! the planners' and the simulator's option structs, read by serde from those structs.
 
-use coati_planner::PlannerKind;
-use coati_planner::scenario::{InputError, Problem};
+use coati_planner::input::{InputError, Problem, line_col};
+use coati_planner::options::keys_of;
+use coati_planner::plan::run_id;
+use coati_planner::{OptionError, PlanOptions, PlannerKind};
+use coati_sim::SimOptions;
 use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -33,33 +38,71 @@ struct RawEntry {
     #[serde(default = "default_seeds")]
     seeds: Vec<u64>,
     #[serde(default)]
-    options: BTreeMap<String, toml::Value>,
+    options: toml::Table,
 }
 
 fn default_seeds() -> Vec<u64> {
     vec![1]
 }
 
-/// The options a suite entry may set: the command line's planner and simulator options.
-pub const OPTION_KEYS: &[&str] = &[
-    "objective",
-    "waypoints",
-    "iterations",
-    "population",
-    "init",
-    "line_noise",
-    "randomness",
-    "margin",
-    "warm_start",
-    "max_wait",
-    "retries",
-    "grid_resolution",
-    "max_cells",
-    "max_memory",
-    "substeps",
-    "max_steps",
-    "arrival_tolerance",
-];
+/// The options of one run: the planners' and the simulator's.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    pub plan: PlanOptions,
+    pub sim: SimOptions,
+}
+
+impl RunOptions {
+    /// Reads and checks options given as a table of keys (a suite entry's `options`, a
+    /// `compare --planner NAME:key=value,...` spec): each key is an option of the planners
+    /// or of the simulator, named as in their structs.
+    pub fn from_table(table: &toml::Table) -> Result<RunOptions, OptionError> {
+        let (plan_keys, sim_keys) = (keys_of::<PlanOptions>(), keys_of::<SimOptions>());
+        let (mut plan, mut sim) = (toml::Table::new(), toml::Table::new());
+        for (k, v) in table {
+            let side = if plan_keys.contains(k) {
+                &mut plan
+            } else if sim_keys.contains(k) {
+                &mut sim
+            } else {
+                let mut all = [plan_keys.as_slice(), sim_keys.as_slice()].concat();
+                all.sort();
+                return Err(OptionError::new(k, format!("unknown option; the options are {}", all.join(", "))));
+            };
+            side.insert(k.clone(), v.clone());
+        }
+        let options = RunOptions { plan: read_options(plan)?, sim: read_options(sim)? };
+        options.plan.validate()?;
+        options.sim.validate()?;
+        Ok(options)
+    }
+
+    /// Reads `key=value` pairs: each value as a TOML value (`5`, `0.5`, `true`), else as
+    /// the string it is (`paper`, `per-coati`).
+    pub fn from_pairs(pairs: &[(String, String)]) -> Result<RunOptions, OptionError> {
+        let mut table = toml::Table::new();
+        for (k, v) in pairs {
+            let value = toml::from_str::<toml::Table>(&format!("v = {v}"))
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| toml::Value::String(v.clone()));
+            table.insert(k.replace('-', "_"), value);
+        }
+        RunOptions::from_table(&table)
+    }
+}
+
+/// An options struct from the keys that belong to it; a value of the wrong type is an
+/// error naming its key.
+fn read_options<T: DeserializeOwned>(table: toml::Table) -> Result<T, OptionError> {
+    for (k, v) in &table {
+        let one: toml::Table = [(k.clone(), v.clone())].into_iter().collect();
+        if let Err(e) = toml::Value::Table(one).try_into::<T>() {
+            return Err(OptionError::new(k, e.to_string().trim_end().to_string()));
+        }
+    }
+    toml::Value::Table(table).try_into::<T>().map_err(|e| OptionError::new("options", e.to_string()))
+}
 
 /// One run of the suite.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,67 +114,47 @@ pub struct SuiteRun {
     pub scenario: String,
     pub planner: PlannerKind,
     pub seed: u64,
-    pub options: BTreeMap<String, toml::Value>,
+    pub options: RunOptions,
 }
 
 /// Reads a suite and expands it into runs. `source` names the file in messages.
 pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
     let raw: RawSuite = toml::from_str(text).map_err(|e| {
         let position = e.span().map(|s| line_col(text, s.start));
-        InputError {
-            source: source.into(),
-            problems: vec![Problem { position, entry: String::new(), message: e.message().trim_end().to_string() }],
-        }
+        InputError::one(source, Problem::at(position, "", e.message().trim_end()))
     })?;
     let mut problems = Vec::new();
     let mut runs = Vec::new();
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     if raw.run.is_empty() {
-        problems.push(Problem {
-            position: None,
-            entry: "run".into(),
-            message: "no runs: add at least one [[run]] entry".into(),
-        });
+        problems.push(Problem::new("run", "no runs: add at least one [[run]] entry"));
     }
     for (i, e) in raw.run.iter().enumerate() {
         let entry = format!("run[{i}]");
         let Some(planner) = PlannerKind::from_name(&e.planner) else {
-            let known: Vec<&str> = PlannerKind::ALL.iter().map(|p| p.name()).collect();
-            problems.push(Problem {
-                position: None,
-                entry: format!("{entry}.planner"),
-                message: format!("unknown planner {:?}; use one of {}", e.planner, known.join(", ")),
-            });
+            let message = format!("unknown planner {:?}; use one of {}", e.planner, PlannerKind::names());
+            problems.push(Problem::new(format!("{entry}.planner"), message));
             continue;
         };
-        for key in e.options.keys() {
-            if !OPTION_KEYS.contains(&key.as_str()) {
-                problems.push(Problem {
-                    position: None,
-                    entry: format!("{entry}.options.{key}"),
-                    message: format!("unknown option; the options are {}", OPTION_KEYS.join(", ")),
-                });
+        let options = match RunOptions::from_table(&e.options) {
+            Ok(o) => o,
+            Err(OptionError { key, message }) => {
+                problems.push(Problem::new(format!("{entry}.options.{key}"), message));
+                continue;
             }
-        }
+        };
         if e.seeds.is_empty() {
-            problems.push(Problem {
-                position: None,
-                entry: format!("{entry}.seeds"),
-                message: "is empty; give at least one seed".into(),
-            });
+            problems.push(Problem::new(format!("{entry}.seeds"), "is empty; give at least one seed"));
         }
         let stem = e.name.clone().unwrap_or_else(|| {
             let file = e.scenario.rsplit('/').next().unwrap_or(&e.scenario);
             file.strip_suffix(".toml").unwrap_or(file).to_string()
         });
         for &seed in &e.seeds {
-            let id = format!("{stem}-{}-s{seed}", planner.name());
+            let id = run_id(&stem, Some(planner.name()), Some(seed));
             if let Some(first) = seen.insert(id.clone(), i) {
-                problems.push(Problem {
-                    position: None,
-                    entry: entry.clone(),
-                    message: format!("run {id} is also made by run[{first}]; give one of them a different `name`"),
-                });
+                let message = format!("run {id} is also made by run[{first}]; give one of them a different `name`");
+                problems.push(Problem::new(entry.clone(), message));
             }
             runs.push(SuiteRun {
                 index: runs.len(),
@@ -139,16 +162,12 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
                 scenario: e.scenario.clone(),
                 planner,
                 seed,
-                options: e.options.clone(),
+                options: options.clone(),
             });
         }
     }
-    if problems.is_empty() { Ok(runs) } else { Err(InputError { source: source.into(), problems }) }
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    (before.matches('\n').count() + 1, before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1)
+    InputError::check(source, problems)?;
+    Ok(runs)
 }
 
 /// A shard: the `k`-th (1-based) of `n` disjoint slices of the suite.
@@ -193,7 +212,8 @@ mod tests {
         let runs = parse(text, "suite.toml").unwrap();
         let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
         assert_eq!(ids, ["a-coa-s1", "a-coa-s2", "b-astar-s1"]);
-        assert_eq!(runs[1].options["iterations"], toml::Value::Integer(10));
+        assert_eq!(runs[1].options.plan.iterations, 10);
+        assert_eq!(runs[2].options, RunOptions::default());
         assert_eq!(runs[2].index, 2);
     }
 
@@ -215,6 +235,30 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("run[1]: run a-coa-s1 is also made by run[0]"), "{e}");
+    }
+
+    #[test]
+    fn options_go_to_their_struct_and_a_bad_one_is_named_by_its_key() {
+        let pairs = |p: &[(&str, &str)]| {
+            RunOptions::from_pairs(&p.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect::<Vec<_>>())
+        };
+        let o = pairs(&[("warm-start", "5"), ("objective", "paper"), ("substeps", "20"), ("margin", "1")]).unwrap();
+        assert_eq!((o.plan.warm_start, o.plan.objective.name(), o.plan.margin), (5, "paper", Some(1.0)));
+        assert_eq!(o.sim.substeps, 20);
+        let e = pairs(&[("waypoints", "many")]).unwrap_err();
+        assert_eq!(e.key, "waypoints");
+        assert!(e.message.contains("invalid type: string \"many\", expected usize"), "{e}");
+        assert_eq!(
+            pairs(&[("substeps", "0")]).unwrap_err().to_string(),
+            "substeps: must be at least 1 (physics steps per step), got 0"
+        );
+        let e = pairs(&[("objective", "best")]).unwrap_err();
+        assert!(e.to_string().starts_with("objective: unknown variant `best`, expected `paper` or `sound`"), "{e}");
+        let e = pairs(&[("gain", "2")]).unwrap_err();
+        assert!(
+            e.to_string().starts_with("gain: unknown option; the options are arrival_tolerance, grid_resolution"),
+            "{e}"
+        );
     }
 
     #[test]

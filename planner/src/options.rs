@@ -1,0 +1,284 @@
+//! Every planner setting a user can choose, defined once: [`PlanOptions`].
+//!
+//! One field is one option: its doc comment is its help, `Default` holds its default, and
+//! [`PlanOptions::validate`] checks it under its key. The command line reads this struct
+//! through clap's derive (behind the `cli` feature, which only the binary turns on), suite
+//! files and `compare` specs through serde, with the same names (`line_noise` in a file is
+//! `--line-noise` on the command line). Nothing else lists the options.
+//!
+//! Errors name an option by its key ([`OptionError`], [`OptionNames`]); the binary shows
+//! the key as a flag where the user typed a flag.
+
+use crate::objective::{ObjectiveKind, ObjectiveSettings};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// How COA draws its initial population (the paper does not say).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// Uniform over the world: the textbook COA.
+    Uniform,
+    /// Evenly spaced on the start–goal segment, plus uniform noise of ±`line_noise` of the
+    /// world's size on each axis.
+    Line,
+}
+
+/// Whether r and K of Eq. 6, 8 and 11 are drawn once per dimension or once per coati and
+/// phase. The paper's symbols carry no dimension index; the MATLAB reference draws them per
+/// coati. Measured (README): per coati is better with the paper objective, per dimension
+/// with the sound one, so each objective gets that as its default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Randomness {
+    PerDimension,
+    PerCoati,
+}
+
+/// Extra clearance the sound objective asks for beyond `d_safe` by default, map units:
+/// room for the controller's tracking error in physics.
+pub const DEFAULT_SOUND_MARGIN: f64 = 0.25;
+/// The same for `prioritized`, which plans robots closer to each other in time.
+pub const DEFAULT_PRIORITIZED_MARGIN: f64 = 0.5;
+
+/// The planners' settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanOptions {
+    /// COA's objective.
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t = PlanOptions::default().objective))]
+    pub objective: ObjectiveKind,
+    /// COA: waypoints per robot, start and goal included.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().waypoints))]
+    pub waypoints: usize,
+    /// COA: iterations T.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().iterations))]
+    pub iterations: usize,
+    /// COA: population size.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().population))]
+    pub population: usize,
+    /// COA: initial population.
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t = PlanOptions::default().init))]
+    pub init: Init,
+    /// COA: noise of the line initialisation, as a fraction of the world's size.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().line_noise))]
+    pub line_noise: f64,
+    /// COA: draw r and K once per dimension or once per coati and phase
+    /// [default: per-coati with the paper objective, per-dimension with the sound one].
+    #[cfg_attr(feature = "cli", arg(long, value_enum))]
+    pub randomness: Option<Randomness>,
+    /// COA: members of the initial population seeded from the thetastar paths (0: none).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().warm_start))]
+    pub warm_start: usize,
+    /// Clearance planned beyond d_safe, map units (sound objective and prioritized)
+    /// [default: 0.25 for coa, 0.5 for prioritized].
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub margin: Option<f64>,
+    /// Prioritized: the longest wait tried at one place, steps.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_wait))]
+    pub max_wait: f64,
+    /// Prioritized: orders tried after the first fails.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().retries))]
+    pub retries: usize,
+    /// Grid planners: map units per cell.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().grid_resolution))]
+    pub grid_resolution: f64,
+    /// Grid planners: the most grid nodes a search may allocate.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_cells))]
+    pub max_cells: usize,
+    /// The memory COA may plan to use, MB.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_memory))]
+    pub max_memory: u64,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            objective: ObjectiveKind::Sound,
+            waypoints: 10,
+            iterations: 1000,
+            population: 30,
+            init: Init::Line,
+            line_noise: 0.05,
+            randomness: None,
+            warm_start: 0,
+            margin: None,
+            max_wait: 400.0,
+            retries: 10,
+            grid_resolution: 1.0,
+            max_cells: 16_000_000,
+            max_memory: 4096,
+        }
+    }
+}
+
+/// An option with a value it cannot take.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct OptionError {
+    /// The option's key, as in a suite file (`line_noise`).
+    pub key: String,
+    pub message: String,
+}
+
+impl OptionError {
+    pub fn new(key: &str, message: impl Into<String>) -> OptionError {
+        OptionError { key: key.to_string(), message: message.into() }
+    }
+
+    /// The message with the option named as `names` says.
+    pub fn describe(&self, names: OptionNames) -> String {
+        format!("{}: {}", names.name(&self.key), self.message)
+    }
+}
+
+/// How messages name an option: by its key (suite files, compare specs) or as the
+/// command-line flag.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OptionNames {
+    Keys,
+    Flags,
+}
+
+impl OptionNames {
+    pub fn name(self, key: &str) -> String {
+        match self {
+            OptionNames::Keys => key.to_string(),
+            OptionNames::Flags => format!("--{}", key.replace('_', "-")),
+        }
+    }
+}
+
+impl fmt::Display for ObjectiveKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PlanOptions {
+    /// Checks every value on its own (what needs a scenario, such as the memory COA would
+    /// use, is checked when planning).
+    pub fn validate(&self) -> Result<(), OptionError> {
+        let bad = |key: &str, message: String| Err(OptionError::new(key, message));
+        if self.waypoints < 2 {
+            return bad("waypoints", format!("must be at least 2 (start and goal), got {}", self.waypoints));
+        }
+        if self.population < 2 {
+            return bad("population", format!("must be at least 2, got {}", self.population));
+        }
+        if self.warm_start > self.population {
+            return bad(
+                "warm_start",
+                format!("seeds {} members but the population has {}", self.warm_start, self.population),
+            );
+        }
+        if !(self.line_noise.is_finite() && self.line_noise >= 0.0) {
+            return bad("line_noise", format!("must be a non-negative number, got {}", self.line_noise));
+        }
+        if let Some(m) = self.margin
+            && !(m.is_finite() && m >= 0.0)
+        {
+            return bad("margin", format!("must be a non-negative number, got {m}"));
+        }
+        if !(self.max_wait.is_finite() && self.max_wait >= 0.0) {
+            return bad("max_wait", format!("must be a non-negative number of steps, got {}", self.max_wait));
+        }
+        if !(self.grid_resolution.is_finite() && self.grid_resolution > 0.0) {
+            return bad("grid_resolution", format!("must be a positive number, got {}", self.grid_resolution));
+        }
+        Ok(())
+    }
+
+    /// COA's randomness: as given, else the measured better one for the objective.
+    pub fn randomness(&self) -> Randomness {
+        self.randomness.unwrap_or(match self.objective {
+            ObjectiveKind::Paper => Randomness::PerCoati,
+            ObjectiveKind::Sound => Randomness::PerDimension,
+        })
+    }
+
+    /// COA's objective, with its margin.
+    pub fn objective_settings(&self) -> ObjectiveSettings {
+        match self.objective {
+            ObjectiveKind::Paper => ObjectiveSettings::paper(),
+            ObjectiveKind::Sound => ObjectiveSettings::sound(self.margin.unwrap_or(DEFAULT_SOUND_MARGIN)),
+        }
+    }
+
+    /// The clearance `prioritized` plans beyond `d_safe`.
+    pub fn prioritized_margin(&self) -> f64 {
+        self.margin.unwrap_or(DEFAULT_PRIORITIZED_MARGIN)
+    }
+}
+
+/// The names of an options struct's keys, from its serialised default: the one list there
+/// is, derived from the struct itself.
+pub fn keys_of<T: Serialize + Default>() -> Vec<String> {
+    match serde_json::to_value(T::default()) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_come_from_the_struct_and_values_read_by_them() {
+        let keys = keys_of::<PlanOptions>();
+        assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
+        assert_eq!(keys.len(), 14);
+        let o: PlanOptions =
+            serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
+                .unwrap();
+        assert_eq!(
+            (o.objective, o.randomness(), o.margin, o.waypoints),
+            (ObjectiveKind::Paper, Randomness::PerCoati, Some(1.0), 4)
+        );
+        assert_eq!(o.iterations, 1000, "unset options keep their default");
+        let e = serde_json::from_str::<PlanOptions>(r#"{"iteration": 3}"#).unwrap_err();
+        assert!(e.to_string().starts_with("unknown field `iteration`, expected one of `objective`"), "{e}");
+    }
+
+    #[test]
+    fn validation_names_the_key_and_flags_are_rendered_from_it() {
+        let cases = [
+            (
+                PlanOptions { waypoints: 1, ..Default::default() },
+                "waypoints",
+                "must be at least 2 (start and goal), got 1",
+            ),
+            (PlanOptions { population: 1, ..Default::default() }, "population", "must be at least 2, got 1"),
+            (
+                PlanOptions { warm_start: 31, ..Default::default() },
+                "warm_start",
+                "seeds 31 members but the population has 30",
+            ),
+            (
+                PlanOptions { line_noise: -1.0, ..Default::default() },
+                "line_noise",
+                "must be a non-negative number, got -1",
+            ),
+            (
+                PlanOptions { margin: Some(f64::NAN), ..Default::default() },
+                "margin",
+                "must be a non-negative number, got NaN",
+            ),
+            (
+                PlanOptions { grid_resolution: 0.0, ..Default::default() },
+                "grid_resolution",
+                "must be a positive number, got 0",
+            ),
+        ];
+        for (o, key, message) in cases {
+            let e = o.validate().unwrap_err();
+            assert_eq!(e.to_string(), format!("{key}: {message}"));
+            assert_eq!(e.describe(OptionNames::Flags), format!("--{}: {message}", key.replace('_', "-")));
+        }
+        assert_eq!(PlanOptions::default().validate(), Ok(()));
+    }
+}

@@ -1,0 +1,429 @@
+//! Reading format v1: one function per table of the file, then the checks of where starts
+//! and goals are placed, once everything they depend on is known.
+//!
+//! [`Scenario::parse`] walks the TOML document itself (with the spans `toml` keeps) instead
+//! of deriving `Deserialize`, so that every problem of a file, structural or semantic, is
+//! collected in one pass and each one names its line, its entry and what to change.
+
+use super::reader::{Reader, Table, entry_name, finish, round4};
+use super::{DynamicObstacle, Robot, RobotParams, Scenario, StaticObstacle};
+use crate::geom::{Aabb, Shape, Vec2};
+use crate::input::InputError;
+use std::collections::BTreeMap;
+use toml::de::DeTable;
+
+/// A scenario read from a file, with what is allowed but suspicious.
+#[derive(Clone, Debug)]
+pub struct Parsed {
+    pub scenario: Scenario,
+    pub warnings: Vec<String>,
+}
+
+/// The keys of the top level, in the order the format lists them.
+const TOP_KEYS: [&str; 8] =
+    ["name", "description", "world", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"];
+
+/// A `[[robots]]` entry as read: every value that could be read, and where.
+struct RawRobot {
+    at: usize,
+    entry: String,
+    id: Option<String>,
+    start: Option<Vec2>,
+    goal: Option<Vec2>,
+    start_at: usize,
+    goal_at: usize,
+    radius: Option<f64>,
+    max_speed: Option<f64>,
+    max_accel: Option<f64>,
+}
+
+impl RawRobot {
+    fn complete(&self) -> bool {
+        self.id.is_some()
+            && self.start.is_some()
+            && self.goal.is_some()
+            && self.radius.is_some()
+            && self.max_speed.is_some()
+            && self.max_accel.is_some()
+    }
+}
+
+/// The `[robot]` table: each default may instead be given by every robot.
+#[derive(Clone, Copy, Default)]
+struct Defaults {
+    present: bool,
+    radius: Option<f64>,
+    max_speed: Option<f64>,
+    max_accel: Option<f64>,
+}
+
+/// What the tables hold, as far as they could be read.
+struct Raw {
+    robots: Vec<RawRobot>,
+    statics: Vec<(usize, String, Shape)>,
+    dynamics: Vec<(usize, String, DynamicObstacle)>,
+}
+
+impl Scenario {
+    /// Reads and checks a format v1 scenario. `source` names the file in messages.
+    /// All problems are returned together; suspicious but valid content becomes warnings.
+    pub fn parse(text: &str, source: &str) -> Result<Parsed, InputError> {
+        let mut r = Reader::new(text);
+        let doc = match DeTable::parse(text) {
+            Ok(doc) => doc,
+            Err(e) => {
+                let at = e.span().map(|s| s.start);
+                let mut message = format!("malformed TOML: {}", e.message().trim_end());
+                if let Some(snippet) = e.span().and_then(|s| text.get(s)).filter(|s| !s.is_empty() && s.len() <= 40) {
+                    message.push_str(&format!(" at `{snippet}`"));
+                }
+                r.problem(at, "", message);
+                return Err(finish(source, r.problems));
+            }
+        };
+        let top = doc.get_ref();
+        r.only_keys(top, "", &TOP_KEYS);
+        let name = read_name(&mut r, top);
+        let description = Reader::get(top, "description").and_then(|v| r.string(v, "description")).unwrap_or_default();
+        let world = read_world(&mut r, top);
+        let defaults = read_defaults(&mut r, top);
+        let d_safe = read_safety(&mut r, top);
+        let raw = Raw {
+            robots: read_robots(&mut r, top, defaults),
+            statics: read_statics(&mut r, top),
+            dynamics: read_dynamics(&mut r, top),
+        };
+        check_ids(&mut r, &raw);
+        let all_known = raw.robots.iter().all(RawRobot::complete);
+        if let (Some(world), Some(d_safe)) = (world, d_safe) {
+            check_placement(&mut r, &raw, &world, d_safe);
+        }
+
+        if !r.problems.is_empty() || !all_known {
+            if r.problems.is_empty() {
+                r.problem(None, "", "incomplete scenario");
+            }
+            return Err(finish(source, r.problems));
+        }
+        let (Some(name), Some(world), Some(d_safe)) = (name, world, d_safe) else {
+            return Err(finish(source, r.problems));
+        };
+        let scenario = assemble(name, description, world, d_safe, defaults, raw);
+        let warnings = warnings(&scenario, source);
+        Ok(Parsed { scenario, warnings })
+    }
+}
+
+fn read_name(r: &mut Reader, top: &Table) -> Option<String> {
+    let name = r.required(top, 0, "", "name").and_then(|v| r.string(v, "name"));
+    if let (Some(n), Some(v)) = (&name, Reader::get(top, "name"))
+        && n.trim().is_empty()
+    {
+        r.problem(Some(v.span().start), "name", "must not be empty");
+    }
+    name
+}
+
+/// `[world]`: `min` below `max` on both axes.
+fn read_world(r: &mut Reader, top: &Table) -> Option<Aabb> {
+    let v = r.required(top, 0, "", "world")?;
+    let t = r.table(v, "world")?;
+    r.only_keys(t, "world", &["min", "max"]);
+    let at = v.span().start;
+    let min = r.required(t, at, "world", "min").and_then(|v| r.point(v, "world.min"));
+    let max = r.required(t, at, "world", "max").and_then(|v| r.point(v, "world.max"));
+    let (min, max) = (min?, max?);
+    if min.x < max.x && min.y < max.y {
+        Some(Aabb::new(min, max))
+    } else {
+        r.problem(
+            Some(at),
+            "world",
+            format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y),
+        );
+        None
+    }
+}
+
+/// `[robot]`, the defaults of every robot.
+fn read_defaults(r: &mut Reader, top: &Table) -> Defaults {
+    let mut d = Defaults::default();
+    if let Some(v) = Reader::get(top, "robot") {
+        d.present = true;
+        if let Some(t) = r.table(v, "robot") {
+            r.only_keys(t, "robot", &["radius", "max_speed", "max_accel"]);
+            d.radius = Reader::get(t, "radius").and_then(|v| r.positive(v, "robot.radius"));
+            d.max_speed = Reader::get(t, "max_speed").and_then(|v| r.positive(v, "robot.max_speed"));
+            d.max_accel = Reader::get(t, "max_accel").and_then(|v| r.positive(v, "robot.max_accel"));
+        }
+    }
+    d
+}
+
+/// `[safety]`: `d_safe`, not negative.
+fn read_safety(r: &mut Reader, top: &Table) -> Option<f64> {
+    let v = r.required(top, 0, "", "safety")?;
+    let t = r.table(v, "safety")?;
+    r.only_keys(t, "safety", &["d_safe"]);
+    let v = r.required(t, v.span().start, "safety", "d_safe")?;
+    let x = r.number(v, "safety.d_safe")?;
+    if x < 0.0 {
+        r.problem(Some(v.span().start), "safety.d_safe", format!("must not be negative, got {x}"));
+        return None;
+    }
+    Some(x)
+}
+
+/// `[[robots]]`: at least one; each value missing from an entry comes from `[robot]`.
+fn read_robots(r: &mut Reader, top: &Table, defaults: Defaults) -> Vec<RawRobot> {
+    let mut raw = Vec::new();
+    let Some(v) = Reader::get(top, "robots") else {
+        r.problem(Some(0), "robots", "no robots: add at least one [[robots]] entry");
+        return raw;
+    };
+    let list = r.tables(v, "robots");
+    if list.is_empty() && v.get_ref().as_array().is_some_and(|a| a.is_empty()) {
+        r.problem(Some(v.span().start), "robots", "no robots: add at least one [[robots]] entry");
+    }
+    for (i, (at, t)) in list.into_iter().enumerate() {
+        let id = Reader::get(t, "id").and_then(|v| r.string(v, &format!("robots[{i}].id")));
+        let entry = entry_name("robots", i, id.as_deref());
+        r.only_keys(t, &entry, &["id", "start", "goal", "radius", "max_speed", "max_accel"]);
+        if Reader::get(t, "id").is_none() {
+            r.problem(Some(at), format!("{entry}.id"), "missing; this key is required");
+        }
+        let start_v = r.required(t, at, &entry, "start");
+        let start = start_v.and_then(|v| r.point(v, &format!("{entry}.start")));
+        let goal_v = r.required(t, at, &entry, "goal");
+        let goal = goal_v.and_then(|v| r.point(v, &format!("{entry}.goal")));
+        let param = |key: &str, def: Option<f64>, r: &mut Reader| match Reader::get(t, key) {
+            Some(v) => r.positive(v, &format!("{entry}.{key}")),
+            None => {
+                // A bad default is reported once, at the default, not again for every robot.
+                let reported = r.problems.iter().any(|(_, p)| p.entry == format!("robot.{key}"));
+                if def.is_none() && (!defaults.present || !reported) {
+                    r.problem(
+                        Some(at),
+                        format!("{entry}.{key}"),
+                        format!("missing; set [robot].{key} or {key} in this entry"),
+                    );
+                }
+                def
+            }
+        };
+        let radius = param("radius", defaults.radius, r);
+        let max_speed = param("max_speed", defaults.max_speed, r);
+        let max_accel = param("max_accel", defaults.max_accel, r);
+        raw.push(RawRobot {
+            at,
+            entry,
+            id,
+            start,
+            goal,
+            start_at: start_v.map_or(at, |v| v.span().start),
+            goal_at: goal_v.map_or(at, |v| v.span().start),
+            radius,
+            max_speed,
+            max_accel,
+        });
+    }
+    raw
+}
+
+/// `[[static_obstacles]]`: circles and axis-aligned rectangles, named `S1`, `S2`, … in file
+/// order.
+fn read_statics(r: &mut Reader, top: &Table) -> Vec<(usize, String, Shape)> {
+    let mut statics = Vec::new();
+    let Some(v) = Reader::get(top, "static_obstacles") else { return statics };
+    for (i, (at, t)) in r.tables(v, "static_obstacles").into_iter().enumerate() {
+        let entry = format!("static_obstacles[{i}] (S{})", i + 1);
+        let shape = r.required(t, at, &entry, "shape").and_then(|v| r.string(v, &format!("{entry}.shape")));
+        match shape.as_deref() {
+            Some("circle") => {
+                r.only_keys(t, &entry, &["shape", "center", "radius"]);
+                let c = r.required(t, at, &entry, "center").and_then(|v| r.point(v, &format!("{entry}.center")));
+                let rad = r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
+                if let (Some(center), Some(radius)) = (c, rad) {
+                    statics.push((at, entry, Shape::Circle { center, radius }));
+                }
+            }
+            Some("rect") => {
+                r.only_keys(t, &entry, &["shape", "min", "max"]);
+                let min = r.required(t, at, &entry, "min").and_then(|v| r.point(v, &format!("{entry}.min")));
+                let max = r.required(t, at, &entry, "max").and_then(|v| r.point(v, &format!("{entry}.max")));
+                if let (Some(min), Some(max)) = (min, max) {
+                    if min.x < max.x && min.y < max.y {
+                        statics.push((at, entry, Shape::Rect { min, max }));
+                    } else {
+                        let message =
+                            format!("min [{}, {}] must be below max [{}, {}] on both axes", min.x, min.y, max.x, max.y);
+                        r.problem(Some(at), entry, message);
+                    }
+                }
+            }
+            Some(other) => {
+                let at = Reader::get(t, "shape").map(|v| v.span().start);
+                r.problem(at, format!("{entry}.shape"), format!("unknown shape {other:?}; use \"circle\" or \"rect\""));
+            }
+            None => {}
+        }
+    }
+    statics
+}
+
+/// `[[dynamic_obstacles]]`: scripted disks on straight lines.
+fn read_dynamics(r: &mut Reader, top: &Table) -> Vec<(usize, String, DynamicObstacle)> {
+    let mut dynamics = Vec::new();
+    let Some(v) = Reader::get(top, "dynamic_obstacles") else { return dynamics };
+    for (i, (at, t)) in r.tables(v, "dynamic_obstacles").into_iter().enumerate() {
+        let id = Reader::get(t, "id").and_then(|v| r.string(v, &format!("dynamic_obstacles[{i}].id")));
+        let entry = entry_name("dynamic_obstacles", i, id.as_deref());
+        r.only_keys(t, &entry, &["id", "start", "goal", "radius", "speed"]);
+        if Reader::get(t, "id").is_none() {
+            r.problem(Some(at), format!("{entry}.id"), "missing; this key is required");
+        }
+        let start = r.required(t, at, &entry, "start").and_then(|v| r.point(v, &format!("{entry}.start")));
+        let goal = r.required(t, at, &entry, "goal").and_then(|v| r.point(v, &format!("{entry}.goal")));
+        let radius = r.required(t, at, &entry, "radius").and_then(|v| r.positive(v, &format!("{entry}.radius")));
+        let speed = r.required(t, at, &entry, "speed").and_then(|v| r.positive(v, &format!("{entry}.speed")));
+        if let (Some(id), Some(start), Some(goal), Some(radius), Some(speed)) = (id, start, goal, radius, speed) {
+            dynamics.push((at, entry, DynamicObstacle { id, start, goal, radius, speed }));
+        }
+    }
+    dynamics
+}
+
+/// Ids are unique among robots and dynamic obstacles together (they share the report's
+/// namespace), and not empty.
+fn check_ids(r: &mut Reader, raw: &Raw) {
+    let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
+    let robots = raw.robots.iter().filter_map(|rr| rr.id.as_deref().map(|id| (rr.at, rr.entry.as_str(), id)));
+    let dynamics = raw.dynamics.iter().map(|(at, e, d)| (*at, e.as_str(), d.id.as_str()));
+    for (at, entry, id) in robots.chain(dynamics) {
+        if id.trim().is_empty() {
+            r.problem(Some(at), format!("{entry}.id"), "must not be empty");
+        } else if let Some(first) = seen.get(id) {
+            let message = format!(
+                "duplicate id {id:?}, already used by {first}; give each robot and dynamic obstacle its own id"
+            );
+            r.problem(Some(at), format!("{entry}.id"), message);
+        } else {
+            seen.insert(id, entry);
+        }
+    }
+}
+
+/// Starts and goals: every robot's disk inside the world and `radius + d_safe` clear of
+/// every static obstacle, two starts (or two goals) at least D_min apart; dynamic
+/// obstacles start and end inside the world.
+fn check_placement(r: &mut Reader, raw: &Raw, world: &Aabb, d_safe: f64) {
+    let corner = |b: Vec2| [b.x, b.y];
+    for rr in &raw.robots {
+        let (Some(start), Some(goal), Some(radius)) = (rr.start, rr.goal, rr.radius) else { continue };
+        for (what, p, at) in [("start", start, rr.start_at), ("goal", goal, rr.goal_at)] {
+            if world.inner_margin(p) < radius {
+                let message = format!(
+                    "[{}, {}] puts the robot's disk (radius {radius}) outside the world {:?}..{:?}; move it at least {radius} inside",
+                    p.x,
+                    p.y,
+                    corner(world.min),
+                    corner(world.max)
+                );
+                r.problem(Some(at), format!("{}.{what}", rr.entry), message);
+            }
+            for (_, oentry, shape) in &raw.statics {
+                let d = shape.sdf(p);
+                if d < radius + d_safe {
+                    let message = format!(
+                        "[{}, {}] is {} from {oentry}, closer than radius + d_safe = {}; move it away from the obstacle",
+                        p.x,
+                        p.y,
+                        round4(d),
+                        radius + d_safe
+                    );
+                    r.problem(Some(at), format!("{}.{what}", rr.entry), message);
+                }
+            }
+        }
+    }
+    for what in ["start", "goal"] {
+        let end = |rr: &RawRobot| if what == "start" { (rr.start, rr.start_at) } else { (rr.goal, rr.goal_at) };
+        for i in 0..raw.robots.len() {
+            for j in (i + 1)..raw.robots.len() {
+                let (a, b) = (&raw.robots[i], &raw.robots[j]);
+                let ((pa, _), (pb, at)) = (end(a), end(b));
+                let (Some(pa), Some(pb), Some(ra), Some(rb)) = (pa, pb, a.radius, b.radius) else { continue };
+                let dmin = ra + rb + d_safe;
+                let d = pa.dist(pb);
+                if d < dmin {
+                    let message = format!(
+                        "is {} from the {what} of {}, closer than D_min = {dmin}; place the two {what}s at least {dmin} apart",
+                        round4(d),
+                        a.entry
+                    );
+                    r.problem(Some(at), format!("{}.{what}", b.entry), message);
+                }
+            }
+        }
+    }
+    for (at, entry, d) in &raw.dynamics {
+        for (what, p) in [("start", d.start), ("goal", d.goal)] {
+            if !world.contains(p) {
+                r.problem(
+                    Some(*at),
+                    format!("{entry}.{what}"),
+                    format!("[{}, {}] is outside the world; move it inside", p.x, p.y),
+                );
+            }
+        }
+    }
+}
+
+/// The scenario from tables that were all read without a problem.
+fn assemble(name: String, description: String, world: Aabb, d_safe: f64, defaults: Defaults, raw: Raw) -> Scenario {
+    let robots: Vec<Robot> = raw
+        .robots
+        .into_iter()
+        .filter_map(|rr| {
+            let params = RobotParams { radius: rr.radius?, max_speed: rr.max_speed?, max_accel: rr.max_accel? };
+            Some(Robot { id: rr.id?, start: rr.start?, goal: rr.goal?, params })
+        })
+        .collect();
+    let first = &robots[0].params;
+    let robot_defaults = RobotParams {
+        radius: defaults.radius.unwrap_or(first.radius),
+        max_speed: defaults.max_speed.unwrap_or(first.max_speed),
+        max_accel: defaults.max_accel.unwrap_or(first.max_accel),
+    };
+    let static_obstacles = raw
+        .statics
+        .into_iter()
+        .enumerate()
+        .map(|(i, (_, _, shape))| StaticObstacle { id: format!("S{}", i + 1), shape })
+        .collect();
+    let dynamic_obstacles = raw.dynamics.into_iter().map(|(_, _, d)| d).collect();
+    Scenario { name, description, world, robot_defaults, d_safe, robots, static_obstacles, dynamic_obstacles }
+}
+
+/// What is allowed but suspicious: scripted bodies pass through static obstacles, and an
+/// obstacle outside the world is probably a typing mistake.
+fn warnings(s: &Scenario, source: &str) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for d in &s.dynamic_obstacles {
+        for o in &s.static_obstacles {
+            if o.shape.segment_sdf(d.start, d.goal) - d.radius < 0.0 {
+                warnings.push(format!(
+                    "{source}: dynamic obstacle {} passes through static obstacle {} (scripted bodies ignore static ones)",
+                    d.id, o.id
+                ));
+            }
+        }
+    }
+    for o in &s.static_obstacles {
+        let (c, rad) = o.shape.bounding();
+        if s.world.sdf(c) > rad {
+            warnings.push(format!("{source}: static obstacle {} lies outside the world", o.id));
+        }
+    }
+    warnings
+}

@@ -1,0 +1,89 @@
+//! Writing a scenario back as format v1 TOML (`coati gen`, and the round trip the fuzz
+//! target checks).
+
+use super::Scenario;
+use crate::geom::{Shape, Vec2};
+
+impl Scenario {
+    /// Writes the scenario back as format v1 TOML, in a fixed layout (the same scenario
+    /// always gives the same bytes). Per-robot values equal to the defaults are omitted.
+    pub fn to_toml(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let v = |p: Vec2| format!("[{}, {}]", num(p.x), num(p.y));
+        let _ = writeln!(s, "name = {}", quote(&self.name));
+        let _ = writeln!(s, "description = {}", quote(&self.description));
+        let _ = writeln!(s, "\n[world]\nmin = {}\nmax = {}", v(self.world.min), v(self.world.max));
+        let d = self.robot_defaults;
+        let _ = writeln!(
+            s,
+            "\n[robot]\nradius = {}\nmax_speed = {}\nmax_accel = {}",
+            num(d.radius),
+            num(d.max_speed),
+            num(d.max_accel)
+        );
+        let _ = writeln!(s, "\n[safety]\nd_safe = {}", num(self.d_safe));
+        for r in &self.robots {
+            let _ = writeln!(s, "\n[[robots]]\nid = {}\nstart = {}\ngoal = {}", quote(&r.id), v(r.start), v(r.goal));
+            for (key, val, def) in [
+                ("radius", r.params.radius, d.radius),
+                ("max_speed", r.params.max_speed, d.max_speed),
+                ("max_accel", r.params.max_accel, d.max_accel),
+            ] {
+                if val != def {
+                    let _ = writeln!(s, "{key} = {}", num(val));
+                }
+            }
+        }
+        for o in &self.static_obstacles {
+            match o.shape {
+                Shape::Circle { center, radius } => {
+                    let _ = writeln!(
+                        s,
+                        "\n[[static_obstacles]]\nshape = \"circle\"\ncenter = {}\nradius = {}",
+                        v(center),
+                        num(radius)
+                    );
+                }
+                Shape::Rect { min, max } => {
+                    let _ = writeln!(s, "\n[[static_obstacles]]\nshape = \"rect\"\nmin = {}\nmax = {}", v(min), v(max));
+                }
+            }
+        }
+        for o in &self.dynamic_obstacles {
+            let _ = writeln!(
+                s,
+                "\n[[dynamic_obstacles]]\nid = {}\nstart = {}\ngoal = {}\nradius = {}\nspeed = {}",
+                quote(&o.id),
+                v(o.start),
+                v(o.goal),
+                num(o.radius),
+                num(o.speed)
+            );
+        }
+        s
+    }
+}
+
+/// A float as TOML: always with a decimal point, shortest round-trip digits.
+fn num(x: f64) -> String {
+    let s = format!("{x:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") { s } else { format!("{s}.0") }
+}
+
+fn quote(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            // TOML allows no control character in a basic string but the tab: C0 and DEL.
+            c if (c as u32) < 0x20 || c == '\u{7f}' => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
