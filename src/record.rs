@@ -331,14 +331,14 @@ impl Recorder {
                 self.contact_entries.push(step, text, TextLogLevel::WARN);
                 self.open_contacts.push((robot.clone(), other.clone(), *at));
             }
-            Event::ContactEnded { step: at, robot, other, .. } => {
+            Event::ContactEnded { step: at, robot, other, depth, .. } => {
                 let start = self.open_contacts.iter().position(|(a, b, _)| a == robot && b == other);
                 let since = start.map(|k| self.open_contacts.remove(k).2);
                 let since = since.map(|s| format!(" (began at step {s})")).unwrap_or_default();
-                let text = format!("step {at}: contact {robot} – {other} ended{since}");
+                let text = format!("step {at}: contact {robot} – {other} ended{since}; deepest clearance {depth:.3}");
                 self.contact_entries.push(step, text, TextLogLevel::INFO);
             }
-            Event::MarginStarted { step: at, robot, other, kind, clearance } => {
+            Event::MarginStarted { step: at, robot, other, kind, clearance, .. } => {
                 let what = margin_text(*kind);
                 let text = format!(
                     "step {at}: {robot} within d_safe = {} of {what} {other}: clearance {clearance:.3}",
@@ -346,7 +346,7 @@ impl Recorder {
                 );
                 self.margin_entries.push(step, text, TextLogLevel::INFO);
             }
-            Event::MarginEnded { step: at, robot, other, kind, min } => {
+            Event::MarginEnded { step: at, robot, other, kind, min, .. } => {
                 let what = margin_text(*kind);
                 let text = format!("step {at}: {robot} clear of {what} {other} again; smallest clearance {min:.3}");
                 self.margin_entries.push(step, text, TextLogLevel::INFO);

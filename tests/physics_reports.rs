@@ -112,6 +112,20 @@ fn every_bundled_scenario_runs_to_the_end_with_the_papers_planners() {
                     );
                 }
             }
+            // A contact is in the clearances too: the minimum of its kind is at most its depth,
+            // and a depth is below rapier's contact distance (0.02): negative when the two
+            // overlapped, a little positive when the solver stopped them just short.
+            for e in r["contact_episodes"].as_array().unwrap() {
+                let (kind, depth) = (e["kind"].as_str().unwrap(), e["depth"].as_f64().unwrap());
+                assert!(depth <= 0.02, "{name} {planner}: {e}");
+                if kind != "robot_wall" {
+                    let min = r["min_clearance"][kind].as_f64().unwrap();
+                    assert!(
+                        min <= depth,
+                        "{name} {planner}: min clearance {kind} {min} above a contact's depth {depth}"
+                    );
+                }
+            }
             if planner == "astar" {
                 let got: Vec<u64> = ["robot_robot", "robot_static", "robot_dynamic", "robot_wall"]
                     .iter()

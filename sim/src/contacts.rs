@@ -112,6 +112,7 @@ impl Contacts {
             start_step: step,
             end_step: None,
             point,
+            depth: f64::INFINITY,
         });
         events.push(Event::ContactStarted { step, robot, other, kind, point });
     }
@@ -124,7 +125,23 @@ impl Contacts {
         let end = g.div_ceil(self.substeps);
         let e = &mut self.episodes[st.episode];
         e.end_step = Some(end);
-        events.push(Event::ContactEnded { step: end, robot: e.a.clone(), other: e.b.clone(), kind: e.kind });
+        events.push(Event::ContactEnded {
+            step: end,
+            robot: e.a.clone(),
+            other: e.b.clone(),
+            kind: e.kind,
+            depth: e.depth,
+        });
+    }
+
+    /// Every pair whose episode is open takes the smallest clearance `pair_minimum` gives
+    /// it within the step just made as its depth, if that is deeper.
+    pub(crate) fn deepen(&mut self, pair_minimum: impl Fn(usize, Body) -> f64) {
+        for (&(a, b), st) in &self.pairs {
+            let Body::Robot(i) = a else { continue };
+            let e = &mut self.episodes[st.episode];
+            e.depth = e.depth.min(pair_minimum(i, b));
+        }
     }
 }
 
@@ -141,18 +158,24 @@ impl Margins {
         Margins { open: vec![[None; 3]; robots], episodes: Vec::new() }
     }
 
+    /// Whether robot `i` has an episode of `kind` open.
+    pub(crate) fn is_open(&self, i: usize, kind: Kind) -> bool {
+        self.open[i][kind.index()].is_some()
+    }
+
     /// Opens, extends or closes robot `i`'s episode of `kind` (a [`Kind::MARGIN`] kind)
-    /// with its clearance `value` at `step`; `other` is the nearest thing of that kind.
+    /// with its smallest clearance `value` within physics step `substep` of `step`;
+    /// `other` is the nearest thing of that kind then.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn update(
         &mut self,
         i: usize,
         robot: &str,
         kind: Kind,
-        step: u64,
+        (step, substep): (u64, u32),
         value: f64,
         d_safe: f64,
-        other: Option<String>,
+        other: Option<&str>,
         events: &mut Vec<Event>,
     ) {
         let open = &mut self.open[i][kind.index()];
@@ -163,16 +186,18 @@ impl Margins {
                     if value < e.min {
                         e.min = value;
                         e.min_step = step;
+                        e.min_substep = substep;
                         if let Some(o) = other {
-                            e.other = o;
+                            e.other = o.to_string();
                         }
                     }
                 }
                 None => {
                     *open = Some(self.episodes.len());
-                    let other = other.unwrap_or_default();
+                    let other = other.unwrap_or_default().to_string();
                     events.push(Event::MarginStarted {
                         step,
+                        substep,
                         robot: robot.to_string(),
                         other: other.clone(),
                         kind,
@@ -186,6 +211,7 @@ impl Margins {
                         end_step: None,
                         min: value,
                         min_step: step,
+                        min_substep: substep,
                     });
                 }
             }
@@ -194,6 +220,7 @@ impl Margins {
             e.end_step = Some(step);
             events.push(Event::MarginEnded {
                 step,
+                substep,
                 robot: robot.to_string(),
                 other: e.other.clone(),
                 kind,

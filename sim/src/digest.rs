@@ -5,7 +5,9 @@
 //! bytes, absent values as a 0 byte and present ones as a 1 byte before them. An event is
 //! its step, a tag for its variant (contact started 0, contact ended 1, arrived 2, margin
 //! started 3, margin ended 4), its robot, the other party, the contact kind and the margin
-//! kind (each its [`Kind::index`] + 1, or 0), its point and its value.
+//! kind (each its [`Kind::index`] + 1, or 0), its point, its value and its physics step.
+//! Version 2 (the tag `coati-trace/2`) measures clearances over whole steps and gives
+//! margin events their physics step and contact ends their depth.
 
 use crate::event::Event;
 use crate::kind::Kind;
@@ -18,7 +20,7 @@ pub(crate) struct TraceDigest(Sha256);
 impl TraceDigest {
     pub(crate) fn new() -> Self {
         let mut h = Sha256::new();
-        h.update(b"coati-trace/1");
+        h.update(b"coati-trace/2");
         TraceDigest(h)
     }
 
@@ -90,6 +92,7 @@ impl TraceDigest {
         self.kind(e.kind().filter(|_| !e.is_contact()));
         self.option(e.point(), |d, p| d.vec2(p));
         self.option(e.value(), |d, v| d.f64(v));
+        self.option(e.substep(), |d, k| d.u64(k as u64));
     }
 
     pub(crate) fn hex(self) -> String {

@@ -13,12 +13,16 @@ use serde::{Deserialize, Serialize};
 pub enum Event {
     /// Two bodies began to touch, at `point`.
     ContactStarted { step: u64, robot: String, other: String, kind: Kind, point: Vec2 },
-    /// They separated for good (see [`crate::ContactEpisode`] for the debounce).
-    ContactEnded { step: u64, robot: String, other: String, kind: Kind },
-    /// The robot's clearance of `kind` went below `d_safe`; `clearance` is its value then.
-    MarginStarted { step: u64, robot: String, other: String, kind: Kind, clearance: f64 },
-    /// It came back to `d_safe` or more; `min` is the smallest clearance during the episode.
-    MarginEnded { step: u64, robot: String, other: String, kind: Kind, min: f64 },
+    /// They separated for good (see [`crate::ContactEpisode`] for the debounce); `depth` is
+    /// the smallest clearance of the pair during the episode (negative: they overlapped).
+    ContactEnded { step: u64, robot: String, other: String, kind: Kind, depth: f64 },
+    /// The robot's clearance of `kind` went below `d_safe` during physics step `substep`
+    /// (1 to the number of substeps; 0 at step 0) of `step`; `clearance` is its smallest
+    /// value within that physics step.
+    MarginStarted { step: u64, substep: u32, robot: String, other: String, kind: Kind, clearance: f64 },
+    /// It was `d_safe` or more throughout physics step `substep` of `step`; `min` is the
+    /// smallest clearance during the episode.
+    MarginEnded { step: u64, substep: u32, robot: String, other: String, kind: Kind, min: f64 },
     /// The robot reached its goal, at `point`.
     Arrived { step: u64, robot: String, point: Vec2 },
 }
@@ -80,11 +84,21 @@ impl Event {
         }
     }
 
-    /// The clearance a margin event carries: at its start, or the episode's minimum.
+    /// The clearance an event carries: a margin's at its start or the episode's minimum, a
+    /// contact's deepest when it ends.
     pub fn value(&self) -> Option<f64> {
         match self {
             Event::MarginStarted { clearance, .. } => Some(*clearance),
             Event::MarginEnded { min, .. } => Some(*min),
+            Event::ContactEnded { depth, .. } => Some(*depth),
+            _ => None,
+        }
+    }
+
+    /// The physics step within `step` at which a margin event happened.
+    pub fn substep(&self) -> Option<u32> {
+        match self {
+            Event::MarginStarted { substep, .. } | Event::MarginEnded { substep, .. } => Some(*substep),
             _ => None,
         }
     }

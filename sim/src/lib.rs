@@ -22,6 +22,7 @@ mod controller;
 mod digest;
 mod event;
 pub mod kind;
+mod measure;
 mod run;
 pub mod trace;
 mod world;

@@ -4,7 +4,7 @@
 //! geometry, so each property is tried on a few cases only.
 
 use super::*;
-use crate::testutil::straight;
+use crate::testutil::{passing, step_clearance_ok, straight};
 use coati_planner::{Aabb, DynamicObstacle, Robot, RobotParams, Vec2};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -13,6 +13,23 @@ const WORLD: f64 = 40.0;
 
 /// Rapier works in `f32`: positions of size `WORLD` carry errors of a few 1e-6.
 const F32_TOLERANCE: f64 = 1e-4;
+
+/// Dense sampling misses the exact minimum by at most half a sample's spacing: a physics
+/// step moves two bodies at most 0.3 relative to each other here, 200 samples leave 7.5e-4.
+const SAMPLED_TOLERANCE: f64 = 1e-3;
+
+/// The smallest distance between two bodies moving in straight lines between their
+/// positions at consecutive physics steps, sampled 200 times per physics step.
+fn dense_min(a: &[Vec2], b: &[Vec2]) -> f64 {
+    let mut best = f64::INFINITY;
+    for k in 0..a.len() - 1 {
+        for s in 0..=200 {
+            let f = s as f64 / 200.0;
+            best = best.min(a[k].lerp(a[k + 1], f).dist(b[k].lerp(b[k + 1], f)));
+        }
+    }
+    best
+}
 
 fn point(lo: f64, hi: f64) -> impl Strategy<Value = Vec2> {
     (lo..hi, lo..hi).prop_map(|(x, y)| Vec2::new(x, y))
@@ -65,27 +82,32 @@ proptest! {
     #![proptest_config(Config { cases: 32, failure_persistence: None, rng_seed: RngSeed::Fixed(12), ..Config::default() })]
 
     /// With two robots, each one's nearest robot is the other: the clearance recorded for
-    /// R1 and for R2 is the same at every step, and it is their centre distance minus both
-    /// radii.
+    /// R1 and for R2 is the same at every step, and it is the smallest centre distance minus
+    /// both radii during the step, against dense sampling of the motion between physics
+    /// steps (200 samples each).
     #[test]
     fn robot_clearance_is_the_same_from_both_robots(sc in two_robots()) {
         let opts = SimOptions { max_steps: Some(80), ..SimOptions::default() };
-        let mut trace = TraceCollector::new();
-        if let Err(e) = simulate(&sc, &straight(&sc), &opts, &mut [&mut trace]) {
-            return Err(TestCaseError::fail(e.to_string()));
-        }
+        let plan = straight(&sc);
+        let mut run = Run::new(&sc, &plan, &opts);
         let (r1, r2) = (sc.robots[0].params.radius, sc.robots[1].params.radius);
-        for rec in &trace.trace.steps {
+        let (mut rec, mut finished) = run.first_step();
+        let mut step = 0;
+        loop {
             let (a, b) = (&rec.robots[0], &rec.robots[1]);
             prop_assert!(
                 (a.clearance[Kind::Robot] - b.clearance[Kind::Robot]).abs() <= F32_TOLERANCE,
                 "step {}: R1 sees {} and R2 sees {}", rec.step, a.clearance[Kind::Robot], b.clearance[Kind::Robot]
             );
-            let geometric = a.position.dist(b.position) - r1 - r2;
-            prop_assert!(
-                (a.clearance[Kind::Robot] - geometric).abs() <= F32_TOLERANCE,
-                "step {}: recorded {} but the centres say {}", rec.step, a.clearance[Kind::Robot], geometric
-            );
+            let sampled = dense_min(run.motion.robot(0), run.motion.robot(1)) - r1 - r2;
+            let end = a.position.dist(b.position) - r1 - r2;
+            let checked = step_clearance_ok(a.clearance[Kind::Robot], sampled, end, sc.d_safe, SAMPLED_TOLERANCE);
+            prop_assert!(checked.is_ok(), "step {}: {:?}", rec.step, checked);
+            if finished || step >= run.max_steps {
+                break;
+            }
+            step += 1;
+            (rec, finished) = run.step(step);
         }
     }
 
@@ -121,11 +143,15 @@ proptest! {
             prop_assert!(body.dist(expected) <= F32_TOLERANCE, "step {step}: body at {body:?}, position_at {expected:?}");
             prop_assert_eq!(record.dynamic[0], expected, "step {}", step);
             let robot = &record.robots[0];
-            let measured = robot.position.dist(expected) - p.radius - d.radius;
-            prop_assert!(
-                (robot.clearance[Kind::Dynamic] - measured).abs() <= F32_TOLERANCE,
-                "step {step}: clearance {} but position_at gives {measured}", robot.clearance[Kind::Dynamic]
-            );
+            // The obstacle between physics steps, from position_at itself.
+            let n = opts.substeps as usize;
+            let t0 = (step.max(1) - 1) as f64;
+            let track: Vec<Vec2> =
+                (0..=n).map(|k| if step == 0 { d.start } else { d.position_at(t0 + k as f64 / n as f64) }).collect();
+            let measured = dense_min(run.motion.robot(0), &track) - p.radius - d.radius;
+            let end = robot.position.dist(expected) - p.radius - d.radius;
+            let checked = step_clearance_ok(robot.clearance[Kind::Dynamic], measured, end, sc.d_safe, SAMPLED_TOLERANCE);
+            prop_assert!(checked.is_ok(), "step {step}: {checked:?}");
             if finished || step >= run.max_steps {
                 break;
             }
@@ -133,5 +159,23 @@ proptest! {
             (record, finished) = run.step(step);
         }
         prop_assert!(step >= 10, "the run lasted {} steps only", step);
+    }
+
+    /// Two robots passing each other fast, closest at a random moment within step 20:
+    /// their smallest clearance is the nominal motion's exact closest approach, and the
+    /// margin episode has its minimum in the physics step that holds that moment.
+    #[test]
+    fn a_pass_at_any_phase_of_a_step_is_measured_at_its_closest(offset in 2.05..4.0f64, phase in 0.0..1.0f64) {
+        let s = passing(offset, phase);
+        let c = s.robots[0].min_clearance[Kind::Robot];
+        prop_assert!((c - (offset - 2.0)).abs() < crate::tests::PASS_TOLERANCE, "offset {offset}, phase {phase}: {c}");
+        prop_assert!(s.episodes.is_empty());
+        if offset < 3.0 {
+            let m = s.margin_episodes.iter().find(|m| m.kind == Kind::Robot).expect("the margin is broken");
+            prop_assert_eq!(m.min_step, 20);
+            let k = (phase * 10.0).ceil().max(1.0) as u32;
+            // At a boundary between two physics steps either one holds the moment.
+            prop_assert!(m.min_substep == k || m.min_substep + 1 == k || m.min_substep == k + 1, "phase {phase}: {m:?}");
+        }
     }
 }

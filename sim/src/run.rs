@@ -1,12 +1,14 @@
 //! One run, step by step: the controller drives every robot through the physics steps of a
 //! step, contacts become episodes after each physics step, and at the end of each step the
-//! clearances are measured, arrivals and margins noted and the [`StepRecord`] built.
+//! clearances within each of its physics steps are measured (`measure.rs`), arrivals and
+//! margins noted and the [`StepRecord`] built.
 
 use crate::contacts::{Contacts, Margins};
 use crate::controller::{Controller, Target};
 use crate::digest::TraceDigest;
 use crate::event::Event;
-use crate::kind::Kind;
+use crate::kind::{Kind, PerKind};
+use crate::measure::{self, StepMotion};
 use crate::trace::{Clearance, Demand, Observer, ObserverError, RobotState, RobotSummary, StepRecord, Summary};
 use crate::world::{self, Body, Collisions, World};
 use crate::{SimOptions, default_max_steps, dynamic_end};
@@ -36,6 +38,10 @@ pub(crate) struct Run<'a> {
     pub(crate) max_steps: u64,
     pub(crate) contacts: Contacts,
     margins: Margins,
+    /// Where everything was at each physics step of the current step.
+    pub(crate) motion: StepMotion,
+    minima: measure::Minima,
+    scratch: measure::Scratch,
     events: Vec<Event>,
     digest: TraceDigest,
 }
@@ -79,6 +85,9 @@ impl<'a> Run<'a> {
             max_steps,
             contacts: Contacts::new(n, opts.substeps),
             margins: Margins::new(n),
+            motion: StepMotion::new(n, scenario.dynamic_obstacles.len(), opts.substeps as usize),
+            minima: measure::Minima::new(n, opts.substeps as usize),
+            scratch: measure::Scratch::default(),
             events: Vec::new(),
             digest: TraceDigest::new(),
         }
@@ -107,7 +116,21 @@ impl<'a> Run<'a> {
         self.world.physics.integration_parameters.dt = dt;
         let mut events = Vec::new();
         self.contacts.physics_step(&self.collisions, &self.world, self.scenario, 0, 0, &mut events);
+        // Nothing moves at step 0: every physics step of it is the start.
+        for k in 0..=self.opts.substeps as usize {
+            self.record_motion(k, 0.0);
+        }
         self.end_step(0, events)
+    }
+
+    /// Where everything is now, as the `k`-th physics-step boundary of the step, at time `t`.
+    fn record_motion(&mut self, k: usize, t: f64) {
+        for i in 0..self.robots.len() {
+            self.motion.set_robot(i, k, self.world.robot_position(i));
+        }
+        for (d, o) in self.scenario.dynamic_obstacles.iter().enumerate() {
+            self.motion.set_dynamic(d, k, o.position_at(t));
+        }
     }
 
     /// Steps from time `step - 1` to `step`. Returns the record and whether the run is
@@ -116,6 +139,7 @@ impl<'a> Run<'a> {
         let n = self.opts.substeps as u64;
         let dt = 1.0 / n as f64;
         let mut events = Vec::new();
+        self.record_motion(0, (step - 1) as f64);
         for j in 0..n {
             let t0 = (step - 1) as f64 + j as f64 * dt;
             let t1 = (step - 1) as f64 + (j + 1) as f64 * dt;
@@ -146,6 +170,7 @@ impl<'a> Run<'a> {
             }
             let g = (step - 1) * n + j + 1;
             self.contacts.physics_step(&self.collisions, &self.world, self.scenario, step, g, &mut events);
+            self.record_motion(j as usize + 1, t1);
         }
         self.end_step(step, events)
     }
@@ -155,9 +180,11 @@ impl<'a> Run<'a> {
         let t = step as f64;
         let d_safe = self.scenario.d_safe;
         self.world.refit_dynamics();
+        let measured = measure::Step::new(self.scenario, &self.world, &self.motion);
+        self.contacts.deepen(|i, other| measured.pair_minimum(i, other));
 
         let mut states = Vec::with_capacity(self.robots.len());
-        let mut nearest = Vec::with_capacity(self.robots.len());
+        let mut step_minima = Vec::with_capacity(self.robots.len());
         let mut arrivals = Vec::new();
         for i in 0..self.robots.len() {
             let robot = &self.scenario.robots[i];
@@ -168,15 +195,10 @@ impl<'a> Run<'a> {
                 r.arrival_step = Some(step);
                 arrivals.push(Event::Arrived { step, robot: robot.id.clone(), point: position });
             }
-            let mut clearance = Clearance::NONE;
-            let mut others: [Option<Body>; 4] = [None; 4];
-            for kind in Kind::ALL {
-                if let Some((c, body)) = self.world.clearance(i, kind) {
-                    clearance[kind] = c;
-                    others[kind.index()] = Some(body);
-                }
-            }
-            let r = &mut self.robots[i];
+            let end = PerKind::from_fn(|kind| self.world.clearance(i, kind));
+            let m = measured.minima(i, &end, &mut self.minima, &mut self.scratch);
+            // A step's clearance is its smallest within the step, not its value at the end.
+            let clearance = m.map(|_, m| m.0);
             r.min_clearance = r.min_clearance.min(&clearance);
             states.push(RobotState {
                 position,
@@ -185,7 +207,7 @@ impl<'a> Run<'a> {
                 arrived: r.arrival_step.is_some(),
                 clearance,
             });
-            nearest.push(others);
+            step_minima.push(m);
         }
 
         // Everything has come to rest: the robots, and the scripted obstacles, which could
@@ -202,11 +224,26 @@ impl<'a> Run<'a> {
         self.contacts.settle(step, last, &mut events);
         events.append(&mut arrivals);
 
-        for (i, state) in states.iter().enumerate() {
+        // Margins, physics step by physics step (step 0 is a single instant). A kind whose
+        // smallest clearance over the step keeps d_safe can at most close an episode, in
+        // the first physics step.
+        for (i, m) in step_minima.iter().enumerate() {
             let robot = &self.scenario.robots[i].id;
             for kind in Kind::MARGIN {
-                let other = nearest[i][kind.index()].map(|b| b.id(self.scenario).to_string());
-                self.margins.update(i, robot, kind, step, state.clearance[kind], d_safe, other, &mut events);
+                let (min, nearest) = m[kind];
+                let name = |b: Option<Body>| b.map(|b| b.id(self.scenario));
+                if step == 0 || min >= d_safe {
+                    if step == 0 || self.margins.is_open(i, kind) {
+                        let substep = u32::from(step > 0);
+                        self.margins.update(i, robot, kind, (step, substep), min, d_safe, name(nearest), &mut events);
+                    }
+                    continue;
+                }
+                let (values, others) = self.minima.of(i, kind);
+                for k in 0..values.len() {
+                    let at = (step, k as u32 + 1);
+                    self.margins.update(i, robot, kind, at, values[k], d_safe, name(others[k]), &mut events);
+                }
             }
         }
 

@@ -2,13 +2,19 @@
 //! or from the planner's own trajectory and geometry functions.
 
 use super::*;
-use crate::testutil::{self, path, plan, robot, run, run_with, straight};
+use crate::testutil::{self, passing, path, plan, robot, run, run_with, step_clearance_ok, straight};
 use coati_planner::timing::TimingModel;
 use coati_planner::{Aabb, Shape, Vec2};
 
 /// A 60 × 60 world of robots of radius 0.5 and `d_safe` 0.2, then `body`.
 fn scenario(body: &str) -> Scenario {
     testutil::scenario([60.0, 60.0], 0.5, 0.2, body)
+}
+
+/// Robot R1's position at the step before each step of `trace` (at step 0, its start).
+fn before(trace: &Trace) -> Vec<Vec2> {
+    let first = trace.steps[0].robots[0].position;
+    std::iter::once(first).chain(trace.steps.iter().map(|r| r.robots[0].position)).collect()
 }
 
 /// First time (sampled every 0.01 steps) at which `f` holds.
@@ -175,22 +181,18 @@ fn straight_paths_arrive_on_time_and_clearance_matches_the_geometry() {
     assert!((c[Kind::Static] - 2.5).abs() < 0.05, "{c:?}");
     let circle = Shape::Circle { center: Vec2::new(30.0, 35.0), radius: 2.0 };
     let world = Aabb::new(Vec2::new(0.0, 0.0), Vec2::new(60.0, 60.0));
-    for rec in &trace.steps {
+    for (rec, prev) in trace.steps.iter().zip(before(&trace)) {
         let st = &rec.robots[0];
-        let exact = circle.sdf(st.position) - 0.5;
-        assert!(
-            (st.clearance[Kind::Static] - exact).abs() < 1e-3,
-            "step {}: {} vs {exact}",
-            rec.step,
-            st.clearance[Kind::Static]
-        );
-        let wall = world.inner_margin(st.position) - 0.5;
-        assert!(
-            (st.clearance[Kind::Wall] - wall).abs() < 1e-3,
-            "step {}: {} vs {wall}",
-            rec.step,
-            st.clearance[Kind::Wall]
-        );
+        // A step's clearance is its smallest during the step: along the straight stretch
+        // driven since the last step.
+        let exact = circle.segment_sdf(prev, st.position) - 0.5;
+        let end = circle.sdf(st.position) - 0.5;
+        let checked = step_clearance_ok(st.clearance[Kind::Static], exact, end, sc.d_safe, 1e-3);
+        assert!(checked.is_ok(), "step {}: static: {checked:?}", rec.step);
+        let wall = world.inner_margin(st.position).min(world.inner_margin(prev)) - 0.5;
+        let checked =
+            step_clearance_ok(st.clearance[Kind::Wall], wall, world.inner_margin(st.position) - 0.5, sc.d_safe, 1e-3);
+        assert!(checked.is_ok(), "step {}: wall: {checked:?}", rec.step);
         assert_eq!(st.clearance[Kind::Robot], f64::INFINITY);
         assert_eq!(st.clearance[Kind::Dynamic], f64::INFINITY);
     }
@@ -242,15 +244,12 @@ fn a_box_corner_is_its_real_boundary_not_a_bounding_circle() {
     assert!(s.episodes.is_empty(), "{:?}", s.episodes);
     let c = s.robots[0].min_clearance[Kind::Static];
     assert!((c - 1.0).abs() < 0.05, "{c}");
-    for rec in &trace.steps {
+    for (rec, prev) in trace.steps.iter().zip(before(&trace)) {
         let st = &rec.robots[0];
-        let exact = rect.sdf(st.position) - 0.5;
-        assert!(
-            (st.clearance[Kind::Static] - exact).abs() < 1e-3,
-            "step {}: {} vs {exact}",
-            rec.step,
-            st.clearance[Kind::Static]
-        );
+        let exact = rect.segment_sdf(prev, st.position) - 0.5;
+        let end = rect.sdf(st.position) - 0.5;
+        let checked = step_clearance_ok(st.clearance[Kind::Static], exact, end, 0.2, 1e-3);
+        assert!(checked.is_ok(), "step {}: {checked:?}", rec.step);
     }
 
     // 0.3 from the corner: the robot (radius 0.5) clips the corner itself.
@@ -454,4 +453,39 @@ fn a_pair_that_touches_again_within_one_step_is_one_episode() {
     at(&mut run, 61, true, &mut events);
     assert_eq!(run.contacts.episodes.len(), 3);
     assert_eq!(run.contacts.episodes[1].end_step, Some(5));
+}
+
+/// How far the measured closest approach of a pass may be from the nominal motion's. Both
+/// robots track a timed reference with a feed-forward velocity and a proportional
+/// correction (gain 1 per step): they lag behind it while they accelerate at the start,
+/// by the same amount, and the lag decays as e^-t once they are up to speed, so 19 steps
+/// later it is below 1e-6; laterally they follow the reference exactly. What is left is
+/// rapier's f32 positions (about 1e-5 at these coordinates) and the solver's nudges.
+pub(crate) const PASS_TOLERANCE: f64 = 1e-3;
+
+// Found when clearances were measured once per step: two robots passing fast were
+// closest between two measurements, so a margin broken by 0.1 (2.9 apart: 0.9 of
+// clearance against d_safe = 1) was reported as 1.068 and the plan passed as clean, and a
+// pass that touched (1.9 apart) was reported as a contact with a clearance of 0.147.
+#[test]
+fn a_pass_between_two_measurements_is_seen_at_its_closest() {
+    for (offset, margin_broken) in [(2.9, true), (2.5, true), (2.05, true), (3.05, false)] {
+        let s = passing(offset, 0.55);
+        let c = s.robots[0].min_clearance[Kind::Robot];
+        assert!((c - (offset - 2.0)).abs() < PASS_TOLERANCE, "offset {offset}: {c}");
+        assert_eq!(s.robots[1].min_clearance[Kind::Robot], c, "offset {offset}: the same from both");
+        assert!(s.episodes.is_empty(), "offset {offset}: {:?}", s.episodes);
+        let margins: Vec<_> = s.margin_episodes.iter().filter(|m| m.kind == Kind::Robot).collect();
+        assert_eq!(margins.len(), if margin_broken { 2 } else { 0 }, "offset {offset}: {margins:?}");
+        if margin_broken {
+            // 0.55 of the way through step 20: its sixth physics step, for both robots.
+            assert_eq!((margins[0].min_step, margins[0].min_substep), (20, 6), "{margins:?}");
+            assert!((margins[0].min - c).abs() < 1e-12);
+        }
+    }
+    // 1.9 apart they overlap: one contact, and the clearance it reports is its depth.
+    let s = passing(1.9, 0.55);
+    assert_eq!(s.episodes.len(), 1, "{:?}", s.episodes);
+    let (depth, c) = (s.episodes[0].depth, s.robots[0].min_clearance[Kind::Robot]);
+    assert!(depth < 0.0 && c <= depth, "depth {depth}, clearance {c}");
 }

@@ -75,6 +75,10 @@ pub struct ContactEpisode {
     pub end_step: Option<u64>,
     /// World point where they touched at the start.
     pub point: Vec2,
+    /// The smallest clearance of the pair during the episode, measured within every
+    /// physics step (negative: they overlapped by that much; up to rapier's contact
+    /// prediction distance of 0.02 for a grazing pass).
+    pub depth: f64,
 }
 
 /// A stretch of steps during which a robot's clearance of one kind was below `d_safe`.
@@ -89,6 +93,8 @@ pub struct MarginEpisode {
     pub end_step: Option<u64>,
     pub min: f64,
     pub min_step: u64,
+    /// The physics step of `min_step` in which the clearance was smallest.
+    pub min_substep: u32,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

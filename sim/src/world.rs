@@ -309,6 +309,32 @@ impl World {
     }
 }
 
+impl World {
+    /// Into `out`, the bodies of `kind` (other than robot `i`) whose boxes in the broad
+    /// phase meet the box `lo..hi`: every one that can come nearer than that box allows.
+    pub(crate) fn near(&self, i: usize, kind: Kind, lo: Vec2, hi: Vec2, out: &mut Vec<Body>) {
+        out.clear();
+        let robot = self.robots[i];
+        let base = match kind {
+            Kind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(robot.body),
+            _ => QueryFilter::default(),
+        };
+        let broad = self.physics.query_pipeline_with_filter(base);
+        let query = match kind {
+            Kind::Robot => broad,
+            Kind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
+            Kind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
+            Kind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
+        };
+        // Widened a little, so that rounding to f32 can only make the box larger.
+        let slack = Vec2::new(1e-3, 1e-3);
+        let aabb = Aabb::new(vector(lo - slack), vector(hi + slack));
+        out.extend(query.intersect_aabb_conservative(aabb).filter_map(|(_, co)| Body::decode(co.user_data)));
+        // The BVH's order is the tree's; a fixed order keeps ties deterministic and readable.
+        out.sort();
+    }
+}
+
 /// A BVH over `handles`, with each leaf keyed by its collider's index as the query
 /// pipeline expects.
 fn bvh_of(colliders: &ColliderSet, handles: &[ColliderHandle]) -> Bvh {

@@ -339,6 +339,7 @@ mod tests {
                 min_clearance: MinClearance::default(),
                 flags: vec![],
             }],
+            contact_episodes: vec![],
             events: vec![],
             timing_ms: TimingMs::default(),
         }

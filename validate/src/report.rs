@@ -6,7 +6,7 @@
 
 use coati_planner::input::{InputError, JsonFormat, Problem, read_json, repeated_ids, write_json};
 use coati_planner::plan::nominal_steps;
-use coati_planner::{Plan, Scenario};
+use coati_planner::{Plan, Scenario, Vec2};
 use coati_sim::kind::margin_kinds;
 use coati_sim::{Kind, PerKind, Summary};
 use serde::{Deserialize, Serialize};
@@ -79,9 +79,31 @@ pub struct ReportEvent {
     /// For contacts, its kind (`robot_static`, …); for margins, what the clearance is to.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub what: Option<String>,
-    /// For a margin start, the clearance then; for its end, the smallest during it.
+    /// For a margin start, the clearance then; for its end, the smallest during it; for a
+    /// contact's end, its depth.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub value: Option<f64>,
+    /// For a margin event, the physics step within `step` (1 to the substeps; 0 at step 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substep: Option<u32>,
+}
+
+/// A contact episode: who touched whom, when, where it began, and how deep it went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportEpisode {
+    pub kind: Kind,
+    /// A robot; for robot-robot the one that comes first in the scenario.
+    pub a: String,
+    pub b: String,
+    pub start_step: u64,
+    /// `None` when still touching at the end of the run.
+    pub end_step: Option<u64>,
+    /// The smallest clearance of the pair during the episode, measured within every
+    /// physics step: negative when they overlapped (by that much), up to 0.02 for a pass
+    /// that only came within rapier's contact distance.
+    pub depth: f64,
+    pub point: Vec2,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -111,6 +133,10 @@ pub struct Report {
     pub steps_simulated: u64,
     pub totals: Totals,
     pub robots: Vec<RobotReport>,
+    /// Every contact episode, in the order they started (absent from reports written
+    /// before contacts had a depth).
+    #[serde(default)]
+    pub contact_episodes: Vec<ReportEpisode>,
     pub events: Vec<ReportEvent>,
     pub timing_ms: TimingMs,
 }
@@ -188,6 +214,20 @@ impl Report {
                 b: e.other().map(String::from),
                 what: e.kind().map(|k| k.name().to_string()),
                 value: e.value().map(r6),
+                substep: e.substep(),
+            })
+            .collect();
+        let contact_episodes = summary
+            .episodes
+            .iter()
+            .map(|e| ReportEpisode {
+                kind: e.kind,
+                a: e.a.clone(),
+                b: e.b.clone(),
+                start_step: e.start_step,
+                end_step: e.end_step,
+                depth: r6(e.depth),
+                point: Vec2::new(r6(e.point.x), r6(e.point.y)),
             })
             .collect();
         totals.planned_length = r6(totals.planned_length);
@@ -206,6 +246,7 @@ impl Report {
             steps_simulated: summary.steps_simulated,
             totals,
             robots,
+            contact_episodes,
             events,
             timing_ms: TimingMs { plan: r3(timing.plan), sim: r3(timing.sim) },
         }
