@@ -53,7 +53,7 @@ impl Zero for Cost {
 /// How far (map units) the polyline drawn for an arc may stand off the circle it wraps.
 const ARC_TOLERANCE: f64 = 0.02;
 /// Slack of the clearance tests: a tangent segment touches its circle exactly.
-const EPS: f64 = 1e-7;
+pub(crate) const EPS: f64 = 1e-7;
 
 /// The obstacles for one robot: each static obstacle with the clearance it needs, and the
 /// circles that paths wrap around.
@@ -96,7 +96,23 @@ impl Map {
         Map { shapes, circles, inside: scenario.world.shrunk(radius) }
     }
 
-    fn point_free(&self, p: Vec2) -> bool {
+    /// Each static obstacle with the clearance a path must keep from it.
+    pub fn shapes(&self) -> &[(Shape, f64)] {
+        &self.shapes
+    }
+
+    /// The circles paths wrap around (inflated circles, corner circles of rectangles).
+    pub fn circles(&self) -> &[(Vec2, f64)] {
+        &self.circles
+    }
+
+    /// The world inset by the robot's radius: where its centre may go.
+    pub fn inside(&self) -> Aabb {
+        self.inside
+    }
+
+    /// Whether `p` keeps the clearance from everything.
+    pub fn point_free(&self, p: Vec2) -> bool {
         self.inside.inner_margin(p) >= -EPS && self.shapes.iter().all(|(s, infl)| s.sdf(p) >= infl - EPS)
     }
 
@@ -248,9 +264,42 @@ impl Map {
     }
 }
 
+/// The arc of circle (`c`, `r`) from `a` to `b` (both on it, the shorter way) as the
+/// vertices after `a` up to `b` of a polyline around it, as [`Map`] draws arcs, but split
+/// at least once and until every edge is at most `max_len` long: the polyline of a
+/// roadmap that robots drive at speed, where a single corner between two half edges
+/// would ask twice the turning acceleration of the circle itself.
+pub fn arc_polyline(c: Vec2, r: f64, a: Vec2, b: Vec2, max_len: f64) -> Vec<Vec2> {
+    let unit = |p: Vec2| (p - c).normalized();
+    let mut touch = vec![unit(a), unit(b)];
+    let standoff = |u: Vec2, w: Vec2| r * ((2.0 / (1.0 + u.dot(w)).max(1e-12)).sqrt() - 1.0);
+    // Half the edge between the corners around two touch points: r · tan(gap / 2).
+    let half = |u: Vec2, w: Vec2| r * u.cross(w).abs() / (1.0 + u.dot(w)).max(1e-12);
+    let split = |u: Vec2, w: Vec2| standoff(u, w) > ARC_TOLERANCE || 2.0 * half(u, w) > max_len;
+    let mut first = true;
+    while touch.len() < 4096 && (first || touch.windows(2).any(|w| split(w[0], w[1]))) {
+        let mut next = vec![touch[0]];
+        for w in touch.windows(2) {
+            if first || split(w[0], w[1]) {
+                let mid = w[0] + w[1];
+                next.push(if mid.norm() > 1e-12 { mid.normalized() } else { w[0].perp() });
+            }
+            next.push(w[1]);
+        }
+        touch = next;
+        first = false;
+    }
+    let mut pts = Vec::with_capacity(touch.len());
+    for w in touch.windows(2) {
+        pts.push(c + (w[0] + w[1]) * (r / (1.0 + w[0].dot(w[1]))));
+    }
+    pts.push(b);
+    pts
+}
+
 /// Points where the lines through `p` tangent to circle (`c`, `r`) touch it (none if `p`
 /// is inside; `p` itself if it is on the circle).
-fn point_tangents(p: Vec2, c: Vec2, r: f64) -> Vec<Vec2> {
+pub fn point_tangents(p: Vec2, c: Vec2, r: f64) -> Vec<Vec2> {
     let w = p - c;
     let d = w.norm();
     if d < r - 1e-9 {
@@ -267,7 +316,7 @@ fn point_tangents(p: Vec2, c: Vec2, r: f64) -> Vec<Vec2> {
 
 /// The tangent segments between two circles: outer ones always (unless one circle holds
 /// the other), inner ones when the circles are apart. Each as (point on 1, point on 2).
-fn bitangents(c1: Vec2, r1: f64, c2: Vec2, r2: f64) -> Vec<(Vec2, Vec2)> {
+pub fn bitangents(c1: Vec2, r1: f64, c2: Vec2, r2: f64) -> Vec<(Vec2, Vec2)> {
     let d = c1.dist(c2);
     let mut out = Vec::new();
     if d <= 1e-12 {
