@@ -22,6 +22,7 @@ pub mod objective;
 pub mod plan;
 pub mod prioritized;
 pub mod scenario;
+pub mod sipp;
 pub mod tangent;
 pub mod thetastar;
 pub mod timing;
@@ -60,6 +61,8 @@ pub enum PlanError {
         "COA would need about {needed_mb} MB ({population} members of {robots} robots x {waypoints} waypoints, and the sampled trajectories), more than --max-memory {limit_mb} MB; lower --population or --waypoints, or raise --max-memory"
     )]
     Memory { needed_mb: u64, population: usize, robots: usize, waypoints: usize, limit_mb: u64 },
+    #[error("planning stopped: {0}")]
+    Stopped(#[from] Stop),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -238,7 +241,7 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest) -> Result<Plan, PlanError> {
             options.insert("margin".into(), json!(p.margin));
             options.insert("max_wait".into(), json!(p.max_wait));
             options.insert("retries".into(), json!(p.retries));
-            let paths = prioritized::plan_all(scenario, p)?;
+            let paths = prioritized::plan_all(scenario, p, &Control::NONE)?;
             let robots = scenario
                 .robots
                 .iter()

@@ -1,370 +1,376 @@
-//! `prioritized`: robots planned one after another in space and time, each avoiding the
+//! `prioritized`: robots planned one after another on safe intervals, each avoiding the
 //! trajectories reserved before it, so that plans are free of robot–robot conflicts.
 //!
-//! Each robot's path is its exact shortest path among the static obstacles inflated by
-//! `radius + d_safe + margin` ([`crate::tangent`]). Its timing is the timing model with
-//! stops: the search tries, in order of arrival time, to wait at the start, then to also
-//! wait at one of the path's corners, then the same on a path that avoids the goals of the
-//! robots already planned (which park there for good). A candidate is accepted when, sampled
-//! every quarter step until both have stopped, it keeps D_min + margin from every reserved
-//! robot and `radius + r_d + d_safe + margin` from every dynamic obstacle's motion.
+//! [`plan_all`] takes robots in a priority order and searches each over its roadmap
+//! ([`crate::sipp::roadmap`]: the exact tangent graph of the static obstacles inflated by
+//! `radius + d_safe + margin`, with its start and goal, and circles around where robots
+//! and dynamic obstacles park near its way and where its shortest way would meet someone)
+//! with SIPP ([`crate::sipp::search`]): waits at nodes, edges driven at one speed in the
+//! time windows where they keep D_min + margin from every reserved robot and
+//! `radius + r_d + d_safe + margin` from every dynamic obstacle, windows computed exactly
+//! ([`crate::sipp::windows`]) through a grid index of the reserved motion
+//! ([`crate::sipp::intervals`]). The route found is written with ramps
+//! ([`crate::sipp::motion`]) and the written trajectory is checked exactly against
+//! everything reserved before it is reserved in turn; a robot that has arrived holds its
+//! goal for the rest of the run. The work between robots is [`crate::sipp::team`]'s.
 //!
-//! The order is a documented rule: longest shortest path first (ties in scenario order),
-//! since long trips are the hardest to fit in later. When a robot cannot be fitted, it is
-//! moved to the front and the whole team is planned again, up to `retries` times; an
-//! order that was already tried is replaced by a shuffled one (a fixed seed, so the result
-//! is still deterministic). Every order is first tried with waits alone, which keep each
-//! path shortest; only then may robots take detours.
+//! **Order.** Longest shortest path first (ties in scenario order), since long trips are
+//! the hardest to fit in later; but a robot whose start lies on another's shortest path
+//! goes before it (it has to leave first), and one whose goal lies on it goes after it (it
+//! parks there for good); where these two ask for a cycle, length decides. A robot that
+//! still cannot be fitted in was blocked by one planned before it, and the rule is to plan
+//! it before that one: the blocker is the robot whose parked goal the blocked robot's best
+//! way meets first (found by searching again with parked robots ignored), or whose motion
+//! sweeps its start before it can leave; the blocker moves to just after the blocked robot
+//! and planning resumes from the blocker's old place (the robots before it keep their
+//! plans). With no blocker to name, the blocked robot moves to the front. A robot may be
+//! blocked `retries` times.
 //!
-//! Every accepted trajectory is written as waypoints with `times` (see
-//! [`Trajectory::densified`]) and checked in exactly that form, the form the simulator
-//! follows.
+//! **Margin.** Static obstacles are inflated by `margin` beyond `radius + d_safe`, except
+//! where that would cover the robot's own start or goal (then that obstacle is inflated
+//! as far as they allow, as [`Map::new`] does), and without the margin for a robot that has
+//! no way at all with it. Two robots whose starts or goals lie closer than D_min + margin
+//! (allowed: the format asks only D_min) keep as much as those allow.
 
 use crate::PlanError;
-use crate::geom::{Shape, Vec2};
-use crate::scenario::{Scenario, StaticObstacle};
-use crate::tangent::Map;
-use crate::timing::Trajectory;
-use rand::SeedableRng;
-use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
-use std::collections::BTreeSet;
+use crate::control::Control;
+use crate::scenario::Scenario;
+use crate::sipp::search::Failure;
+use crate::sipp::team::{Planner, TimedPath};
+use std::time::{Duration, Instant};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PrioritizedOptions {
     /// Clearance required beyond `d_safe`, map units: room for tracking error in physics.
     pub margin: f64,
-    /// Longest wait tried at one place, steps.
+    /// Longest wait at one node on the way, steps (waiting at the start, before leaving,
+    /// is not limited). Slow dynamic obstacles can hold a goal for a thousand steps, and a
+    /// robot that may not wait that long in one place has to wander from place to place.
     pub max_wait: f64,
-    /// Wait durations tried are multiples of this, steps.
-    pub wait_step: f64,
-    /// Orders tried after the first one fails.
+    /// How many times one robot may be blocked (each time the order changes) before the
+    /// planner gives up.
     pub retries: usize,
+    /// Weight `k` of distance against time in each robot's search: a detour costs `1 + k`
+    /// times the time it takes to drive, so a robot waits rather than take a detour that
+    /// saves less than that. 30: the planned distance is what plans are judged by.
+    pub distance_weight: f64,
+    /// States one robot's search may expand before it gives up.
+    pub max_expansions: usize,
 }
 
 impl Default for PrioritizedOptions {
     fn default() -> Self {
-        PrioritizedOptions { margin: 0.5, max_wait: 400.0, wait_step: 1.0, retries: 10 }
+        PrioritizedOptions {
+            margin: 0.5,
+            max_wait: 2000.0,
+            retries: 10,
+            distance_weight: 30.0,
+            max_expansions: 400_000,
+        }
     }
 }
 
-/// A robot's timed path: its waypoints and the step at which it reaches each.
-type TimedPath = (Vec<Vec2>, Vec<f64>);
-
-/// Sampling interval of the conflict check, steps.
-const CHECK_DT: f64 = 0.25;
-/// Largest interval between the points written for an accelerating stretch, steps.
-const DENSE_DT: f64 = 0.5;
+/// How often progress is reported.
+const REPORT_EVERY: Duration = Duration::from_millis(250);
 
 /// A timed path per robot, in scenario order.
-pub fn plan_all(scenario: &Scenario, opts: &PrioritizedOptions) -> Result<Vec<TimedPath>, PlanError> {
+pub fn plan_all(
+    scenario: &Scenario,
+    opts: &PrioritizedOptions,
+    control: &Control,
+) -> Result<Vec<TimedPath>, PlanError> {
+    Ok(plan_ordered(scenario, opts, control, First::Rule)?.paths)
+}
+
+/// What [`plan_ordered`] found: the paths, the order they were planned in, and how often
+/// the order changed.
+#[derive(Clone, Debug, PartialEq)]
+struct Outcome {
+    paths: Vec<TimedPath>,
+    order: Vec<usize>,
+    restarts: usize,
+}
+
+/// Which order planning starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum First {
+    /// [`Planner::first_order`].
+    Rule,
+    /// Longest shortest path first, nothing else (the tests use it to exercise reordering).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Length,
+}
+
+/// Plans the robots starting from the order `first` names (see the module documentation).
+fn plan_ordered(
+    scenario: &Scenario,
+    opts: &PrioritizedOptions,
+    control: &Control,
+    first: First,
+) -> Result<Outcome, PlanError> {
+    check_options(opts)?;
     let m = scenario.robots.len();
-    let mut paths = Vec::with_capacity(m);
+    let mut p = Planner::new(scenario, opts);
+    // Each robot's way among the static obstacles alone: its roadmap and length.
     for i in 0..m {
-        paths.push(shortest(scenario, i, opts.margin, &[])?);
+        control.check()?;
+        p.static_way(i)?;
     }
-    let first: Vec<usize> = {
-        let mut order: Vec<usize> = (0..m).collect();
-        order.sort_by(|&a, &b| length(&paths[b]).total_cmp(&length(&paths[a])).then(a.cmp(&b)));
-        order
+    let mut order = match first {
+        First::Rule => p.first_order(),
+        First::Length => p.by_length(),
     };
-    // Waiting alone keeps every path shortest, so every order is tried that way before
-    // any robot may take a detour.
-    let mut last_failure = None;
-    for detours in [false, true] {
-        let mut order = first.clone();
-        let mut tried = BTreeSet::new();
-        let mut rng = ChaCha8Rng::seed_from_u64(0);
-        for _attempt in 0..=opts.retries {
-            tried.insert(order.clone());
-            match plan_order(scenario, &order, &paths, opts, detours) {
-                Ok(out) => return Ok(out),
-                Err(robot) => {
-                    last_failure = Some(robot);
-                    order.retain(|&r| r != robot);
-                    order.insert(0, robot);
-                    // Two robots that each fail behind the other would swap forever:
-                    // an order already tried gives way to a shuffled one.
-                    for _ in 0..100 {
-                        if !tried.contains(&order) {
-                            break;
-                        }
-                        order.shuffle(&mut rng);
-                    }
+    let mut blocked = vec![0usize; m];
+    let mut restarts = 0usize;
+    let mut last_report = Instant::now();
+    let mut pos = 0;
+    while pos < m {
+        control.check()?;
+        let i = order[pos];
+        match p.fit(i, control) {
+            Ok(path) => {
+                p.reserve(i, path);
+                pos += 1;
+                if last_report.elapsed() >= REPORT_EVERY || pos == m {
+                    last_report = Instant::now();
+                    control.report(|| format!("prioritized: {pos} of {m} robots planned, {restarts} order restarts"));
                 }
             }
-        }
-    }
-    let robot = last_failure.unwrap_or(0);
-    Err(PlanError::Unreachable {
-        robot: scenario.robots[robot].id.clone(),
-        planner: "prioritized",
-        detail: format!(
-            "no order of {} tried fits it in: waits of up to {} steps at its start and at corners, on its shortest path and on detours, were all in conflict; raise --max-wait or lower --margin",
-            opts.retries + 1,
-            opts.max_wait
-        ),
-    })
-}
-
-fn length(p: &[Vec2]) -> f64 {
-    p.windows(2).map(|w| w[0].dist(w[1])).sum()
-}
-
-/// The shortest path with the margin, or without it when the margin closes every way.
-fn shortest(scenario: &Scenario, i: usize, margin: f64, extra: &[StaticObstacle]) -> Result<Vec<Vec2>, PlanError> {
-    let r = &scenario.robots[i];
-    let with_extra = |infl: f64| {
-        let mut sc = scenario.clone();
-        // A place to avoid that holds the robot's own start or goal is a matter of timing
-        // (it leaves before, or arrives after), not of geometry.
-        let keeps_ends = |o: &&StaticObstacle| o.shape.sdf(r.start) > 0.0 && o.shape.sdf(r.goal) > 0.0;
-        sc.static_obstacles.extend(extra.iter().filter(keeps_ends).cloned());
-        Map::new(&sc, r.params.radius, infl, &[r.start, r.goal]).shortest(r.start, r.goal)
-    };
-    with_extra(scenario.inflation(i) + margin)
-        .or_else(|| with_extra(scenario.inflation(i)))
-        .map(|p| p.points)
-        .ok_or_else(|| PlanError::Unreachable {
-            robot: r.id.clone(),
-            planner: "prioritized",
-            detail: "no path among the static obstacles inflated by radius + d_safe".into(),
-        })
-}
-
-/// Plans robots in `order`; on failure, the robot that could not be fitted in.
-fn plan_order(
-    scenario: &Scenario,
-    order: &[usize],
-    paths: &[Vec<Vec2>],
-    opts: &PrioritizedOptions,
-    detours: bool,
-) -> Result<Vec<TimedPath>, usize> {
-    let m = scenario.robots.len();
-    let mut reserved: Vec<(usize, Trajectory)> = Vec::with_capacity(m);
-    let mut out: Vec<Option<TimedPath>> = vec![None; m];
-    for &i in order {
-        let (pts, times) = fit(scenario, i, &paths[i], &reserved, opts, detours).ok_or(i)?;
-        reserved.push((i, Trajectory::timed(&pts, &times)));
-        out[i] = Some((pts, times));
-    }
-    Ok(out.into_iter().flatten().collect())
-}
-
-/// The first timing of robot `i` free of conflicts: a wait at the start (shortest first),
-/// else a wait at one of a few corners combined with a shorter wait at the start, else the
-/// same on a path around the robots already parked at their goals.
-fn fit(
-    scenario: &Scenario,
-    i: usize,
-    path: &[Vec2],
-    reserved: &[(usize, Trajectory)],
-    opts: &PrioritizedOptions,
-    detours: bool,
-) -> Option<TimedPath> {
-    let try_waits = |path: &[Vec2]| -> Option<TimedPath> {
-        let steps = (opts.max_wait / opts.wait_step).floor() as usize;
-        let wait = |k: usize| k as f64 * opts.wait_step;
-        for k in 0..=steps {
-            if let Some(found) = candidate(scenario, i, path, &[(0, wait(k))], reserved, opts.margin) {
-                return Some(found);
-            }
-        }
-        // Corners spread along the path (arcs have many vertices; a few are enough).
-        let interior = path.len().saturating_sub(2);
-        let corners: Vec<usize> =
-            (1..=CORNERS.min(interior)).map(|c| 1 + (c - 1) * interior / CORNERS.min(interior)).collect();
-        for wc in 1..=steps.min(CORNER_WAITS) {
-            for &corner in &corners {
-                for w0 in (0..=steps.min(CORNER_WAITS)).step_by(5) {
-                    if let Some(found) =
-                        candidate(scenario, i, path, &[(0, wait(w0)), (corner, wait(wc))], reserved, opts.margin)
-                    {
-                        return Some(found);
-                    }
+            Err(Failure::Stop(stop)) => return Err(stop.into()),
+            Err(failure) => {
+                blocked[i] += 1;
+                if blocked[i] > opts.retries {
+                    return Err(PlanError::Unreachable {
+                        robot: scenario.robots[i].id.clone(),
+                        planner: "prioritized",
+                        detail: format!(
+                            "it was blocked {} times ({}); no order tried fits it in; raise --max-wait or --retries, or lower --margin",
+                            blocked[i],
+                            describe(&failure)
+                        ),
+                    });
                 }
-            }
-        }
-        None
-    };
-    // Detours: around the robots and dynamic obstacles parked at their goals, then around
-    // where the plain trajectory first meets someone, one more place per round.
-    let parked_robots = reserved.iter().map(|&(j, _)| (scenario.robots[j].goal, scenario.robots[j].params.radius));
-    let parked_dynamic = scenario.dynamic_obstacles.iter().map(|d| (d.goal, d.radius));
-    let mut extra: Vec<StaticObstacle> = parked_robots
-        .chain(parked_dynamic)
-        .map(|(center, radius)| StaticObstacle { id: "parked".into(), shape: Shape::Circle { center, radius } })
-        .collect();
-    if let Some(found) = try_waits(path) {
-        return Some(found);
-    }
-    if !detours {
-        return None;
-    }
-    let mut path = path.to_vec();
-    for window in [None, Some(0), Some(0), Some(CONFLICT_WINDOW), Some(CONFLICT_WINDOW)] {
-        if let Some(w) = window {
-            extra.extend(conflict_places(scenario, i, &path, reserved, opts.margin, w)?);
-        }
-        let next = shortest(scenario, i, opts.margin, &extra).ok()?;
-        if next == path {
-            continue;
-        }
-        path = next;
-        if let Some(found) = try_waits(&path) {
-            return Some(found);
-        }
-    }
-    None
-}
-
-/// The places to go around for the first conflict of `path` driven without waiting (the
-/// clearances of [`candidate`]): where the other party is from `window` steps before to as
-/// long after, every step, as circles of its radius. The first detour goes around the
-/// meeting point only; when that only moves the meeting, later ones go around a stretch
-/// of the other's track, so that the robot passes beside it.
-fn conflict_places(
-    scenario: &Scenario,
-    i: usize,
-    path: &[Vec2],
-    reserved: &[(usize, Trajectory)],
-    margin: f64,
-    window: usize,
-) -> Option<Vec<StaticObstacle>> {
-    let robot = &scenario.robots[i];
-    let (pts, times) = Trajectory::profiled(path, &robot.params).densified(DENSE_DT);
-    let traj = Trajectory::timed(&pts, &times);
-    let mut horizon = traj.end_time();
-    for (_, o) in reserved {
-        horizon = horizon.max(o.end_time());
-    }
-    for d in &scenario.dynamic_obstacles {
-        horizon = horizon.max(d.arrival_time());
-    }
-    let around = |t: f64, radius: f64, at: &dyn Fn(f64) -> Vec2| -> Vec<StaticObstacle> {
-        let steps = window as i64;
-        (-steps..=steps)
-            .map(|k| StaticObstacle {
-                id: "conflict".into(),
-                shape: Shape::Circle { center: at((t + k as f64).max(0.0)), radius },
-            })
-            .collect()
-    };
-    let n = (horizon / CHECK_DT).ceil() as usize;
-    for k in 0..=n {
-        let t = k as f64 * CHECK_DT;
-        let p = traj.position(t);
-        for (j, o) in reserved {
-            if p.dist(o.position(t)) < scenario.d_min(i, *j) + margin {
-                return Some(around(t, scenario.robots[*j].params.radius, &|s| o.position(s)));
-            }
-        }
-        for d in &scenario.dynamic_obstacles {
-            if p.dist(d.position_at(t)) < robot.params.radius + d.radius + scenario.d_safe + margin {
-                return Some(around(t, d.radius, &|s| d.position_at(s)));
+                let resume = match p.blocker(i, &failure, control)? {
+                    Some(j) => {
+                        let at = order.iter().position(|&r| r == j).unwrap_or(0);
+                        order.remove(at);
+                        order.insert(pos, j);
+                        at
+                    }
+                    None => {
+                        order.remove(pos);
+                        order.insert(0, i);
+                        0
+                    }
+                };
+                p.keep(&order[..resume]);
+                pos = resume;
+                restarts += 1;
+                control.report(|| {
+                    format!("prioritized: robot {} blocked, order restart {restarts}", scenario.robots[i].id)
+                });
             }
         }
     }
-    None
+    let paths = p.plans.into_iter().map(|x| x.map(|(path, _)| path).unwrap_or_default()).collect();
+    Ok(Outcome { paths, order, restarts })
 }
 
-/// Steps before and after a conflict whose part of the other's track the later detours
-/// avoid.
-const CONFLICT_WINDOW: usize = 10;
-
-/// How many corners are tried for a wait on the way, and the longest such wait (in
-/// multiples of the wait step).
-const CORNERS: usize = 6;
-const CORNER_WAITS: usize = 60;
-
-/// The trajectory of `path` with `waits`, in its written form, if it is free of conflicts.
-fn candidate(
-    scenario: &Scenario,
-    i: usize,
-    path: &[Vec2],
-    waits: &[(usize, f64)],
-    reserved: &[(usize, Trajectory)],
-    margin: f64,
-) -> Option<TimedPath> {
-    let robot = &scenario.robots[i];
-    let (pts, times) = Trajectory::profiled_with_waits(path, waits, &robot.params).densified(DENSE_DT);
-    let traj = Trajectory::timed(&pts, &times);
-    for (j, other) in reserved {
-        let thr = scenario.d_min(i, *j) + margin;
-        if !apart(&traj, other, thr) {
-            return None;
-        }
+fn check_options(o: &PrioritizedOptions) -> Result<(), PlanError> {
+    let bad = |option: &str, message: String| Err(PlanError::Option { option: option.into(), message });
+    if !(o.margin.is_finite() && o.margin >= 0.0) {
+        return bad("--margin", format!("must be a non-negative number, got {}", o.margin));
     }
-    for d in &scenario.dynamic_obstacles {
-        let thr = robot.params.radius + d.radius + scenario.d_safe + margin;
-        let end = traj.end_time().max(d.arrival_time());
-        let n = (end / CHECK_DT).ceil() as usize;
-        if (0..=n).any(|k| {
-            let t = k as f64 * CHECK_DT;
-            traj.position(t).dist(d.position_at(t)) < thr
-        }) {
-            return None;
-        }
+    if !(o.max_wait.is_finite() && o.max_wait >= 0.0) {
+        return bad("--max-wait", format!("must be a non-negative number of steps, got {}", o.max_wait));
     }
-    Some((pts, times))
+    if !(o.distance_weight.is_finite() && o.distance_weight >= 0.0) {
+        return bad("distance_weight", format!("must be a non-negative number, got {}", o.distance_weight));
+    }
+    if o.max_expansions == 0 {
+        return bad("max_expansions", "must be at least 1".into());
+    }
+    Ok(())
 }
 
-/// Whether two trajectories keep `thr` between them until both have stopped.
-fn apart(a: &Trajectory, b: &Trajectory, thr: f64) -> bool {
-    let end = a.end_time().max(b.end_time());
-    let n = (end / CHECK_DT).ceil() as usize;
-    (0..=n).all(|k| {
-        let t = k as f64 * CHECK_DT;
-        a.position(t).dist(b.position(t)) >= thr
-    })
+fn describe(f: &Failure) -> String {
+    match f {
+        Failure::StartBlocked => "robots planned before it pass its start before it can leave".into(),
+        Failure::NoRoute { expansions } => format!("its search expanded {expansions} states without reaching its goal"),
+        Failure::Stop(s) => s.to_string(),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Stop;
+    use crate::sipp::windows::{Piece, min_distance};
     use crate::testutil::with_world;
+    use crate::timing::Trajectory;
+    use crate::timing::demands;
+    use std::sync::atomic::AtomicBool;
 
-    #[test]
-    fn crossing_robots_are_timed_apart() {
-        // Two robots whose straight paths cross at (20, 20) at the same moment.
-        let sc = with_world(
-            40.0,
-            40.0,
-            "[[robots]]\nid = \"R1\"\nstart = [5.0, 20.0]\ngoal = [35.0, 20.0]\n[[robots]]\nid = \"R2\"\nstart = [20.0, 5.0]\ngoal = [20.0, 35.0]\n",
-        );
-        let opts = PrioritizedOptions::default();
-        let plans = plan_all(&sc, &opts).unwrap();
-        let t1 = Trajectory::timed(&plans[0].0, &plans[0].1);
-        let t2 = Trajectory::timed(&plans[1].0, &plans[1].1);
-        // Both drive straight (equal lengths: R1 first by the tie rule); R2 waits.
-        assert_eq!(plans[0].0.first(), Some(&Vec2::new(5.0, 20.0)));
-        assert_eq!(plans[0].1[0], 0.0);
-        let r2_leaves =
-            plans[1].1.iter().zip(&plans[1].0).find(|(_, p)| **p != Vec2::new(20.0, 5.0)).map(|(t, _)| *t).unwrap();
-        assert!(r2_leaves > 1.0, "R2 should wait, leaves at {r2_leaves}");
-        let mut closest = f64::INFINITY;
-        for k in 0..2000 {
-            let t = k as f64 * 0.05;
-            closest = closest.min(t1.position(t).dist(t2.position(t)));
-        }
-        assert!(closest >= 3.0 + 0.5 - 0.01, "closest approach {closest}");
+    fn two(rest: &str) -> Scenario {
+        with_world(40.0, 40.0, rest)
+    }
+
+    const CROSSING: &str = "[[robots]]\nid = \"R1\"\nstart = [5.0, 20.0]\ngoal = [35.0, 20.0]\n[[robots]]\nid = \"R2\"\nstart = [20.0, 5.0]\ngoal = [20.0, 35.0]\n";
+
+    /// When the robot starts to move.
+    fn left_at((pts, times): &TimedPath) -> f64 {
+        times[pts.iter().position(|p| *p != pts[0]).unwrap_or(1) - 1]
+    }
+
+    /// The closest the written trajectories of two robots come, exactly.
+    fn closest(a: &TimedPath, b: &TimedPath) -> f64 {
+        let (pa, pb) = (Piece::of_timed(&a.0, &a.1), Piece::of_timed(&b.0, &b.1));
+        pa.iter().flat_map(|x| pb.iter().map(move |y| min_distance(x, y))).fold(f64::INFINITY, f64::min)
     }
 
     #[test]
-    fn times_are_what_the_sim_follows() {
-        let sc = with_world(
-            40.0,
-            40.0,
-            "[[robots]]\nid = \"R1\"\nstart = [5.0, 20.0]\ngoal = [35.0, 20.0]\n[[static_obstacles]]\nshape = \"circle\"\ncenter = [20.0, 20.0]\nradius = 3.0\n",
-        );
-        let plans = plan_all(&sc, &PrioritizedOptions::default()).unwrap();
-        let (pts, times) = &plans[0];
-        assert_eq!(pts.len(), times.len());
-        assert!(times.windows(2).all(|w| w[1] > w[0]));
-        assert_eq!(*pts.last().unwrap(), Vec2::new(35.0, 20.0));
-        // The path wraps the circle inflated by 1 + 1 + 0.5.
-        for w in pts.windows(2) {
-            assert!(sc.static_obstacles[0].shape.segment_sdf(w[0], w[1]) >= 2.5 - 1e-6);
+    fn crossing_robots_wait_exactly_as_long_as_the_clearance_asks() {
+        // Equal lengths: R1 first (scenario order) and straight: v = 0.8, a = 0.4, τ = 2,
+        // it leaves at τ/2 = 1 and is at (5 + 0.8 (t − 1), 20). R2 waiting until x, then
+        // straight up, is at (20, 5 + 0.8 (t − x)); the distance is smallest, 0.8 |x − 1| / √2,
+        // when both are as far from the crossing, so D_min + margin = 3.5 asks
+        // x = 1 + 3.5 √2 / 0.8 = 7.187 (with distance weighted heavily, waiting beats any
+        // detour). Its written ramp starts τ/2 earlier.
+        let sc = two(CROSSING);
+        let opts = PrioritizedOptions { distance_weight: 30.0, ..PrioritizedOptions::default() };
+        let plans = plan_all(&sc, &opts, &Control::NONE).unwrap();
+        assert_eq!(plans[0].1[0], 0.0);
+        assert!(plans[0].0.iter().all(|p| p.y == 20.0), "R1 drives straight");
+        assert!(plans[1].0.iter().all(|p| p.x == 20.0), "R2 drives straight");
+        let x = 1.0 + 3.5 * 2f64.sqrt() / 0.8;
+        let leaves = left_at(&plans[1]);
+        assert!((leaves - (x - 1.0)).abs() < 1e-4, "R2 leaves at {leaves}, expected {}", x - 1.0);
+        let c = closest(&plans[0], &plans[1]);
+        assert!((3.5 - 1e-9..3.5 + 1e-3).contains(&c), "closest approach {c}");
+        for (r, (pts, times)) in sc.robots.iter().zip(&plans) {
+            assert_eq!(demands(pts, times, &r.params), [], "{}", r.id);
         }
+    }
+
+    #[test]
+    fn head_on_pair_in_a_corridor_waits_outside() {
+        // A corridor of free centres along y = 10 between two rectangles (inflated by 2.5,
+        // they leave exactly that line): R1 goes east through it, R2 west. R1's way is the
+        // longer, so it goes first and R2 waits until R1 is out.
+        let sc = with_world(
+            70.0,
+            20.0,
+            "[[robots]]\nid = \"R1\"\nstart = [3.0, 10.0]\ngoal = [60.0, 4.0]\n[[robots]]\nid = \"R2\"\nstart = [55.0, 16.0]\ngoal = [5.0, 16.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [20.0, 0.0]\nmax = [40.0, 7.5]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [20.0, 12.5]\nmax = [40.0, 20.0]\n",
+        );
+        let plans = plan_all(&sc, &PrioritizedOptions::default(), &Control::NONE).unwrap();
+        let inside = |(pts, times): &TimedPath| {
+            let t = Trajectory::timed(pts, times);
+            let (mut first, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
+            for k in 0..4000 {
+                let s = k as f64 * 0.05;
+                if (20.0..=40.0).contains(&t.position(s).x) {
+                    first = first.min(s);
+                    last = last.max(s);
+                }
+            }
+            (first, last)
+        };
+        let (_, r1_out) = inside(&plans[0]);
+        let (r2_in, _) = inside(&plans[1]);
+        assert!(r2_in > r1_out, "R2 enters the corridor at {r2_in}, R1 leaves it at {r1_out}");
+        assert!(left_at(&plans[1]) > 1.0, "R2 waits at its start until {}", left_at(&plans[1]));
+        assert!(closest(&plans[0], &plans[1]) >= 3.5 - 1e-9);
+        for (r, (pts, times)) in sc.robots.iter().zip(&plans) {
+            assert_eq!(demands(pts, times, &r.params), [], "{}", r.id);
+            for w in pts.windows(2) {
+                for o in &sc.static_obstacles {
+                    assert!(o.shape.segment_sdf(w[0], w[1]) >= 2.5 - 1e-6, "{}: {w:?}", r.id);
+                }
+            }
+        }
+    }
+
+    /// A dead end along y = 10 from x = 50 to the wall: R1 parks near its mouth, R2 (slow:
+    /// 0.3 per step) deep in.
+    const DEAD_END: &str = "[[robots]]\nid = \"R1\"\nstart = [2.0, 3.0]\ngoal = [56.0, 10.0]\n[[robots]]\nid = \"R2\"\nstart = [40.0, 16.0]\ngoal = [76.0, 10.0]\nmax_speed = 0.3\n[[static_obstacles]]\nshape = \"rect\"\nmin = [50.0, 0.0]\nmax = [80.0, 7.5]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [50.0, 12.5]\nmax = [80.0, 20.0]\n";
+
+    #[test]
+    fn a_goal_on_anothers_only_way_moves_its_robot_after_it() {
+        let sc = with_world(80.0, 20.0, DEAD_END);
+        let opts = PrioritizedOptions::default();
+        // Longest first puts R1 (about 55 long) before R2 (about 37): R1 parks in the
+        // dead end's mouth (at about step 75) before slow R2 (37 at 0.24 per step) can pass
+        // it, and R2 finds no way; the rule plans R2 first and R1 after it.
+        let out = plan_ordered(&sc, &opts, &Control::NONE, First::Length).unwrap();
+        assert_eq!(out.order, [1, 0]);
+        assert_eq!(out.restarts, 1);
+        // The first order already knows: R1's goal lies on R2's way.
+        let direct = plan_ordered(&sc, &opts, &Control::NONE, First::Rule).unwrap();
+        assert_eq!((direct.order.as_slice(), direct.restarts), ([1, 0].as_slice(), 0));
+        assert_eq!(direct.paths, out.paths);
+        // R2 is past the mouth by D_min + margin when R1 comes to rest there.
+        let (r1, r2) = (&out.paths[0], &out.paths[1]);
+        let r1_rests = r1.1[r1.1.len() - 1];
+        let r2_then = Trajectory::timed(&r2.0, &r2.1).position(r1_rests);
+        assert!(r2_then.x >= 56.0 + 3.5, "R2 at {r2_then:?} when R1 parks at {r1_rests}");
+        assert!(closest(r1, r2) >= 3.5 - 1e-9);
+    }
+
+    #[test]
+    fn the_same_scenario_gives_the_same_plan_bit_for_bit() {
+        let sc = crate::generate::generate(&crate::generate::GenOptions {
+            robots: 12,
+            statics: 9,
+            dynamics: 5,
+            world: 100.0,
+            seed: 3,
+        })
+        .unwrap();
+        let opts = PrioritizedOptions::default();
+        let a = plan_all(&sc, &opts, &Control::NONE).unwrap();
+        let b = plan_all(&sc, &opts, &Control::NONE).unwrap();
+        let bits = |p: &[TimedPath]| -> Vec<u64> {
+            p.iter()
+                .flat_map(|(pts, t)| {
+                    pts.iter().flat_map(|q| [q.x.to_bits(), q.y.to_bits()]).chain(t.iter().map(|x| x.to_bits()))
+                })
+                .collect()
+        };
+        assert_eq!(bits(&a), bits(&b));
+        // Every pair keeps D_min + margin, every robot its dynamic distance, no demand flag.
+        for i in 0..a.len() {
+            let r = &sc.robots[i];
+            assert_eq!(demands(&a[i].0, &a[i].1, &r.params), [], "{}", r.id);
+            for j in 0..i {
+                assert!(closest(&a[i], &a[j]) >= sc.d_min(i, j) + 0.5 - 1e-9, "{} {}", r.id, sc.robots[j].id);
+            }
+            let mine = Piece::of_timed(&a[i].0, &a[i].1);
+            for d in &sc.dynamic_obstacles {
+                let thr = r.params.radius + d.radius + sc.d_safe + 0.5;
+                for k in 0..3000 {
+                    let t = k as f64 * 0.25;
+                    let at = mine.iter().find(|p| p.t0 <= t && t <= p.t1).map_or(r.start, |p| p.at(t));
+                    assert!(at.dist(d.position_at(t)) >= thr - 1e-6, "{} vs {} at {t}", r.id, d.id);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_stop_from_the_control_is_returned() {
+        let sc = two(CROSSING);
+        let past = Control::NONE.with_deadline(Some(Instant::now() - Duration::from_millis(1)));
+        assert_eq!(plan_all(&sc, &PrioritizedOptions::default(), &past), Err(PlanError::Stopped(Stop::TimeLimit)));
+        let flag = AtomicBool::new(true);
+        let cancelled = Control::NONE.with_cancel(&flag);
+        assert_eq!(plan_all(&sc, &PrioritizedOptions::default(), &cancelled), Err(PlanError::Stopped(Stop::Cancelled)));
+    }
+
+    #[test]
+    fn bad_options_are_named() {
+        let sc = two(CROSSING);
+        let opts = PrioritizedOptions { margin: -1.0, ..PrioritizedOptions::default() };
+        let e = plan_all(&sc, &opts, &Control::NONE).unwrap_err();
+        assert_eq!(e.to_string(), "--margin: must be a non-negative number, got -1");
     }
 }
