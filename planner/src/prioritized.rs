@@ -197,6 +197,7 @@ fn describe(f: &Failure) -> String {
     match f {
         Failure::StartBlocked => "robots planned before it pass its start before it can leave".into(),
         Failure::NoRoute { expansions } => format!("its search expanded {expansions} states without reaching its goal"),
+        Failure::CheckFailed => "every trajectory written for it failed the exact check".into(),
         Failure::Stop(s) => s.to_string(),
     }
 }

@@ -71,6 +71,9 @@ pub enum Failure {
     NoRoute {
         expansions: usize,
     },
+    /// The trajectory written from the route found failed the exact check (each time
+    /// the search was repeated keeping more room for the ramps).
+    CheckFailed,
     Stop(Stop),
 }
 

@@ -29,6 +29,10 @@ const SOFT_SLACK: f64 = 0.05;
 const SEARCH_HAIR: f64 = 1e-6;
 /// Places where a robot's shortest way meets others that get a circle to pass around.
 const MEETINGS: usize = 8;
+/// How many times a search is repeated, keeping twice the margin for ramps each time, when
+/// the trajectory it wrote fails the exact check.
+const CHECK_TRIES: usize = 3;
+
 /// Everything planning keeps between robots.
 pub struct Planner<'a> {
     scenario: &'a Scenario,
@@ -50,8 +54,11 @@ impl<'a> Planner<'a> {
     pub fn new(scenario: &'a Scenario, opts: &'a PrioritizedOptions) -> Planner<'a> {
         let rmax = scenario.robots.iter().map(|r| r.params.radius).fold(0.0, f64::max);
         let dmax = scenario.dynamic_obstacles.iter().map(|d| d.radius).fold(0.0, f64::max);
-        // The largest distance any pair asks, with room for the search's delta.
-        let reach = rmax + rmax.max(dmax) + scenario.d_safe.max(0.0) + opts.margin + 1.0;
+        // The largest distance any pair asks, with room for the search's largest delta
+        // (the fastest robot's, doubled at each repeated try).
+        let delta = scenario.robots.iter().map(|r| Timing::new(&r.params, f64::INFINITY).delta).fold(0.0, f64::max);
+        let widen = (1u32 << (CHECK_TRIES - 1)) as f64;
+        let reach = rmax + rmax.max(dmax) + scenario.d_safe.max(0.0) + opts.margin + widen * delta + 0.1;
         let mut p = Planner {
             scenario,
             opts,
@@ -328,7 +335,7 @@ impl<'a> Planner<'a> {
         let horizon = quiet + self.opts.max_wait + 4.0 * len / timing.v + 100.0;
         // The search keeps `delta` more than the exact check; should the written path
         // still fail the check, the search is repeated keeping more.
-        for _ in 0..3 {
+        for _ in 0..CHECK_TRIES {
             let delta = timing.delta;
             let thr = |e: &Entry| -> Option<(f64, f64)> {
                 let (full, close) = match e.owner {
@@ -365,7 +372,7 @@ impl<'a> Planner<'a> {
             }
             timing.delta *= 2.0;
         }
-        Err(Failure::NoRoute { expansions: 0 })
+        Err(Failure::CheckFailed)
     }
 
     /// The robot planned before `i` that blocks it, if one can be named.
@@ -392,7 +399,7 @@ impl<'a> Planner<'a> {
                 Ok(first.map(|f| f.1))
             }
             Failure::Stop(s) => Err(*s),
-            Failure::NoRoute { .. } => match self.attempt(i, false, true, control) {
+            Failure::NoRoute { .. } | Failure::CheckFailed => match self.attempt(i, false, true, control) {
                 Ok(((pts, times), _)) => {
                     // The reserved robot whose hold the unobstructed way meets first.
                     let mine = Piece::of_timed(&pts, &times);
