@@ -166,9 +166,12 @@ fn plan_ordered(
                 p.keep(&order[..resume]);
                 pos = resume;
                 restarts += 1;
-                control.report(|| {
-                    format!("prioritized: robot {} blocked, order restart {restarts}", scenario.robots[i].id)
-                });
+                if last_report.elapsed() >= REPORT_EVERY {
+                    last_report = Instant::now();
+                    control.report(|| {
+                        format!("prioritized: robot {} blocked, order restart {restarts}", scenario.robots[i].id)
+                    });
+                }
             }
         }
     }
@@ -354,6 +357,20 @@ mod tests {
                     assert!(at.dist(d.position_at(t)) >= thr - 1e-6, "{} vs {} at {t}", r.id, d.id);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn seed12_plan_is_pinned() {
+        // A literal, so that a change moving every run alike is seen: the total planned
+        // length of the bundled seed12 scenario and the last arrival, to the bit.
+        let sc = crate::testutil::scenario(include_str!("../../scenarios/seed12.toml"));
+        let plans = plan_all(&sc, &PrioritizedOptions::default(), &Control::NONE).unwrap();
+        let total: f64 = plans.iter().map(|(p, _)| crate::geom::polyline_length(p)).sum();
+        let last = plans.iter().map(|(_, t)| t[t.len() - 1]).fold(0.0, f64::max);
+        assert_eq!(format!("{total:.9} {last:.9}"), "606.003636917 126.715876034");
+        for (r, (pts, times)) in sc.robots.iter().zip(&plans) {
+            assert_eq!(demands(pts, times, &r.params), [], "{}", r.id);
         }
     }
 
