@@ -385,6 +385,18 @@ mod tests {
     }
 
     #[test]
+    fn a_goal_behind_a_wall_is_a_clear_error() {
+        let sc = two(
+            "[[robots]]\nid = \"R1\"\nstart = [5.0, 20.0]\ngoal = [35.0, 20.0]\n[[static_obstacles]]\nshape = \"rect\"\nmin = [18.0, 0.0]\nmax = [22.0, 40.0]\n",
+        );
+        let e = plan_all(&sc, &PrioritizedOptions::default(), &Control::NONE).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "robot R1: prioritized found no path to the goal: no path among the static obstacles inflated by radius + d_safe"
+        );
+    }
+
+    #[test]
     fn bad_options_are_named() {
         let sc = two(CROSSING);
         let opts = PrioritizedOptions { margin: -1.0, ..PrioritizedOptions::default() };
