@@ -25,6 +25,7 @@ pub mod plan;
 pub mod prioritized;
 pub mod scenario;
 mod search;
+pub mod sipp;
 pub mod tangent;
 pub mod thetastar;
 pub mod timing;
@@ -61,6 +62,9 @@ pub enum PlanError {
     Option(#[from] OptionError),
     #[error("{}", self.describe(OptionNames::Keys))]
     Memory { needed_mb: u64, population: usize, robots: usize, waypoints: usize, limit_mb: u64 },
+    /// Prioritized planning found no order that fits a robot in.
+    #[error("{}", self.describe(OptionNames::Keys))]
+    Blocked { robot: String, times: usize, why: String },
     /// Cancelled, or out of time.
     #[error("planning stopped: {0}")]
     Stopped(#[from] Stop),
@@ -89,6 +93,12 @@ impl PlanError {
                 o("population"),
                 o("waypoints"),
                 o("max_memory")
+            ),
+            PlanError::Blocked { robot, times, why } => format!(
+                "robot {robot}: prioritized found no order that fits it in: it was blocked {times} times ({why}); raise {} or {}, or lower {}",
+                o("max_wait"),
+                o("retries"),
+                o("margin")
             ),
             other => other.to_string(),
         }
@@ -215,23 +225,12 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
             (thetastar::plan_all(scenario, o, control)?, None, None)
         }
         PlannerKind::Prioritized => {
-            let p = prioritized::PrioritizedOptions {
-                margin: o.prioritized_margin(),
-                max_wait: o.max_wait,
-                retries: o.retries,
-                ..prioritized::PrioritizedOptions::default()
-            };
-            options.insert("margin".into(), json!(p.margin));
-            options.insert("max_wait".into(), json!(p.max_wait));
-            options.insert("retries".into(), json!(p.retries));
-            let paths = prioritized::plan_all(scenario, &p)?;
-            let robots = scenario
-                .robots
-                .iter()
-                .zip(paths)
-                .map(|(r, (pts, times))| RobotPlan::new(&r.id, pts, Some(times)))
-                .collect();
-            (robots, None, None)
+            options.insert("margin".into(), json!(o.prioritized_margin()));
+            options.insert("max_wait".into(), json!(o.max_wait));
+            options.insert("retries".into(), json!(o.retries));
+            options.insert("distance_weight".into(), json!(o.distance_weight));
+            options.insert("max_expansions".into(), json!(o.max_expansions));
+            (prioritized::plan_all(scenario, o, control)?, None, None)
         }
     };
     Ok(Plan {

@@ -77,12 +77,22 @@ pub struct PlanOptions {
     /// [default: 0.25 for coa, 0.5 for prioritized].
     #[cfg_attr(feature = "cli", arg(long))]
     pub margin: Option<f64>,
-    /// Prioritized: the longest wait tried at one place, steps.
+    /// Prioritized: the longest wait at one place on the way, steps (waiting at the start
+    /// is not limited).
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_wait))]
     pub max_wait: f64,
-    /// Prioritized: orders tried after the first fails.
+    /// Prioritized: how often one robot may be blocked (each time the order changes)
+    /// before planning gives up.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().retries))]
     pub retries: usize,
+    /// Prioritized: weight of distance against time in each robot's search; a detour costs
+    /// 1 + this times the time it takes, so a robot waits rather than take a detour that
+    /// saves less.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().distance_weight))]
+    pub distance_weight: f64,
+    /// Prioritized: the search states one robot may expand before it gives up.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_expansions))]
+    pub max_expansions: usize,
     /// Grid planners: map units per cell.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().grid_resolution))]
     pub grid_resolution: f64,
@@ -106,8 +116,10 @@ impl Default for PlanOptions {
             randomness: None,
             warm_start: 0,
             margin: None,
-            max_wait: 400.0,
+            max_wait: 2000.0,
             retries: 10,
+            distance_weight: 30.0,
+            max_expansions: 400_000,
             grid_resolution: 1.0,
             max_cells: 16_000_000,
             max_memory: 4096,
@@ -186,6 +198,12 @@ impl PlanOptions {
         if !(self.max_wait.is_finite() && self.max_wait >= 0.0) {
             return bad("max_wait", format!("must be a non-negative number of steps, got {}", self.max_wait));
         }
+        if !(self.distance_weight.is_finite() && self.distance_weight >= 0.0) {
+            return bad("distance_weight", format!("must be a non-negative number, got {}", self.distance_weight));
+        }
+        if self.max_expansions == 0 {
+            return bad("max_expansions", "must be at least 1".into());
+        }
         if !(self.grid_resolution.is_finite() && self.grid_resolution > 0.0) {
             return bad("grid_resolution", format!("must be a positive number, got {}", self.grid_resolution));
         }
@@ -231,7 +249,7 @@ mod tests {
     fn keys_come_from_the_struct_and_values_read_by_them() {
         let keys = keys_of::<PlanOptions>();
         assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
-        assert_eq!(keys.len(), 14);
+        assert_eq!(keys.len(), 16);
         let o: PlanOptions =
             serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
                 .unwrap();
