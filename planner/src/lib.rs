@@ -18,6 +18,7 @@ pub mod control;
 pub mod generate;
 pub mod geom;
 pub mod grid;
+pub mod mapf;
 pub mod objective;
 pub mod plan;
 pub mod prioritized;
