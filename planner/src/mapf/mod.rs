@@ -19,9 +19,11 @@
 
 pub mod movingai;
 pub mod scen;
+pub mod solvers;
 
 pub use movingai::{GridMap, ParsedMap};
 pub use scen::{ScenAgent, check_agents, parse_scen};
+pub use solvers::{SolverFormat, SolverPlan};
 
 use crate::control::Stop;
 use crate::scenario::{InputError, Problem};
