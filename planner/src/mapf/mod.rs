@@ -17,10 +17,12 @@
 //! numbers, one move or wait per step, and after its last step an agent stays at its last
 //! cell: the MAPF conventions of Stern et al., SoCS 2019.
 
+pub mod check;
 pub mod movingai;
 pub mod scen;
 pub mod solvers;
 
+pub use check::{CheckReport, Finding, FindingKind, Motion};
 pub use movingai::{GridMap, ParsedMap};
 pub use scen::{ScenAgent, check_agents, parse_scen};
 pub use solvers::{SolverFormat, SolverPlan};
