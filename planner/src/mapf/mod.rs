@@ -19,8 +19,12 @@
 
 pub mod check;
 pub mod movingai;
+pub mod pibt;
 pub mod scen;
 pub mod solvers;
+
+#[cfg(test)]
+mod tests;
 
 pub use check::{CheckReport, Finding, FindingKind, Motion};
 pub use movingai::{GridMap, ParsedMap};
