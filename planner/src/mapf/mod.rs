@@ -2,13 +2,14 @@
 //! MAPF solvers, their validity check, and a fast planner of our own.
 //!
 //! Data comes in as text: [`GridMap::parse`] reads a MovingAI `.map`, [`parse_scen`] a
-//! `.scen` file's agent rows ([`check_agents`] checks them against the map), and [`solvers::parse`] the result files of LaCAM and EECBS into a
-//! [`SolverPlan`] (one cell per time step per agent). [`check::check`] turns a plan into
-//! [`Finding`]s (vertex and swap conflicts, jumps, blocked cells), and [`check::classify`]
-//! names the relative motion of two agents in a step, so that a contact found later in
-//! physics can be traced to the MAPF assumption behind it. [`pibt::plan`] computes plans
-//! itself (Priority Inheritance with Backtracking). Everything here is a pure function of
-//! text and plain data: no files, no printing. Parse problems are
+//! `.scen` file's agent rows ([`check_agents`] checks them against the map), and
+//! [`solvers::parse`] the result files of LaCAM and EECBS into a [`SolverPlan`] (one cell per
+//! time step per agent). [`check::check`] turns a plan into [`Finding`]s (vertex and swap
+//! conflicts, jumps, blocked cells), and [`check::classify`] names the relative motion of two
+//! agents in a step, so that a contact found later in physics can be traced to the MAPF
+//! assumption behind it. [`pibt::plan`] computes plans itself (Priority Inheritance with
+//! Backtracking), and [`solvers::to_lacam`] writes them for other tools. Everything here is a
+//! pure function of text and plain data: no files, no printing. Parse problems are
 //! [`InputError`](crate::InputError)s naming line and column; planning failures are
 //! [`MapfError`]s.
 //!

@@ -24,6 +24,9 @@ use super::{Cell, Problems, column, lines, shown};
 use crate::scenario::InputError;
 
 /// A grid map: `blocked[y * width + x]` for the cell `(x, y)`.
+///
+/// `blocked` has `width * height` entries in a map from [`GridMap::parse`]; in one built by
+/// hand, a cell beyond the end of `blocked` counts as off the map, so no query panics.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GridMap {
     pub width: u32,
@@ -199,12 +202,14 @@ impl GridMap {
 
     /// The row-major index of a cell on the map.
     pub fn index(&self, c: Cell) -> Option<usize> {
-        self.contains(c).then(|| c.1 as usize * self.width as usize + c.0 as usize)
+        let i = c.1 as usize * self.width as usize + c.0 as usize;
+        (self.contains(c) && i < self.blocked.len()).then_some(i)
     }
 
     /// The cell of a row-major index (`index < cells()`).
     pub fn cell(&self, index: usize) -> Cell {
-        ((index % self.width as usize) as u32, (index / self.width as usize) as u32)
+        let w = self.width.max(1) as usize;
+        ((index % w) as u32, (index / w) as u32)
     }
 
     /// Whether `(x, y)` is on the map and free; cells off the map are not.
@@ -273,6 +278,10 @@ mod tests {
         assert_eq!(p.map.neighbours((0, 0)).collect::<Vec<_>>(), Vec::<Cell>::new());
         assert_eq!(p.map.neighbours((2, 1)).collect::<Vec<_>>(), vec![(1, 1), (2, 0)]);
         assert_eq!((p.map.index((2, 1)), p.map.cell(5), p.map.index((3, 1))), (Some(5), (2, 1), None));
+        // A map built by hand with too few entries: the missing cells are off the map.
+        let short = GridMap { width: 3, height: 2, blocked: vec![false; 4] };
+        assert_eq!((short.index((0, 1)), short.index((1, 1)), short.is_free(2, 1)), (Some(3), None, false));
+        assert_eq!(GridMap { width: 0, height: 0, blocked: vec![false] }.cell(0), (0, 0));
         // `\r\n` and no final newline read the same.
         assert_eq!(GridMap::parse(&TINY.replace('\n', "\r\n"), "m.map").unwrap(), p);
         assert_eq!(GridMap::parse(TINY.trim_end(), "m.map").unwrap(), p);

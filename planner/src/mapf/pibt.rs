@@ -308,9 +308,8 @@ pub fn plan(
     let mut dist = Vec::with_capacity(n);
     let mut init_d = Vec::with_capacity(n);
     for agent in 0..n {
-        if agent % 64 == 0 {
-            control.check()?;
-        }
+        // One search can cover a large map: check before each.
+        control.check()?;
         let mut b = Bfs::new(goal[agent], g.cell.len());
         let d = b.get(&g, start[agent]);
         if d == NONE {
