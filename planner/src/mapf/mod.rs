@@ -10,7 +10,7 @@
 //! assumption behind it. [`pibt::plan`] computes plans itself (Priority Inheritance with
 //! Backtracking), and [`solvers::to_lacam`] writes them for other tools. Everything here is a
 //! pure function of text and plain data: no files, no printing. Parse problems are
-//! [`InputError`](crate::InputError)s naming line and column; planning failures are
+//! [`InputError`]s naming line and column; planning failures are
 //! [`MapfError`]s.
 //!
 //! Cells are `(x, y)` = (column, row from the top), as MovingAI, LaCAM and the `.scen` files
