@@ -92,7 +92,8 @@ impl GridMap {
         let (Some(w), Some(h)) = (w, h) else {
             return Err(problems.into_error(source));
         };
-        // Grows with the rows actually present, so a huge declared size costs nothing.
+        // Grows with the cells actually present (a row of the wrong length is not padded), so a
+        // huge declared size costs nothing.
         let mut blocked = Vec::with_capacity((w as usize).saturating_mul(h as usize).min(text.len()));
         let mut counts = [0usize; TERRAIN.len()];
         let w_cells = w as usize;
@@ -141,7 +142,6 @@ impl GridMap {
                     format!("map row {}", rows - 1),
                     format!("expected {w} characters (width {w}), found {found}"),
                 );
-                blocked.resize(rows as usize * w_cells, true);
             }
             if let Some((col, c)) = unknown {
                 let more = if others > 0 { format!(" (and {others} more on this line)") } else { String::new() };
@@ -380,6 +380,17 @@ mod tests {
                 "m.map: the file ends before the `type` line; a map begins with `type octile`, `height H`, `width W`, `map`"
             ]
         );
+    }
+
+    // Found with the `map` fuzz target: a row of the wrong length was padded to the declared
+    // width, so a header of `width 49848310` and a few short rows allocated rows x 49,848,310
+    // cells and ran out of memory. Short rows are no longer padded (the map is an error anyway).
+    #[test]
+    fn short_rows_of_a_huge_declared_width_allocate_nothing() {
+        let text = format!("type octile\nheight 164\nwidth 4000000000\nmap\n{}", "T.\n".repeat(164));
+        let e = GridMap::parse(&text, "m.map").unwrap_err();
+        assert_eq!(e.problems[0].message, "expected 4000000000 characters (width 4000000000), found 2");
+        assert_eq!(e.problems.last().unwrap().message, "and 144 more problems not shown");
     }
 
     #[test]
