@@ -19,6 +19,7 @@ pub mod generate;
 pub mod geom;
 pub mod grid;
 pub mod input;
+pub mod mapf;
 pub mod objective;
 pub mod options;
 pub mod plan;

@@ -256,7 +256,9 @@ mod tests {
         assert!(e.to_string().starts_with("objective: unknown variant `best`, expected `paper` or `sound`"), "{e}");
         let e = pairs(&[("gain", "2")]).unwrap_err();
         assert!(
-            e.to_string().starts_with("gain: unknown option; the options are arrival_tolerance, distance_weight, grid_resolution"),
+            e.to_string().starts_with(
+                "gain: unknown option; the options are arrival_tolerance, distance_weight, grid_resolution"
+            ),
             "{e}"
         );
     }
