@@ -128,7 +128,7 @@ fn other_planners(c: &mut Criterion) {
     let sc = load("akay2023-s2");
     g.bench_function("akay2023-s2/bounds", |b| {
         b.iter(|| {
-            let bd = coati_planner::tangent::bounds(&sc);
+            let bd = coati_planner::tangent::bounds(&sc, &Control::NONE).expect("never stopped");
             assert!(bd.shortest.is_some());
             bd
         })

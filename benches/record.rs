@@ -49,7 +49,7 @@ fn run(sc: &Scenario, plan: &Plan, bytes: &[u8], opts: &SimOptions, rrd: Option<
     if let Some(r) = recorder.as_mut() {
         observers.push(r);
     }
-    let summary = simulate(sc, plan, opts, &mut observers).expect("the plan fits");
+    let summary = simulate(sc, plan, opts, &mut observers, &Control::NONE).expect("the plan fits");
     let report = Report::build(sc, plan, bytes, &summary, TimingMs::default());
     if let Some(r) = recorder {
         r.close(&report).expect("the recording is written");

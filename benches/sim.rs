@@ -5,6 +5,7 @@
 //! `cargo bench --bench sim`. Each benchmark checks its answer on every iteration, so a
 //! fast wrong result cannot pass.
 
+use coati_planner::Control;
 use coati_planner::{
     Aabb, DynamicObstacle, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, StaticObstacle, Vec2,
 };
@@ -162,11 +163,11 @@ fn bench_sim(c: &mut Criterion) {
     let sc12 = seed12();
     let plan12 = straight(&sc12);
     let opts = SimOptions::default();
-    let expected12 = simulate(&sc12, &plan12, &opts, &mut []).expect("the 12-robot plan fits");
+    let expected12 = simulate(&sc12, &plan12, &opts, &mut [], &Control::NONE).expect("the 12-robot plan fits");
     group.measurement_time(Duration::from_secs(3));
     group.bench_function("seed12_straight", |b| {
         b.iter(|| {
-            let s = simulate(black_box(&sc12), &plan12, &opts, &mut []).expect("fits");
+            let s = simulate(black_box(&sc12), &plan12, &opts, &mut [], &Control::NONE).expect("fits");
             assert_eq!(s.digest, expected12.digest);
             s.steps_simulated
         })
@@ -176,7 +177,7 @@ fn bench_sim(c: &mut Criterion) {
     let sc500 = generated("gen500", 500, 400.0, 500);
     let plan500 = straight(&sc500);
     let opts500 = SimOptions { max_steps: Some(300), ..SimOptions::default() };
-    let expected500 = simulate(&sc500, &plan500, &opts500, &mut []).expect("the 500-robot plan fits");
+    let expected500 = simulate(&sc500, &plan500, &opts500, &mut [], &Control::NONE).expect("the 500-robot plan fits");
     assert_eq!(expected500.steps_simulated, 300, "the generated paths are long enough for 300 steps");
     // Runs of half a second: one per sample, ten samples.
     group.sampling_mode(SamplingMode::Flat);
@@ -184,7 +185,7 @@ fn bench_sim(c: &mut Criterion) {
     group.throughput(Throughput::Elements(500 * 300 * 10));
     group.bench_function("gen500_300_steps", |b| {
         b.iter(|| {
-            let s = simulate(black_box(&sc500), &plan500, &opts500, &mut []).expect("fits");
+            let s = simulate(black_box(&sc500), &plan500, &opts500, &mut [], &Control::NONE).expect("fits");
             assert_eq!(s.digest, expected500.digest);
             s.steps_simulated
         })

@@ -2,11 +2,12 @@
 //! and writes the results. The work itself is done by the library crates.
 //!
 //! Exit codes: 0 done and clean, 1 a gate found a violation, 2 bad input, bad usage or an
-//! output that could not be written, 130 interrupted.
+//! output that could not be written, 130 interrupted by SIGINT, 143 by SIGTERM.
 
 mod cli;
 mod commands;
 mod files;
+mod interrupt;
 mod plot;
 mod progress;
 mod record;
@@ -18,6 +19,10 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
+    if let Err(e) = interrupt::install() {
+        eprintln!("error: {e:#}");
+        return ExitCode::from(2);
+    }
     let result = match &cli.command {
         cli::Command::Plan(a) => commands::plan::run(a),
         cli::Command::Sim(a) => commands::sim::run(a),
@@ -30,13 +35,15 @@ fn main() -> ExitCode {
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,
         Ok(Outcome::Violation) => ExitCode::from(1),
-        Ok(Outcome::Interrupted(what)) => {
-            eprintln!("coati: {what}");
-            ExitCode::from(130)
-        }
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.downcast_ref::<commands::Interrupted>() {
+            Some(what) => {
+                eprintln!("coati: {what}");
+                ExitCode::from(interrupt::exit_code())
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
     }
 }

@@ -73,7 +73,7 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     let (code, _, err) = run.finish();
     assert_eq!(code, 130, "{err}");
     assert!(
-        err.contains("coati: interrupted after ")
+        err.contains("coati: interrupted by SIGINT after ")
             && err.contains("of 6 runs; no results, JUnit file or baseline was written"),
         "{err}"
     );

@@ -49,7 +49,9 @@ struct Member {
 /// Runs COA on `scenario` with the objective of `evaluator`, the first `opts.warm_start`
 /// members seeded from `warm` (one path per robot, any number of points; they are resampled
 /// to N waypoints: member 0 gets them exactly, the next ones with the line noise added).
-/// `control` is checked before every iteration.
+/// `control` is checked before every iteration: a cancellation is an error, a deadline
+/// ends the run with the best team so far (its `convergence` is then shorter than
+/// `opts.iterations`).
 /// Preconditions: `opts.waypoints >= 2`, `opts.population >= 2`.
 pub fn run(
     scenario: &Scenario,
@@ -62,9 +64,13 @@ pub fn run(
     let mut coa = Coa::new(scenario, evaluator, opts, warm, seed);
     let mut convergence = Vec::with_capacity(opts.iterations);
     for t in 1..=opts.iterations {
-        control.check()?;
+        match control.check() {
+            Err(Stop::TimeLimit) => break,
+            other => other?,
+        }
         coa.iterate(t);
         convergence.push(coa.best().1);
+        control.report(|| format!("coa: iteration {t} of {}, best objective {:.2}", opts.iterations, coa.best().1));
     }
     let team = coa.best().0.to_vec();
     let objective = evaluator.evaluate(&team, &mut Scratch::default());

@@ -6,6 +6,7 @@
 //! a tenth of a map unit (and checked after rounding), so files read well; the same
 //! options and seed always give the same file.
 
+use crate::control::{Control, Stop};
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::scenario::{DynamicObstacle, Robot, RobotParams, Scenario, StaticObstacle};
 use rand::{RngExt, SeedableRng};
@@ -25,27 +26,29 @@ pub struct GenOptions {
 const ATTEMPTS: usize = 10_000;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "cannot place {what} in a {world} x {world} world after {ATTEMPTS} tries each; use a larger --world or fewer robots and obstacles"
-)]
-pub struct GenError {
-    pub what: String,
-    pub world: f64,
+pub enum GenError {
+    #[error(
+        "cannot place {what} in a {world} x {world} world after {ATTEMPTS} tries each; use a larger world or fewer robots and obstacles"
+    )]
+    NoRoom { what: String, world: f64 },
+    /// Cancelled, or out of time.
+    #[error("generating stopped: {0}")]
+    Stopped(#[from] Stop),
 }
 
 fn tenth(x: f64) -> f64 {
     (x * 10.0).round() / 10.0
 }
 
-/// A random scenario that passes validation.
-pub fn generate(o: &GenOptions) -> Result<Scenario, GenError> {
+/// A random scenario that passes validation; `control` is checked before each placement.
+pub fn generate(o: &GenOptions, control: &Control) -> Result<Scenario, GenError> {
     let params = RobotParams { radius: 1.0, max_speed: 1.0, max_accel: 0.5 };
     let d_safe = 1.0;
     let infl = params.radius + d_safe;
     let d_min = 2.0 * params.radius + d_safe;
     let world = Aabb::new(Vec2::ZERO, Vec2::new(o.world, o.world));
     let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
-    let fail = |what: String| GenError { what, world: o.world };
+    let fail = |what: String| GenError::NoRoom { what, world: o.world };
     let point = |rng: &mut ChaCha8Rng, inset: f64| {
         let (a, b): (f64, f64) = (rng.random(), rng.random());
         Vec2::new(tenth(inset + a * (o.world - 2.0 * inset)), tenth(inset + b * (o.world - 2.0 * inset)))
@@ -55,6 +58,7 @@ pub fn generate(o: &GenOptions) -> Result<Scenario, GenError> {
     let gap = 2.0 * infl + d_min;
     let mut statics: Vec<StaticObstacle> = Vec::with_capacity(o.statics);
     for k in 0..o.statics {
+        control.check()?;
         let placed = (0..ATTEMPTS).find_map(|_| {
             let c = point(&mut rng, gap);
             let shape = if k % 3 == 2 {
@@ -82,6 +86,7 @@ pub fn generate(o: &GenOptions) -> Result<Scenario, GenError> {
     let mut starts: Vec<Vec2> = Vec::with_capacity(o.robots);
     let mut goals: Vec<Vec2> = Vec::with_capacity(o.robots);
     for k in 0..o.robots {
+        control.check()?;
         for (list, what) in [(&mut starts, "start"), (&mut goals, "goal")] {
             let p = (0..ATTEMPTS)
                 .map(|_| point(&mut rng, params.radius + 0.5))
@@ -141,25 +146,28 @@ mod tests {
             [(1, 12, 9, 5, 100.0), (2, 40, 20, 10, 200.0), (3, 1, 0, 0, 20.0)]
         {
             let o = GenOptions { robots, statics, dynamics, world, seed };
-            let s = generate(&o).unwrap();
+            let s = generate(&o, &Control::NONE).unwrap();
             let text = s.to_toml();
             let parsed = Scenario::parse(&text, "gen.toml").unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(parsed.scenario, s);
             assert_eq!(parsed.scenario.robots.len(), robots);
-            assert_eq!(generate(&o).unwrap().to_toml(), text, "same seed, same file");
+            assert_eq!(generate(&o, &Control::NONE).unwrap().to_toml(), text, "same seed, same file");
             // Every robot has a way to its goal among the static obstacles.
-            let b = crate::tangent::bounds(&s);
+            let b = crate::tangent::bounds(&s, &Control::NONE).unwrap();
             assert!(b.shortest.is_some(), "seed {seed}: some goal is unreachable");
         }
-        let a = generate(&GenOptions { robots: 5, statics: 3, dynamics: 1, world: 60.0, seed: 1 }).unwrap();
-        let b = generate(&GenOptions { robots: 5, statics: 3, dynamics: 1, world: 60.0, seed: 2 }).unwrap();
+        let a =
+            generate(&GenOptions { robots: 5, statics: 3, dynamics: 1, world: 60.0, seed: 1 }, &Control::NONE).unwrap();
+        let b =
+            generate(&GenOptions { robots: 5, statics: 3, dynamics: 1, world: 60.0, seed: 2 }, &Control::NONE).unwrap();
         assert_ne!(a.to_toml(), b.to_toml());
     }
 
     #[test]
     fn a_world_too_small_is_a_clear_error() {
-        let e = generate(&GenOptions { robots: 200, statics: 0, dynamics: 0, world: 20.0, seed: 1 }).unwrap_err();
+        let e = generate(&GenOptions { robots: 200, statics: 0, dynamics: 0, world: 20.0, seed: 1 }, &Control::NONE)
+            .unwrap_err();
         assert!(e.to_string().starts_with("cannot place the start of robot "), "{e}");
-        assert!(e.to_string().ends_with("use a larger --world or fewer robots and obstacles"));
+        assert!(e.to_string().ends_with("use a larger world or fewer robots and obstacles"));
     }
 }

@@ -102,6 +102,10 @@ pub struct PlanOptions {
     /// The memory COA may plan to use, MB.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_memory))]
     pub max_memory: u64,
+    /// The longest a planner may plan, seconds: then COA returns its best plan so far and the
+    /// other planners stop with an error.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().time_limit))]
+    pub time_limit: f64,
 }
 
 impl Default for PlanOptions {
@@ -123,6 +127,7 @@ impl Default for PlanOptions {
             grid_resolution: 1.0,
             max_cells: 16_000_000,
             max_memory: 4096,
+            time_limit: 3600.0,
         }
     }
 }
@@ -204,6 +209,9 @@ impl PlanOptions {
         if self.max_expansions == 0 {
             return bad("max_expansions", "must be at least 1".into());
         }
+        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
+            return bad("time_limit", format!("must be a positive number of seconds, got {}", self.time_limit));
+        }
         if !(self.grid_resolution.is_finite() && self.grid_resolution > 0.0) {
             return bad("grid_resolution", format!("must be a positive number, got {}", self.grid_resolution));
         }
@@ -224,6 +232,12 @@ impl PlanOptions {
             ObjectiveKind::Paper => ObjectiveSettings::paper(),
             ObjectiveKind::Sound => ObjectiveSettings::sound(self.margin.unwrap_or(DEFAULT_SOUND_MARGIN)),
         }
+    }
+
+    /// When planning must end, if it starts now.
+    pub fn deadline(&self) -> std::time::Instant {
+        let now = std::time::Instant::now();
+        now.checked_add(std::time::Duration::from_secs_f64(self.time_limit)).unwrap_or(now)
     }
 
     /// The clearance `prioritized` plans beyond `d_safe`.
@@ -249,7 +263,7 @@ mod tests {
     fn keys_come_from_the_struct_and_values_read_by_them() {
         let keys = keys_of::<PlanOptions>();
         assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
-        assert_eq!(keys.len(), 16);
+        assert_eq!(keys.len(), 17);
         let o: PlanOptions =
             serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
                 .unwrap();

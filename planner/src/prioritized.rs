@@ -274,14 +274,8 @@ mod tests {
 
     #[test]
     fn the_same_scenario_gives_the_same_plan_bit_for_bit() {
-        let sc = crate::generate::generate(&crate::generate::GenOptions {
-            robots: 12,
-            statics: 9,
-            dynamics: 5,
-            world: 100.0,
-            seed: 3,
-        })
-        .unwrap();
+        let options = crate::generate::GenOptions { robots: 12, statics: 9, dynamics: 5, world: 100.0, seed: 3 };
+        let sc = crate::generate::generate(&options, &Control::NONE).unwrap();
         let opts = PlanOptions::default();
         let a = plan_timed(&sc, &opts, &Control::NONE).unwrap();
         let b = plan_timed(&sc, &opts, &Control::NONE).unwrap();

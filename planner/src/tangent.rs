@@ -14,6 +14,7 @@
 //! Geometry uses only `+ − × ÷ sqrt` and [`portable_atan2`], so results are the same on
 //! every machine.
 
+use crate::control::{Control, Stop};
 use crate::geom::{Aabb, Shape, Vec2, portable_atan2};
 use crate::scenario::Scenario;
 use pathfinding::num_traits::Zero;
@@ -363,16 +364,18 @@ impl Bounds {
     }
 }
 
-/// Both lower bounds on the total distance of `scenario`.
-pub fn bounds(scenario: &Scenario) -> Bounds {
+/// Both lower bounds on the total distance of `scenario`; `control` is checked before each
+/// robot's shortest path.
+pub fn bounds(scenario: &Scenario, control: &Control) -> Result<Bounds, Stop> {
     let mut robots = Vec::with_capacity(scenario.robots.len());
     for (i, r) in scenario.robots.iter().enumerate() {
+        control.check()?;
         let map = Map::new(scenario, r.params.radius, scenario.inflation(i), &[r.start, r.goal]);
         robots.push((r.start.dist(r.goal), map.shortest(r.start, r.goal).map(|p| p.length)));
     }
     let straight = robots.iter().map(|r| r.0).sum();
     let shortest = robots.iter().map(|r| r.1).sum::<Option<f64>>();
-    Bounds { straight, shortest, robots }
+    Ok(Bounds { straight, shortest, robots })
 }
 
 #[cfg(test)]
@@ -459,7 +462,7 @@ mod tests {
     fn wall_of_obstacles_has_no_path() {
         let (sc, map) = one("[[static_obstacles]]\nshape = \"rect\"\nmin = [18.0, 0.0]\nmax = [22.0, 20.0]\n");
         assert_eq!(map.shortest(sc.robots[0].start, sc.robots[0].goal), None);
-        let b = bounds(&sc);
+        let b = bounds(&sc, &Control::NONE).unwrap();
         assert_eq!(b.straight, 36.0);
         assert_eq!(b.shortest, None);
     }

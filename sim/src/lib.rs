@@ -44,7 +44,7 @@ pub use trace::{
     RobotSummary, StepRecord, Summary, Trace, TraceCollector,
 };
 
-use coati_planner::{InputError, OptionError, OptionNames, Plan, Scenario, Trajectory};
+use coati_planner::{Control, InputError, OptionError, OptionNames, Plan, Scenario, Stop, Trajectory};
 use run::Run;
 use serde::{Deserialize, Serialize};
 
@@ -121,6 +121,9 @@ pub enum SimError {
     /// An observer could not do its work (a recording that cannot be written).
     #[error("{0}")]
     Observer(ObserverError),
+    /// Cancelled or out of time after `step` steps.
+    #[error("simulation stopped after step {step}: {stop}")]
+    Stopped { step: u64, stop: Stop },
 }
 
 impl SimError {
@@ -192,12 +195,14 @@ fn check_scenario(scenario: &Scenario) -> Result<(), SimError> {
 
 /// Executes `plan` in `scenario`, pushing every step (step 0, the initial state, first)
 /// and then the summary to each observer. Contacts and margin violations are recorded,
-/// never fatal: the run goes on to the end.
+/// never fatal: the run goes on to the end, unless `control` stops it (checked before
+/// every step).
 pub fn simulate(
     scenario: &Scenario,
     plan: &Plan,
     opts: &SimOptions,
     observers: &mut [&mut dyn Observer],
+    control: &Control,
 ) -> Result<Summary, SimError> {
     opts.validate()?;
     check_scenario(scenario)?;
@@ -208,6 +213,7 @@ pub fn simulate(
     run.publish(first, observers).map_err(SimError::Observer)?;
     let mut step = 0;
     while step < run.max_steps && !finished {
+        control.check().map_err(|stop| SimError::Stopped { step, stop })?;
         step += 1;
         let (record, done) = run.step(step);
         finished = done;

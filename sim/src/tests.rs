@@ -4,7 +4,7 @@
 use super::*;
 use crate::testutil::{self, passing, path, plan, robot, run, run_with, step_clearance_ok, straight};
 use coati_planner::timing::TimingModel;
-use coati_planner::{Aabb, Shape, Vec2};
+use coati_planner::{Aabb, Control, Shape, Vec2};
 
 /// A 60 × 60 world of robots of radius 0.5 and `d_safe` 0.2, then `body`.
 fn scenario(body: &str) -> Scenario {
@@ -375,7 +375,9 @@ fn a_timed_plan_too_fast_for_the_robot_is_executed_and_flagged() {
 fn bad_options_and_plans_are_errors_that_name_the_problem() {
     let sc = scenario(&robot("R1", [15.0, 30.0], [45.0, 30.0]));
     let p = straight(&sc);
-    let error = |opts: SimOptions| simulate(&sc, &p, &opts, &mut []).err().map(|e| e.to_string()).unwrap_or_default();
+    let error = |opts: SimOptions| {
+        simulate(&sc, &p, &opts, &mut [], &Control::NONE).err().map(|e| e.to_string()).unwrap_or_default()
+    };
     assert_eq!(
         error(SimOptions { substeps: 0, ..SimOptions::default() }),
         "substeps: must be at least 1 (physics steps per step), got 0"
@@ -384,13 +386,14 @@ fn bad_options_and_plans_are_errors_that_name_the_problem() {
         error(SimOptions { arrival_tolerance: f64::NAN, ..SimOptions::default() }),
         "arrival_tolerance: must be a positive finite number, got NaN"
     );
-    let e = simulate(&sc, &p, &SimOptions { max_steps: Some(0), ..SimOptions::default() }, &mut []).unwrap_err();
+    let e = simulate(&sc, &p, &SimOptions { max_steps: Some(0), ..SimOptions::default() }, &mut [], &Control::NONE)
+        .unwrap_err();
     assert_eq!(
         e.describe(OptionNames::Flags),
         "--max-steps: must be at least 1, got 0; leave it unset for the default"
     );
     let wrong = plan(&sc, vec![path("R1", &[[15.0, 30.0], [40.0, 30.0]], None)]);
-    let e = simulate(&sc, &wrong, &SimOptions::default(), &mut []);
+    let e = simulate(&sc, &wrong, &SimOptions::default(), &mut [], &Control::NONE);
     assert!(matches!(&e, Err(SimError::Plan(_))), "{e:?}");
     assert!(e.err().map(|e| e.to_string()).unwrap_or_default().contains("goal"));
 }

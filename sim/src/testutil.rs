@@ -2,7 +2,7 @@
 //! lists of points, and runs that keep their trace.
 
 use crate::{Plan, Scenario, SimOptions, Summary, Trace, TraceCollector, simulate};
-use coati_planner::{RobotPlan, Vec2};
+use coati_planner::{Control, RobotPlan, Vec2};
 
 /// A scenario the test knows to be valid: a world from the origin to `max`, robots of
 /// `radius` (max speed 1, max accel 0.5), `d_safe`, then `body`. A problem is a bug in
@@ -43,7 +43,7 @@ pub(crate) fn straight(sc: &Scenario) -> Plan {
 /// The run's summary and its whole trace.
 pub(crate) fn run_with(sc: &Scenario, p: &Plan, opts: &SimOptions) -> (Summary, Trace) {
     let mut collector = TraceCollector::new();
-    let summary = match simulate(sc, p, opts, &mut [&mut collector]) {
+    let summary = match simulate(sc, p, opts, &mut [&mut collector], &Control::NONE) {
         Ok(s) => s,
         Err(e) => panic!("{e}"),
     };

@@ -6,16 +6,17 @@
 //! `NAME:key=value,key=value` with the options of `coati run` (`coa:warm-start=5`), so
 //! variants of one planner can stand side by side.
 
-use super::flag_error;
+use super::Written;
 use super::sim::execute;
 use crate::cli::{CompareArgs, CompareFormat};
 use crate::files;
+use crate::interrupt;
 use crate::plot;
 use crate::progress::Progress;
 use crate::table::fixed;
 use anyhow::{Result, anyhow, bail};
-use coati_planner::tangent::bounds;
-use coati_planner::{Control, PlanRequest, PlannerKind, Scenario};
+use coati_planner::tangent::{Bounds, bounds};
+use coati_planner::{PlanRequest, PlannerKind, Scenario};
 use coati_sim::{Kind, SimOptions};
 use coati_validate::stats::{Row, RunOutcome, summarise};
 use coati_validate::suite::RunOptions;
@@ -75,10 +76,15 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
             }
         }
     }
+    eprintln!("compare: running {} runs on {} threads", tasks.len(), rayon::current_num_threads());
     let progress = Progress::new(tasks.len());
-    let outcomes: Vec<Result<RunOutcome>> = tasks
+    let outcomes: Vec<Option<Result<RunOutcome>>> = tasks
         .par_iter()
         .map(|(si, pi, seed, req, sim)| {
+            // After a signal no run starts, and the ones under way stop at their next check.
+            if interrupt::requested() {
+                return None;
+            }
             let sc = &scenarios[*si];
             let id = format!("{} {} s{seed}", sc.name, specs[*pi].label);
             let r = one_run(sc, req, sim, *seed).map_err(|e| anyhow!("{id}: {e:#}"));
@@ -86,18 +92,26 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
                 &id,
                 r.as_ref().map(|o| if o.report.verdict.clean() { "clean" } else { "violation" }).unwrap_or("error"),
             );
-            r
+            Some(r)
         })
         .collect();
     progress.finish();
+    if interrupt::requested() {
+        let done = outcomes.iter().flatten().filter(|o| o.is_ok()).count();
+        let doing = format!("running the comparison ({done} of {} runs done, no table printed)", tasks.len());
+        return Err(Written::default().interrupted(&doing));
+    }
+    let outcomes: Vec<Result<RunOutcome>> = outcomes.into_iter().flatten().collect();
     let mut results: Vec<Vec<Vec<RunOutcome>>> =
         scenarios.iter().map(|_| specs.iter().map(|_| Vec::new()).collect()).collect();
     for ((si, pi, ..), o) in tasks.iter().zip(outcomes) {
         results[*si][*pi].push(o?);
     }
     let mut rows = Vec::new();
+    let mut all_bounds = Vec::with_capacity(scenarios.len());
     for (si, sc) in scenarios.iter().enumerate() {
-        let b = bounds(sc);
+        let b = bounds(sc, &interrupt::control())
+            .map_err(|_| Written::default().interrupted("computing the lower bounds; no table printed"))?;
         for (pi, spec) in specs.iter().enumerate() {
             rows.push(summarise(&sc.name, &b, &spec.label, &results[si][pi]));
         }
@@ -109,9 +123,10 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
                 files::write_atomic(&dir.join(path), svg.as_bytes())?;
             }
         }
+        all_bounds.push(b);
     }
     let out = match args.format {
-        CompareFormat::Table => table(&scenarios, &rows),
+        CompareFormat::Table => table(&scenarios, &all_bounds, &rows),
         CompareFormat::Markdown => markdown(&rows),
         CompareFormat::Csv => csv(&rows),
         CompareFormat::Json => serde_json::to_string_pretty(&rows).map_err(|e| anyhow!("{e}"))? + "\n",
@@ -125,10 +140,14 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
 
 fn one_run(sc: &Scenario, req: &PlanRequest, sim: &SimOptions, seed: u64) -> Result<RunOutcome> {
     let started = Instant::now();
-    let plan = coati_planner::plan(sc, req, &Control::NONE).map_err(flag_error)?;
+    let doing = format!("planning {} with {}", sc.name, req.planner);
+    let none = Written::default();
+    let plan = coati_planner::plan(sc, req, &interrupt::control().with_deadline(Some(req.options.deadline())))
+        .map_err(|e| none.plan_error(e, &doing))?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json();
-    let (_, report) = execute(sc, &plan, json.as_bytes(), sim, &mut [], plan_ms)?;
+    let (_, report) = execute(sc, &plan, json.as_bytes(), sim, &mut [], plan_ms, &interrupt::control())
+        .map_err(|e| none.sim_error(e, "executing a plan"))?;
     Ok(RunOutcome { seed, plan, report })
 }
 
@@ -181,7 +200,7 @@ fn cells(r: &Row) -> Vec<String> {
     ]
 }
 
-fn table(scenarios: &[Scenario], rows: &[Row]) -> String {
+fn table(scenarios: &[Scenario], bounds: &[Bounds], rows: &[Row]) -> String {
     let mut all: Vec<Vec<String>> = vec![HEADERS.iter().map(|s| s.to_string()).collect()];
     all.extend(rows.iter().map(cells));
     let widths: Vec<usize> = (0..HEADERS.len()).map(|c| all.iter().map(|r| r[c].len()).max().unwrap_or(0)).collect();
@@ -200,8 +219,7 @@ fn table(scenarios: &[Scenario], rows: &[Row]) -> String {
             out.push('\n');
         }
     }
-    for sc in scenarios {
-        let b = bounds(sc);
+    for (sc, b) in scenarios.iter().zip(bounds) {
         out.push_str(&format!(
             "{}: lower bounds {} (straight lines), {} (shortest paths among the inflated static obstacles)\n",
             sc.name,

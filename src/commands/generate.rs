@@ -1,10 +1,12 @@
 //! `coati gen`: a random valid scenario, for Monte Carlo suites and scale tests.
 
 use super::Outcome;
+use super::Written;
 use crate::cli::GenArgs;
 use crate::files;
+use crate::interrupt;
 use anyhow::{Result, bail};
-use coati_planner::generate::{GenOptions, generate};
+use coati_planner::generate::{GenError, GenOptions, generate};
 
 pub fn run(args: &GenArgs) -> Result<Outcome> {
     if !(args.world.is_finite() && args.world > 0.0) {
@@ -20,7 +22,12 @@ pub fn run(args: &GenArgs) -> Result<Outcome> {
         world: args.world,
         seed: args.seed,
     };
-    let text = generate(&o)?.to_toml();
+    eprintln!("gen: placing {} static obstacles, {} robots and {} dynamic obstacles", o.statics, o.robots, o.dynamics);
+    let text = match generate(&o, &interrupt::control()) {
+        Ok(s) => s.to_toml(),
+        Err(GenError::Stopped(_)) => return Err(Written::default().interrupted("generating the scenario")),
+        Err(e) => return Err(e.into()),
+    };
     match &args.output {
         Some(path) => {
             files::write_atomic(path, text.as_bytes())?;

@@ -1,5 +1,6 @@
 //! One module per subcommand. Each returns the process's outcome; errors (bad input,
-//! unwritable output) become exit code 2 in `main`.
+//! unwritable output) become exit code 2 in `main`, an [`Interrupted`] error the signal's
+//! exit code.
 
 pub mod compare;
 pub mod generate;
@@ -9,9 +10,11 @@ pub mod run;
 pub mod sim;
 
 use crate::cli::PlannerOpts;
-use anyhow::anyhow;
+use crate::interrupt;
+use anyhow::{Result, anyhow};
 use coati_planner::plan::run_id;
-use coati_planner::{OptionNames, PlanError, PlanRequest, PlannerKind, Scenario};
+use coati_planner::{Control, OptionNames, PlanError, PlanOptions, PlanRequest, PlannerKind, Scenario, Stop};
+use coati_sim::SimError;
 use std::path::{Path, PathBuf};
 
 /// What a finished command tells the shell.
@@ -21,8 +24,6 @@ pub enum Outcome {
     Clean,
     /// Exit 1: a gate found a violation (or a regression).
     Violation,
-    /// Exit 130: stopped by an interrupt (Ctrl-C), with what was and was not written.
-    Interrupted(String),
 }
 
 /// The planner request the command line describes.
@@ -30,9 +31,69 @@ pub fn request(planner: PlannerKind, o: &PlannerOpts) -> PlanRequest {
     PlanRequest { planner, seed: o.seed, options: o.options.clone() }
 }
 
-/// A planner's error as the command line says it: options named as its flags.
-pub fn flag_error(e: PlanError) -> anyhow::Error {
-    anyhow!(e.describe(OptionNames::Flags))
+/// A command stopped by SIGINT or SIGTERM, with what it was doing and what it had written:
+/// `main` prints it and exits with the signal's code (130, 143).
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// The outputs a command has completed, for the message it prints when a signal stops it.
+#[derive(Debug, Default)]
+pub struct Written(Vec<String>);
+
+impl Written {
+    pub fn add(&mut self, path: &Path) {
+        self.0.push(path.display().to_string());
+    }
+
+    /// The error that reports a signal that arrived while the command was `doing` this.
+    pub fn interrupted(&self, doing: &str) -> anyhow::Error {
+        let kept = match self.0.as_slice() {
+            [] => "nothing was written".to_string(),
+            files => format!("written before the signal and kept: {}; nothing else was written", files.join(", ")),
+        };
+        anyhow::Error::new(Interrupted(format!("interrupted by {} while {doing}; {kept}", interrupt::name())))
+    }
+
+    /// A planner's error as the command line says it: a signal as an interruption, a time
+    /// limit with the option to raise, anything else with the options named as flags.
+    pub fn plan_error(&self, e: PlanError, doing: &str) -> anyhow::Error {
+        match e {
+            PlanError::Stopped(Stop::Cancelled) => self.interrupted(doing),
+            PlanError::Stopped(Stop::TimeLimit) => {
+                anyhow!("{doing}: the time limit was reached before a plan was found; raise --time-limit")
+            }
+            other => anyhow!(other.describe(OptionNames::Flags)),
+        }
+    }
+
+    /// The simulator's error, likewise.
+    pub fn sim_error(&self, e: SimError, doing: &str) -> anyhow::Error {
+        match e {
+            SimError::Stopped { stop: Stop::Cancelled, step } => {
+                self.interrupted(&format!("{doing} (after step {step} of the simulation)"))
+            }
+            other => anyhow!(other.describe(OptionNames::Flags)),
+        }
+    }
+
+    /// An interruption if a signal has arrived: checked between outputs.
+    pub fn check(&self, doing: &str) -> Result<()> {
+        if interrupt::requested() { Err(self.interrupted(doing)) } else { Ok(()) }
+    }
+}
+
+/// The control of one planner run: stopped by a signal or by the options' time limit, with
+/// progress on a terminal when planning takes a while.
+pub fn planning_control<'a>(o: &PlanOptions, live: &'a (dyn Fn(&str) + Sync)) -> Control<'a> {
+    interrupt::control().with_deadline(Some(o.deadline())).with_progress(live)
 }
 
 /// `DIR/<scenario>-<planner>-s<seed>.<ext>`: the name of every output of one run.

@@ -1,12 +1,14 @@
 //! `coati plan`: one planner, the paper's per-robot table, the plan file.
 
-use super::{Outcome, flag_error, output_path, request};
+use super::{Outcome, Written, output_path, planning_control, request};
 use crate::cli::PlanArgs;
 use crate::files;
+use crate::interrupt;
+use crate::progress::Live;
 use crate::table::{PaperTable, fixed};
 use anyhow::Result;
 use coati_planner::plan::nominal_steps;
-use coati_planner::{Control, Plan, Scenario};
+use coati_planner::{Plan, Scenario};
 use std::path::Path;
 use std::time::Instant;
 
@@ -14,9 +16,6 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
     let kind = args.planner;
     let req = request(kind, &args.opts);
-    let started = Instant::now();
-    let plan = coati_planner::plan(&scenario, &req, &Control::NONE).map_err(flag_error)?;
-    let elapsed = started.elapsed();
     let out = match &args.output {
         Some(p) => p.clone(),
         None => {
@@ -25,7 +24,20 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
             output_path(dir, &scenario, kind, req.seed, "plan.json")
         }
     };
+    let written = Written::default();
+    let doing = format!("planning {} with {kind}", scenario.name);
+    eprintln!("plan: planning {} ({} robots) with {kind}", scenario.name, scenario.robots.len());
+    let started = Instant::now();
+    let live = Live::new();
+    let line = |s: &str| live.line(s);
+    let plan = coati_planner::plan(&scenario, &req, &planning_control(&req.options, &line))
+        .map_err(|e| written.plan_error(e, &doing))?;
+    live.finish();
+    let elapsed = started.elapsed();
+    written.check(&doing)?;
     files::write_atomic(&out, plan.to_json().as_bytes())?;
+    let mut written = written;
+    written.add(&out);
     print!("{}", plan_table(&scenario, &[&plan]));
     if let Some(o) = &plan.objective {
         println!(
@@ -38,7 +50,11 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
             fixed(o.dynamic, 4)
         );
     }
-    let b = coati_planner::tangent::bounds(&scenario);
+    if let Some(note) = time_limit_note(&plan, &req.options) {
+        println!("{note}");
+    }
+    let b = coati_planner::tangent::bounds(&scenario, &interrupt::control())
+        .map_err(|_| written.interrupted("computing the lower bounds"))?;
     let total = plan.total_length();
     match (b.shortest, b.gap_percent(total)) {
         (Some(sp), Some(gap)) => println!(
@@ -54,6 +70,17 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
     }
     println!("planned in {:.3} s; plan written to {}", elapsed.as_secs_f64(), out.display());
     Ok(Outcome::Clean)
+}
+
+/// What to say when COA stopped at its time limit with its best plan so far.
+pub fn time_limit_note(plan: &Plan, o: &coati_planner::PlanOptions) -> Option<String> {
+    let done = plan.convergence.as_ref()?.len();
+    (done < o.iterations).then(|| {
+        format!(
+            "time limit of {} s reached after {done} of {} iterations: this is COA's best plan so far",
+            o.time_limit, o.iterations
+        )
+    })
 }
 
 /// The paper's Tables 1 and 2 for one or more plans: nominal steps (ceil(length /

@@ -5,13 +5,14 @@
 //! checked before the first run, so a bad suite fails in a second with exit 2. Baselines
 //! are only ever written by `--bless`, each atomically.
 
-use super::Outcome;
 use super::sim::execute;
+use super::{Interrupted, Outcome};
 use crate::cli::{MergeArgs, RegressArgs};
 use crate::files;
+use crate::interrupt;
 use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow, bail};
-use coati_planner::{Control, PlanRequest, Scenario};
+use coati_planner::{PlanRequest, Scenario};
 use coati_sim::{Kind, SimOptions};
 use coati_validate::Report;
 use coati_validate::regress::{self, Results, RunResult, Status, Strictness};
@@ -20,8 +21,6 @@ use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// One run, ready to go: every input loaded and checked.
@@ -77,31 +76,33 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     }
     files::ensure_dir(&args.out)?;
 
-    // The runs, in parallel; results keep suite order. An interrupt lets the runs under
-    // way finish, starts no other, and writes no results, JUnit file or baseline.
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    // The runs, in parallel; results keep suite order. A signal stops the runs under way
+    // at their next check, starts no other, and writes no results, JUnit file or baseline.
     eprintln!("regress: running {} runs on {} threads", prepared.len(), rayon::current_num_threads());
     let progress = Progress::new(prepared.len());
     let outcomes: Vec<Option<Result<RunResult>>> = prepared
         .par_iter()
         .map(|p| {
-            if interrupted.load(Ordering::SeqCst) {
+            if interrupt::requested() {
                 return None;
             }
             let r = execute_one(p, &scenarios[p.scenario], args);
+            if interrupt::requested() {
+                return None;
+            }
             progress.done(&p.run.id, r.as_ref().map(|x| status_name(x.status)).unwrap_or("error"));
             Some(r)
         })
         .collect();
     progress.finish();
-    if interrupted.load(Ordering::SeqCst) {
+    if interrupt::requested() {
         let done = outcomes.iter().filter(|o| o.is_some()).count();
-        return Ok(Outcome::Interrupted(format!(
-            "interrupted after {done} of {} runs; no results, JUnit file or baseline was written",
-            prepared.len()
-        )));
+        return Err(anyhow::Error::new(Interrupted(format!(
+            "interrupted by {} after {done} of {} runs; no results, JUnit file or baseline was written (the plans of finished runs stay in {})",
+            interrupt::name(),
+            prepared.len(),
+            args.out.display()
+        ))));
     }
     let mut results = Vec::with_capacity(outcomes.len());
     for o in outcomes.into_iter().flatten() {
@@ -137,10 +138,11 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         for (p, r) in prepared.iter().zip(&results.runs) {
             staged.push(files::stage(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?);
         }
-        if interrupted.load(Ordering::SeqCst) {
-            return Ok(Outcome::Interrupted(
-                "interrupted before the baselines were renamed into place; they are unchanged".into(),
-            ));
+        if interrupt::requested() {
+            return Err(anyhow::Error::new(Interrupted(format!(
+                "interrupted by {} before the baselines were renamed into place; they are unchanged",
+                interrupt::name()
+            ))));
         }
         for s in staged {
             s.commit()?;
@@ -158,12 +160,13 @@ fn zero_timing(mut r: RunResult) -> RunResult {
 
 fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<RunResult> {
     let started = Instant::now();
-    let plan =
-        coati_planner::plan(scenario, &p.request, &Control::NONE).map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
+    let control = interrupt::control().with_deadline(Some(p.request.options.deadline()));
+    let plan = coati_planner::plan(scenario, &p.request, &control).map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
     let plan_ms = started.elapsed().as_secs_f64() * 1e3;
     let json = plan.to_json();
     files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
-    let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms)?;
+    let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms, &interrupt::control())
+        .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
     let findings = match &p.baseline {
         Some(b) => regress::compare(b, &report, Strictness { tolerance: args.tolerance, exact: args.exact }),
         None => Vec::new(),

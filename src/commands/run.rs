@@ -2,15 +2,18 @@
 //! validate it, write plan and report, and print the paper's comparison beside what the
 //! paper could not show.
 
-use super::plan::plan_table;
+use super::plan::{plan_table, time_limit_note};
 use super::sim::{destination, execute, rrd_is_dir, verdict_text};
-use super::{Outcome, flag_error, output_path, request};
+use super::{Outcome, Written, output_path, planning_control, request};
 use crate::cli::RunArgs;
 use crate::files;
-use crate::record::Recorder;
+use crate::interrupt;
+use crate::progress::Live;
+use crate::record::{Destination, Recorder};
 use crate::table::{PaperTable, fixed};
 use anyhow::{Result, anyhow, bail};
-use coati_planner::{Control, OptionNames, Plan, PlannerKind, Scenario};
+use coati_planner::tangent::Bounds;
+use coati_planner::{OptionNames, Plan, PlannerKind, Scenario};
 use coati_sim::Kind;
 use coati_validate::Report;
 use std::time::Instant;
@@ -37,35 +40,57 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         );
     }
     files::ensure_dir(&args.out)?;
+    let mut written = Written::default();
     let mut results: Vec<(Plan, Report)> = Vec::new();
     for &kind in &planners {
         let req = request(kind, &args.opts);
+        let doing = format!("planning {} with {kind}", scenario.name);
+        eprintln!("run: planning {} ({} robots) with {kind}", scenario.name, scenario.robots.len());
         let started = Instant::now();
-        let plan = coati_planner::plan(&scenario, &req, &Control::NONE).map_err(flag_error)?;
+        let live = Live::new();
+        let line = |s: &str| live.line(s);
+        let plan = coati_planner::plan(&scenario, &req, &planning_control(&req.options, &line))
+            .map_err(|e| written.plan_error(e, &doing))?;
+        live.finish();
         let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+        if let Some(note) = time_limit_note(&plan, &req.options) {
+            eprintln!("{kind}: {note}");
+        }
+        written.check(&doing)?;
         let json = plan.to_json();
         let plan_path = output_path(&args.out, &scenario, kind, req.seed, "plan.json");
         files::write_atomic(&plan_path, json.as_bytes())?;
+        written.add(&plan_path);
         let rrd = destination(&args.record, output_path(&args.out, &scenario, kind, req.seed, "rrd"))?;
         let mut recorder = match rrd {
             Some(d) => Some(Recorder::new(d, &scenario, &plan)?),
             None => None,
         };
-        let (_, report) = match recorder.as_mut() {
-            Some(r) => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [r], plan_ms)?,
-            None => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [], plan_ms)?,
+        let doing = format!("executing the plan of {kind} in physics");
+        eprintln!("run: {doing}");
+        let control = interrupt::control();
+        let executed = match recorder.as_mut() {
+            Some(r) => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [r], plan_ms, &control),
+            None => execute(&scenario, &plan, json.as_bytes(), &sim_opts, &mut [], plan_ms, &control),
         };
+        let (_, report) = executed.map_err(|e| written.sim_error(e, &doing))?;
         let report_path = output_path(&args.out, &scenario, kind, req.seed, "report.json");
         files::write_atomic(&report_path, report.to_json().as_bytes())?;
+        written.add(&report_path);
         eprintln!("{}: wrote {} and {}", kind.name(), plan_path.display(), report_path.display());
         if let Some(r) = recorder {
             let done = r.destination().done_text();
+            if let Destination::File(p) = r.destination() {
+                written.add(&p.clone());
+            }
             r.close(&report)?;
             eprintln!("{}: {done}", kind.name());
         }
         results.push((plan, report));
     }
-    print!("{}", comparison(&scenario, &results, args.opts.seed));
+    let b = coati_planner::tangent::bounds(&scenario, &interrupt::control())
+        .map_err(|_| written.interrupted("computing the lower bounds"))?;
+    print!("{}", comparison(&scenario, &results, args.opts.seed, &b));
     let clean = results.iter().all(|(_, r)| r.verdict.clean());
     Ok(if args.check && !clean { Outcome::Violation } else { Outcome::Clean })
 }
@@ -81,7 +106,7 @@ fn dedup(names: &[PlannerKind]) -> Vec<PlannerKind> {
 }
 
 /// The paper's Tables 1 and 2 for every planner, then what physics says.
-pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) -> String {
+pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64, b: &Bounds) -> String {
     let mut out = format!(
         "{}: {} robots, {} static and {} dynamic obstacles; seed {seed}\n\n",
         scenario.name,
@@ -155,7 +180,6 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
         }
     }
 
-    let b = coati_planner::tangent::bounds(scenario);
     out.push_str(&format!("\nLower bounds on the total distance: straight lines {}", fixed(b.straight, 4)));
     match b.shortest {
         Some(sp) => {

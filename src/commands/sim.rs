@@ -1,14 +1,16 @@
 //! `coati sim`: execute a plan from anywhere, print what happened, write the report.
 
 use super::Outcome;
+use super::Written;
 use crate::cli::{RecordOpts, SimArgs};
 use crate::files;
+use crate::interrupt;
 use crate::record::{Destination, Recorder};
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
 use coati_planner::plan::run_id;
-use coati_planner::{OptionNames, Plan, Scenario};
-use coati_sim::{Kind, Observer, SimOptions, Summary, TraceCollector};
+use coati_planner::{Control, Plan, Scenario};
+use coati_sim::{Kind, Observer, SimError, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
 use std::path::{Path, PathBuf};
@@ -62,7 +64,8 @@ fn default_recording(report: Option<&Path>, scenario: &Scenario, plan: &Plan) ->
     }
 }
 
-/// Executes `plan` with `observers` and builds its report. `plan_ms` is the planning time.
+/// Executes `plan` with `observers`, stopping when `control` says so, and builds its
+/// report. `plan_ms` is the planning time.
 pub fn execute(
     scenario: &Scenario,
     plan: &Plan,
@@ -70,10 +73,10 @@ pub fn execute(
     opts: &SimOptions,
     observers: &mut [&mut dyn Observer],
     plan_ms: f64,
-) -> Result<(Summary, Report)> {
+    control: &Control,
+) -> Result<(Summary, Report), SimError> {
     let started = Instant::now();
-    let summary =
-        coati_sim::simulate(scenario, plan, opts, observers).map_err(|e| anyhow!(e.describe(OptionNames::Flags)))?;
+    let summary = coati_sim::simulate(scenario, plan, opts, observers, control)?;
     let sim_ms = started.elapsed().as_secs_f64() * 1e3;
     let report = Report::build(scenario, plan, plan_bytes, &summary, TimingMs { plan: plan_ms, sim: sim_ms });
     Ok((summary, report))
@@ -97,18 +100,26 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     if let Some(r) = recorder.as_mut() {
         observers.push(r);
     }
-    let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0)?;
+    let mut written = Written::default();
+    eprintln!("sim: executing {} ({} robots)", args.plan.display(), scenario.robots.len());
+    let doing = format!("executing {}", args.plan.display());
+    let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0, &interrupt::control())
+        .map_err(|e| written.sim_error(e, &doing))?;
     print!("{}", robot_table(&report));
     if let Some(path) = &args.report {
         files::write_atomic(path, report.to_json().as_bytes())?;
+        written.add(path);
         println!("report written to {}", path.display());
     }
     if let Some(path) = &args.trace {
+        written.check("writing the trace")?;
         let json = serde_json::to_string(&collector.into_trace()).map_err(|e| anyhow!("trace: {e}"))?;
         files::write_atomic(path, json.as_bytes())?;
+        written.add(path);
         println!("trace written to {}", path.display());
     }
     if let Some(r) = recorder {
+        written.check("writing the recording")?;
         let done = r.destination().done_text();
         r.close(&report)?;
         println!("{done}");
