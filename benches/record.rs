@@ -8,22 +8,15 @@
 //! within seconds, so two groups timed one after the other can differ by more than the
 //! recording costs; alternated runs see the same drift.
 //!
-//! `cargo bench --bench record`. The recorder lives in the binary; its source is included
-//! here as it is, so rerun stays out of the library crates.
-
-#[allow(dead_code)]
-#[path = "../src/files.rs"]
-mod files;
-#[allow(dead_code, unused_imports)]
-#[path = "../src/record.rs"]
-mod record;
+//! `cargo bench --bench record`. The recorder is the `coati-record` crate, as the binary
+//! uses it.
 
 use coati_planner::{Plan, PlanRequest, PlannerKind, Scenario};
+use coati_record::{Destination, Recorder};
 use coati_sim::{Observer, SimOptions, simulate};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
 use criterion::{Criterion, criterion_group, criterion_main};
-use record::{Destination, Recorder};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -162,7 +162,7 @@ pub struct RecordOpts {
         value_name = "ADDR",
         num_args = 0..=1,
         require_equals = true,
-        default_missing_value = crate::record::DEFAULT_VIEWER
+        default_missing_value = coati_record::DEFAULT_VIEWER
     )]
     pub connect: Option<String>,
 }

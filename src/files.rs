@@ -4,6 +4,8 @@
 
 use anyhow::{Context, Result, anyhow};
 use coati_planner::{Parsed, Plan, Scenario};
+// The one definition of the temporary name, shared with the recordings' file sink.
+use coati_record::temp_path;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -76,13 +78,6 @@ impl Drop for Staged {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
-}
-
-/// The temporary name used while `path` is being written: hidden, in the same directory
-/// (so the rename stays on one file system), unique to this process.
-pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
 }
 
 /// Creates an output directory, naming it in the error.

@@ -9,7 +9,6 @@ mod commands;
 mod files;
 mod plot;
 mod progress;
-mod record;
 mod table;
 
 use clap::Parser;

@@ -7,10 +7,10 @@ use super::sim::{destination, execute, rrd_is_dir, sim_options, verdict_text};
 use super::{Outcome, output_path, planner_kind, request};
 use crate::cli::{PlannerName, RunArgs};
 use crate::files;
-use crate::record::Recorder;
 use crate::table::{PaperTable, fixed};
 use anyhow::{Result, bail};
 use coati_planner::{Plan, PlannerKind, Scenario};
+use coati_record::Recorder;
 use coati_sim::Kind;
 use coati_validate::Report;
 use std::time::Instant;
@@ -120,7 +120,10 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64) ->
     for (_, r) in results {
         clearance.row(
             r.planner.clone(),
-            Kind::MARGIN.iter().map(|&k| r.min_clearance[k].map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into())).collect(),
+            Kind::MARGIN
+                .iter()
+                .map(|&k| r.min_clearance[k].map(|x| fixed(x, 3)).unwrap_or_else(|| "-".into()))
+                .collect(),
         );
     }
     out.push_str(&clearance.render(100));

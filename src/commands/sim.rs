@@ -3,10 +3,10 @@
 use super::Outcome;
 use crate::cli::{RecordOpts, SimArgs, SimOpts};
 use crate::files;
-use crate::record::{Destination, Recorder, recording_name};
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
 use coati_planner::{Plan, Scenario};
+use coati_record::{Destination, Recorder, recording_name};
 use coati_sim::{Kind, Observer, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;

@@ -1,0 +1,137 @@
+//! What is known before the run: [`log_before_run`] logs the layout, the map (bounds,
+//! static obstacles with their exact geometry and ids, starts, goals, planned paths) and
+//! the looks of everything the run will move, all static.
+
+use crate::blueprint::send_blueprint;
+use crate::error::Fault;
+use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC, STATIC_GREY, rgb, robot_color, robot_color_alpha, xy};
+use coati_planner::{Plan, Scenario, Shape};
+use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, SeriesLines, Transform3D};
+
+/// Logs everything known before the run: the blueprint, the map and the planned paths.
+pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
+    send_blueprint(rec, scenario.d_safe)?;
+    // Image convention has y down: flip it, so the map reads as drawn.
+    rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    let w = scenario.world;
+    rec.log_static(
+        "world/bounds",
+        &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
+            .with_colors([rgb(BOUNDS_GREY)])
+            .with_radii([Radius::new_ui_points(1.0)]),
+    )?;
+    // Labels go on points at the centres: a 2D view places box and ellipse labels as if
+    // y pointed down, which the flip puts outside the map.
+    let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
+    for o in &scenario.static_obstacles {
+        match o.shape {
+            Shape::Circle { center, radius } => {
+                circles.0.push(xy(center));
+                circles.1.push([radius as f32; 2]);
+                labels.push((xy(center), o.id.as_str()));
+            }
+            Shape::Rect { min, max } => {
+                rects.0.push(xy(min));
+                rects.1.push(xy(max - min));
+                labels.push((xy((min + max) * 0.5), o.id.as_str()));
+            }
+        }
+    }
+    if !circles.0.is_empty() {
+        rec.log_static(
+            "world/static/circles",
+            &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_line_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !rects.0.is_empty() {
+        rec.log_static(
+            "world/static/rects",
+            &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !labels.is_empty() {
+        rec.log_static(
+            "world/static/labels",
+            &Points2D::new(labels.iter().map(|(p, _)| *p))
+                .with_radii([Radius::new_ui_points(1.5)])
+                .with_colors([rgb(STATIC_GREY)])
+                .with_labels(labels.iter().map(|(_, id)| *id))
+                .with_draw_order(12.0),
+        )?;
+    }
+    let n = scenario.robots.len();
+    let colors: Vec<Color> = (0..n).map(robot_color).collect();
+    let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+    rec.log_static(
+        "world/starts",
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+            .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(25.0),
+    )?;
+    rec.log_static(
+        "world/goals",
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors((0..n).map(|i| robot_color_alpha(i, 90)))
+            .with_labels(ids.iter().copied())
+            .with_draw_order(24.0),
+    )?;
+    rec.log_static(
+        "world/plans",
+        &LineStrips2D::new(
+            plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
+        )
+        .with_colors((0..n).map(|i| robot_color_alpha(i, 150)))
+        .with_radii([Radius::new_ui_points(1.0)])
+        .with_draw_order(15.0),
+    )?;
+    // Styles only for the series that can have values.
+    let kinds = [
+        ("robot", "robots", scenario.robots.len() > 1),
+        ("static", "static", !scenario.static_obstacles.is_empty()),
+        ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
+    ];
+    for (i, id) in ids.iter().enumerate() {
+        for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
+            rec.log_static(
+                format!("metrics/clearance/{id}/{kind}"),
+                &SeriesLines::new().with_names([format!("{id} to {what}")]).with_colors([colors[i]]),
+            )?;
+        }
+    }
+    rec.log_static(
+        "metrics/clearance/d_safe",
+        &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
+    )?;
+    rec.log_static(
+        "metrics/arrived",
+        &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
+    )?;
+    // The disks' looks are static; their positions come every step.
+    rec.log_static(
+        "world/robots",
+        &Points2D::update_fields()
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(50.0),
+    )?;
+    if !scenario.dynamic_obstacles.is_empty() {
+        let [r, g, b, a] = DYNAMIC;
+        rec.log_static(
+            "world/dynamic",
+            &Points2D::update_fields()
+                .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
+                .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
+                .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
+                .with_draw_order(40.0),
+        )?;
+    }
+    Ok(())
+}
