@@ -2,7 +2,7 @@
 //! decoder, and where they go.
 
 use crate::common::{coati_in, code, stderr, stdout, tempdir, write};
-use coati_sim::Trace;
+use coati_sim::{Kind, Trace};
 use coati_validate::Report;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{ComponentIdentifier, StoreKind, TimelineName};
@@ -70,9 +70,11 @@ const PLAN: &str = r#"{
   ]
 }"#;
 
-/// Everything a recording holds, by entity path (recording store only).
+/// Everything a recording holds, by entity path: the recording store's chunks, and the
+/// blueprint store's.
 struct Recording {
     chunks: BTreeMap<String, Vec<Chunk>>,
+    blueprint: BTreeMap<String, Vec<Chunk>>,
     blueprints: usize,
     activations: usize,
 }
@@ -81,19 +83,39 @@ impl Recording {
     fn read(path: &Path) -> Recording {
         let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let decoder = re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(file)).expect("an rrd stream");
-        let (mut chunks, mut blueprints, mut activations) = (BTreeMap::<String, Vec<Chunk>>::new(), 0, 0);
+        let (mut chunks, mut blueprint) =
+            (BTreeMap::<String, Vec<Chunk>>::new(), BTreeMap::<String, Vec<Chunk>>::new());
+        let (mut blueprints, mut activations) = (0, 0);
         for msg in decoder {
             match msg.expect("every message decodes") {
                 LogMsg::SetStoreInfo(info) if info.info.store_id.kind() == StoreKind::Blueprint => blueprints += 1,
                 LogMsg::BlueprintActivationCommand(_) => activations += 1,
-                LogMsg::ArrowMsg(store, arrow) if store.kind() == StoreKind::Recording => {
+                LogMsg::ArrowMsg(store, arrow) => {
                     let chunk = Chunk::from_arrow_msg(&arrow).expect("a chunk");
-                    chunks.entry(chunk.entity_path().to_string()).or_default().push(chunk);
+                    let into = if store.kind() == StoreKind::Recording { &mut chunks } else { &mut blueprint };
+                    into.entry(chunk.entity_path().to_string()).or_default().push(chunk);
                 }
                 _ => {}
             }
         }
-        Recording { chunks, blueprints, activations }
+        Recording { chunks, blueprint, blueprints, activations }
+    }
+
+    /// The recording's entity paths, the SDK's own `/__properties` left out.
+    fn entities(&self) -> Vec<&str> {
+        self.chunks.keys().map(String::as_str).filter(|p| !p.starts_with("/__")).collect()
+    }
+
+    /// Every row of a scalar entity: (step, one value per instance).
+    fn scalars(&self, path: &str) -> Vec<(i64, Vec<f64>)> {
+        let rows = self.temporal::<rerun::components::Scalar>(path, rerun::Scalars::descriptor_scalars().component);
+        rows.into_iter().map(|(s, v)| (s, v.iter().map(|x| x.0.0).collect())).collect()
+    }
+
+    /// The names of a series entity's instances.
+    fn series_names(&self, path: &str) -> Vec<String> {
+        let names: Vec<rerun::components::Name> = self.all(path, rerun::SeriesLines::descriptor_names().component);
+        names.iter().map(|n| n.as_str().to_string()).collect()
     }
 
     fn has(&self, path: &str) -> bool {
@@ -179,27 +201,34 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/trace.json")).unwrap()).unwrap();
     let rec = Recording::read(&dir.path().join("out/r.rrd"));
 
-    for path in [
-        "/world",
-        "/world/bounds",
-        "/world/static/circles",
-        "/world/static/rects",
-        "/world/starts",
-        "/world/goals",
-        "/world/plans",
-        "/world/robots",
-        "/world/dynamic",
-        "/world/trails/0",
-        "/world/contacts/0",
-        "/events/contacts",
-        "/metrics/clearance/R1/robot",
-        "/metrics/clearance/R1/static",
-        "/metrics/clearance/R1/dynamic",
-        "/metrics/clearance/d_safe",
-        "/metrics/arrived",
-        "/report",
-    ] {
-        assert!(rec.has(path), "{path} is recorded; have {:?}", rec.chunks.keys().collect::<Vec<_>>());
+    // Exactly these entities: one per kind of clearance (instances are the robots), one
+    // trail, one set of contact markers, one event log, however many robots and steps.
+    assert_eq!(
+        rec.entities(),
+        [
+            "/events",
+            "/metrics/arrived",
+            "/metrics/clearance/d_safe",
+            "/metrics/clearance/dynamic",
+            "/metrics/clearance/robot",
+            "/metrics/clearance/static",
+            "/report",
+            "/world",
+            "/world/bounds",
+            "/world/contacts",
+            "/world/dynamic",
+            "/world/goals",
+            "/world/plans",
+            "/world/robots",
+            "/world/starts",
+            "/world/static/circles",
+            "/world/static/labels",
+            "/world/static/rects",
+            "/world/trails",
+        ]
+    );
+    for path in rec.entities() {
+        assert!(rec.chunks(path).len() <= 2, "{path}: at most a static chunk and one of the run's 61 steps");
     }
     assert!(rec.blueprints >= 1 && rec.activations >= 1, "a default blueprint comes with the recording");
 
@@ -236,17 +265,97 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         let want = trace.steps[step].robots[robot].position;
         assert_eq!((row[robot].x(), row[robot].y()), (want.x as f32, want.y as f32), "R{} at step {step}", robot + 1);
     }
-    let clearance: Vec<(i64, Vec<rerun::components::Scalar>)> =
-        rec.temporal("/metrics/clearance/R1/static", rerun::Scalars::descriptor_scalars().component);
-    assert_eq!(clearance.len(), trace.steps.len());
-    for (s, v) in &clearance {
-        // The trace went through JSON, which may cost the last bit.
-        let want = trace.steps[*s as usize].robots[0].clearance[coati_sim::Kind::Static];
-        assert!(
-            (v[0].0.0 - want).abs() <= 1e-12 * want.abs().max(1.0),
-            "R1's static clearance at step {s}: {} vs {want}",
-            v[0].0.0
-        );
+    // Each kind's clearances: a row per step, instance i robot i's, named after the robot
+    // and the kind, in the robot's colour on the map.
+    let map_colors: Vec<rerun::components::Color> =
+        rec.all("/world/robots", rerun::Points2D::descriptor_colors().component);
+    assert_eq!(map_colors.len(), 3);
+    assert!(map_colors[0] != map_colors[1] && map_colors[1] != map_colors[2], "every robot its own colour");
+    for (path, kind, what) in [
+        ("/metrics/clearance/robot", Kind::Robot, "robots"),
+        ("/metrics/clearance/static", Kind::Static, "static"),
+        ("/metrics/clearance/dynamic", Kind::Dynamic, "dynamic"),
+    ] {
+        assert_eq!(rec.series_names(path), ["R1", "R2", "R3"].map(|id| format!("{id} to {what}")), "{path}");
+        let colors: Vec<rerun::components::Color> = rec.all(path, rerun::SeriesLines::descriptor_colors().component);
+        assert_eq!(colors, map_colors, "{path}: the robots' colours, as on the map");
+        let widths: Vec<rerun::components::StrokeWidth> =
+            rec.all(path, rerun::SeriesLines::descriptor_widths().component);
+        assert_eq!(widths.iter().map(|w| w.0.0).collect::<Vec<_>>(), [1.5], "{path}: one width for every line");
+        let rows = rec.scalars(path);
+        assert_eq!(rows.len(), trace.steps.len(), "{path}: one row per step");
+        for (s, v) in &rows {
+            assert_eq!(v.len(), 3, "{path} at step {s}: one value per robot");
+            for (robot, got) in v.iter().enumerate() {
+                // The trace went through JSON, which may cost the last bit.
+                let want = trace.steps[*s as usize].robots[robot].clearance[kind];
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "R{}'s {what} clearance at step {s}: {got} vs {want}",
+                    robot + 1
+                );
+            }
+        }
+    }
+    // d_safe is a line from the first step to the last; the arrivals a stepped line with a
+    // row where the count changes.
+    assert_eq!(rec.series_names("/metrics/clearance/d_safe"), ["d_safe"]);
+    let last = trace.steps.len() as i64 - 1;
+    assert_eq!(rec.scalars("/metrics/clearance/d_safe"), [(0, vec![0.5]), (last, vec![0.5])]);
+    let arrived = rec.scalars("/metrics/arrived");
+    let mut want = vec![(0, vec![0.0])];
+    for st in &trace.steps {
+        let n = st.robots.iter().filter(|r| r.arrived).count() as f64;
+        if want.last().unwrap().1[0] != n {
+            want.push((st.step as i64, vec![n]));
+        }
+    }
+    if want.last().unwrap().0 != last {
+        want.push((last, want.last().unwrap().1.clone()));
+    }
+    assert_eq!(arrived, want);
+    assert_eq!(arrived.last().unwrap().1[0], 2.0, "R2 and R3 arrive, R1 is stuck at the circle");
+
+    // The trail: each row holds the piece each robot drove in its step, so the pieces of R1
+    // join up from its start to where it is.
+    let trail: Vec<(i64, Vec<rerun::components::LineStrip2D>)> =
+        rec.temporal("/world/trails", rerun::LineStrips2D::descriptor_strips().component);
+    assert!(trail.len() > 10 && trail.iter().all(|(_, r)| r.len() == 3), "a strip per robot in every row");
+    let r1: Vec<&rerun::components::LineStrip2D> =
+        trail.iter().map(|(_, r)| &r[0]).filter(|l| !l.0.is_empty()).collect();
+    let start = trace.steps[0].robots[0].position;
+    assert_eq!((r1[0].0[0].x(), r1[0].0[0].y()), (start.x as f32, start.y as f32), "R1's trail begins at its start");
+    for pair in r1.windows(2) {
+        assert_eq!(pair[0].0[1], pair[1].0[0], "each piece starts where the one before ended");
+    }
+    let (s, row) = trail.iter().rfind(|(_, r)| !r[0].0.is_empty()).unwrap();
+    let at = trace.steps[*s as usize].robots[0].position;
+    assert_eq!((row[0].0[1].x(), row[0].0[1].y()), (at.x as f32, at.y as f32), "a piece ends where R1 is");
+    let colors: Vec<rerun::components::Color> =
+        rec.all("/world/trails", rerun::LineStrips2D::descriptor_colors().component);
+    assert_eq!(colors, map_colors, "trails in the robots' colours");
+
+    // The map shows the trail and the markers over every step up to the cursor.
+    for path in ["world/trails", "world/contacts"] {
+        let (_, chunks) = rec
+            .blueprint
+            .iter()
+            .find(|(p, _)| p.ends_with(&format!("/ViewContents/overrides/{path}/visualizers")))
+            .unwrap_or_else(|| panic!("a visible time range for {path}"));
+        let ranges: Vec<rerun::blueprint::components::VisibleTimeRange> = chunks
+            .iter()
+            .flat_map(|c| {
+                c.iter_component::<rerun::blueprint::components::VisibleTimeRange>(
+                    rerun::external::re_sdk_types::blueprint::archetypes::VisibleTimeRanges::descriptor_ranges()
+                        .component,
+                )
+                .flat_map(|v| v.to_vec())
+            })
+            .collect();
+        assert_eq!(ranges.len(), 1, "{path}");
+        assert_eq!(ranges[0].timeline.as_str(), "step");
+        assert_eq!(ranges[0].range.start, rerun::datatypes::TimeRangeBoundary::Infinite, "{path}: from the start");
+        assert_eq!(ranges[0].range.end, rerun::datatypes::TimeRangeBoundary::AT_CURSOR, "{path}: to the cursor");
     }
     let dynamic: Vec<(i64, Vec<rerun::components::Position2D>)> =
         rec.temporal("/world/dynamic", rerun::Points2D::descriptor_positions().component);
@@ -256,31 +365,51 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
     // One marker and one warning per contact episode, as many as the report counts.
     let contacts = report.contacts.total() as usize;
     assert!(contacts >= 1, "the plan drives R1 through the circle");
-    // Each window's last row holds every marker of the episodes that started in it.
-    let windows: Vec<&String> = rec.chunks.keys().filter(|p| p.starts_with("/world/contacts/")).collect();
-    let last_rows: Vec<Vec<rerun::components::Position2D>> = windows
-        .iter()
-        .map(|w| rec.temporal(w, rerun::Points2D::descriptor_positions().component).pop().expect("a row").1)
-        .collect();
-    assert_eq!(last_rows.iter().map(Vec::len).sum::<usize>(), contacts, "contact markers in {windows:?}");
+    // A row where episodes began holds their markers: as many as there are episodes.
+    let markers: Vec<(i64, Vec<rerun::components::Position2D>)> =
+        rec.temporal("/world/contacts", rerun::Points2D::descriptor_positions().component);
+    assert_eq!(markers.iter().map(|(_, m)| m.len()).sum::<usize>(), contacts, "contact markers: {markers:?}");
     let entries = rec.log_entries();
     let warnings: Vec<&(String, String)> = entries.iter().filter(|(l, _)| l == "WARN").collect();
     assert_eq!(warnings.len(), contacts, "warning entries: {entries:?}");
     assert!(warnings.iter().any(|(_, t)| t.contains("R1 – S1 (robot-static)")), "{warnings:?}");
     let first = trace.summary.as_ref().unwrap().episodes.iter().map(|e| e.start_step as i64).min();
-    let marker_steps: Vec<i64> = windows
-        .iter()
-        .flat_map(|w| {
-            rec.temporal::<rerun::components::Position2D>(w, rerun::Points2D::descriptor_positions().component)
-        })
-        .map(|(s, _)| s)
-        .collect();
-    assert_eq!(marker_steps.iter().min().copied(), first, "the first marker appears when its episode starts");
+    let episode = &trace.summary.as_ref().unwrap().episodes[0];
+    assert_eq!(markers.first().map(|(s, _)| *s), first, "the first marker appears when its episode starts");
+    let m = &markers[0].1[0];
+    assert_eq!((m.x(), m.y()), (episode.point.x as f32, episode.point.y as f32), "where it began");
+    let marker_labels: Vec<rerun::components::Text> =
+        rec.all("/world/contacts", rerun::Points2D::descriptor_labels().component);
+    assert_eq!(marker_labels[0].as_str(), format!("R1–S1 @{}", episode.start_step));
     let arrivals = entries.iter().filter(|(_, t)| t.ends_with("arrived")).count();
     assert_eq!(arrivals, report.robots.iter().filter(|r| r.arrived).count());
 
     let doc: Vec<rerun::components::Text> = rec.all("/report", rerun::TextDocument::descriptor_text().component);
     assert!(doc[0].as_str().contains("VIOLATION") && doc[0].as_str().contains("robot-static 1"), "{}", doc[0].as_str());
+}
+
+#[test]
+fn a_run_longer_than_a_block_continues_every_line() {
+    let (dir, scenario, plan) = setup();
+    // R1 stays stuck at the circle, so the run lasts to the limit: two blocks of steps.
+    let steps = coati_record::FILE_FLUSH_STEPS as i64 + 44;
+    let limit = steps.to_string();
+    let o = coati_in(dir.path(), &["sim", &scenario, "--plan", &plan, "--max-steps", &limit, "--rrd", "r.rrd"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let rec = Recording::read(&dir.path().join("r.rrd"));
+    let block = coati_record::FILE_FLUSH_STEPS as i64;
+    for path in ["/world/robots", "/metrics/clearance/robot", "/metrics/clearance/static"] {
+        let temporal = rec.chunks(path).iter().filter(|c| !c.is_static()).count();
+        assert_eq!(temporal, 2, "{path}: a chunk per block");
+    }
+    let rows = rec.scalars("/metrics/clearance/static");
+    let got: Vec<i64> = rows.iter().map(|(s, _)| *s).collect();
+    assert_eq!(got, (0..=steps).collect::<Vec<_>>(), "every step once");
+    let d_safe: Vec<i64> = rec.scalars("/metrics/clearance/d_safe").iter().map(|(s, _)| *s).collect();
+    assert_eq!(d_safe, [0, block - 1, block, steps], "each block's ends");
+    let arrived = rec.scalars("/metrics/arrived");
+    assert_eq!(arrived.iter().map(|(_, v)| v[0]).collect::<Vec<_>>(), [0.0, 1.0, 2.0, 2.0, 2.0]);
+    assert_eq!(arrived.iter().rev().take(2).map(|(s, _)| *s).collect::<Vec<_>>(), [steps, block - 1]);
 }
 
 #[test]
@@ -344,16 +473,12 @@ fn nothing_of_a_kind_logs_no_clearance_of_that_kind() {
     let o = coati_in(dir.path(), &["sim", &scenario, "--plan", &plan, "--max-steps", "20", "--rrd", "r.rrd"]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     let rec = Recording::read(&dir.path().join("r.rrd"));
-    assert!(!rec.has("/world/dynamic") && !rec.has("/metrics/clearance/R1/dynamic"), "no dynamic obstacles");
+    assert!(!rec.has("/world/dynamic") && !rec.has("/metrics/clearance/dynamic"), "no dynamic obstacles");
     for path in rec.chunks.keys().filter(|p| p.starts_with("/metrics/")) {
         let values: Vec<rerun::components::Scalar> = rec.all(path, rerun::Scalars::descriptor_scalars().component);
         assert!(values.iter().all(|v| v.0.0.is_finite()), "{path} holds only finite values");
     }
-    assert!(
-        !rec.temporal::<rerun::components::Scalar>(
-            "/metrics/clearance/R2/static",
-            rerun::Scalars::descriptor_scalars().component
-        )
-        .is_empty()
-    );
+    let rows = rec.scalars("/metrics/clearance/static");
+    assert_eq!(rows.len(), 21, "steps 0 to 20");
+    assert!(rows.iter().all(|(_, v)| v.len() == 3), "a value per robot");
 }

@@ -1,21 +1,24 @@
 //! The layout a recording opens on: [`send_blueprint`] builds the viewer's blueprint (the
-//! map large on the left; the clearance plot, the event log, the report and the arrivals on
-//! the right) as chunks of a blueprint store of its own.
+//! map large on the left, showing the trails and contact markers up to the time cursor; the
+//! clearance plot, the event log, the report and the arrivals on the right) as chunks of a
+//! blueprint store of its own.
 
 use crate::error::Fault;
+use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, EVENTS, REPORT, TRAILS};
 use crate::{APPLICATION_ID, TIMELINE};
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
-    TimelineName, ViewClass,
+    TimelineName, ViewClass, VisibleTimeRange,
 };
 use rerun::components::Name;
+use rerun::datatypes::{self, TimeRange, TimeRangeBoundary};
 use rerun::external::re_log_types::{
     BlueprintActivationCommand, RecordingId, SetStoreInfo, StoreId, StoreInfo, StoreSource,
 };
 use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
 use rerun::external::re_tuid::Tuid;
 use rerun::log::{Chunk, LogMsg, RowId};
-use rerun::{RecordingStream, SeriesLines, StoreKind, TimePoint, Timeline};
+use rerun::{RecordingStream, StoreKind, TimePoint, Timeline};
 
 /// The default layout: the map large on the left; on the right the clearance plot
 /// (zoomed on the band around d_safe, legend hidden: names show on hover), the event log,
@@ -28,15 +31,25 @@ use rerun::{RecordingStream, SeriesLines, StoreKind, TimePoint, Timeline};
 pub(crate) fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<(), Fault> {
     let mut b = Layout::new();
     let map = b.view("2D", "map", "/", "world/**")?;
-    let clearance = b.view("TimeSeries", "clearance (surface to surface)", "metrics/clearance", "$origin/**")?;
+    // Trails and contact markers are drawn over every step up to the cursor: each of their
+    // rows holds only what its step added.
+    let history = VisibleTimeRange(datatypes::VisibleTimeRange {
+        timeline: TIMELINE.into(),
+        range: TimeRange { start: TimeRangeBoundary::Infinite, end: TimeRangeBoundary::AT_CURSOR },
+    });
+    for path in [TRAILS, CONTACTS] {
+        b.log(
+            &format!("{map}/ViewContents/overrides/{path}/visualizers"),
+            &bpa::VisibleTimeRanges::new([history.clone()]),
+        )?;
+    }
+    let clearance = b.view("TimeSeries", "clearance (surface to surface)", CLEARANCE, "$origin/**")?;
     let top = (4.0 * d_safe).max(d_safe + 2.0);
     b.log(&format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
     b.log(&format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
-    // One line width for every series (a view default, rather than a component of each).
-    b.log(&format!("{clearance}/defaults"), &SeriesLines::new().with_widths([1.5]))?;
-    let events = b.view("TextLog", "events", "events", "$origin/**")?;
-    let report = b.view("TextDocument", "report", "report", "$origin/**")?;
-    let arrived = b.view("TimeSeries", "arrived", "metrics/arrived", "$origin/**")?;
+    let events = b.view("TextLog", "events", EVENTS, "$origin/**")?;
+    let report = b.view("TextDocument", "report", REPORT, "$origin/**")?;
+    let arrived = b.view("TimeSeries", "arrived", ARRIVED, "$origin/**")?;
     let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
     let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
     let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;

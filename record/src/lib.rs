@@ -18,30 +18,30 @@
 //! | `world/starts`, `world/goals` | small start disks and translucent goal disks of the robot's radius, labelled with robot ids | static |
 //! | `world/plans` | one line strip per robot: its planned path | static |
 //! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
-//! | `world/trails/<k>` | the paths driven during steps `64k ..< 64(k+1)`, one strip per robot | every step someone moved |
 //! | `world/dynamic` | one disk per dynamic obstacle, of its radius | positions every step |
-//! | `world/contacts/<k>` | a marker where each contact episode that started during steps `64k ..< 64(k+1)` started, labelled with the pair and the step | each step one started |
-//! | `events/contacts` | one WARN entry per contact episode; an INFO entry at its end | |
-//! | `events/margins` | clearance below d_safe: INFO entries at start and end | |
-//! | `events/arrivals` | INFO entries | |
-//! | `metrics/clearance/<robot>/robot\|static\|dynamic` | surface-to-surface clearance to the nearest thing of that kind (absent when there is none) | every step |
-//! | `metrics/clearance/d_safe` | the threshold, as a series | every step |
-//! | `metrics/arrived` | how many robots have arrived | every step |
+//! | `world/trails` | the piece of path each robot drove during the step, one strip per robot; the map shows every row up to the time cursor, so the whole path driven so far | every step someone moved |
+//! | `world/contacts` | a marker where each contact episode began, labelled with the pair and the step; shown from then on | each step one began |
+//! | `events` | the event log: a WARN entry per contact episode; INFO entries at its end, for margins below d_safe (start and end) and arrivals | |
+//! | `metrics/clearance/robot\|static\|dynamic` | every robot's surface-to-surface clearance to the nearest robot, static or dynamic obstacle: one scalar per robot (instance `i` is robot `i`), series named `R1 to robots`… in the robots' colours (absent when the scenario has nothing of that kind) | every step |
+//! | `metrics/clearance/d_safe` | the threshold, a line through the first and last step of each block | |
+//! | `metrics/arrived` | how many robots have arrived, a stepped line | where it changes, and at the last step |
 //! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
 //!
-//! Instances are in scenario order (robot `i` is instance `i` of `world/robots`, of each
-//! trail window and of `world/plans`). Each robot has one colour ([`PALETTE`], by scenario
-//! order) for its disk, markers, paths and clearance series. A default blueprint comes
-//! with the recording: the map large on the left; clearance plot, event log and report on
-//! the right.
+//! Instances are in scenario order (robot `i` is instance `i` of `world/robots`,
+//! `world/trails`, `world/plans` and of each clearance entity). Each robot has one colour
+//! ([`PALETTE`], by scenario order) for its disk, markers, paths and clearance lines. A
+//! default blueprint comes with the recording: the map large on the left (trails and
+//! contact markers over every step up to the cursor); clearance plot, event log, report and
+//! arrivals on the right.
 //!
 //! Per-step data, event-log entries and contact markers included, is buffered and sent as
 //! columns, one chunk per entity, every [`FILE_FLUSH_STEPS`] steps (and at the end; a live
-//! viewer gets it at least every [`VIEWER_FLUSH_INTERVAL`]): rerun's cost is mostly per
-//! chunk and per entity (encoding, and the file's footer, which indexes every chunk and
-//! every entity's components), so few chunks and entities keep both the recorder's time and
-//! the file small. That is why contact markers are cut by time like the trails rather than
-//! one entity per episode, and the clearance lines' width is a default of their view.
+//! viewer gets it at least every [`VIEWER_FLUSH_INTERVAL`]). rerun's cost is mostly per
+//! chunk and per entity (encoding each chunk, and the file's footer, which indexes every
+//! chunk and every entity's components), so the layout keeps both few and independent of
+//! the number of robots, contacts and steps: a clearance entity per kind whose instances
+//! are the robots, one trail and one marker entity whose rows hold only what a step added,
+//! one event log; a constant (`d_safe`) is two rows, not one per step.
 //!
 //! A file is written through a temporary name beside it ([`temp_path`]) and renamed when
 //! complete (the stream flushed and dropped, the footer written and synced), so an
@@ -50,21 +50,23 @@
 //! recorder dropped without it removes its file.
 //!
 //! Modules: `recorder` (the observer's life), `steps` (what each step brings, sent as
-//! columns), `windows` (trails and contact markers cut by time), `events` (the event log),
-//! `map` (everything known before the run), `blueprint` (the layout), `report` (the
-//! report as markdown), `sink` (the file), `destination`, `style`, `error`.
+//! columns), `trails` (what stays on the map: driven paths, contact markers), `events` (the
+//! event log), `map` (everything known before the run), `blueprint` (the layout), `report`
+//! (the report as markdown), `sink` (the file), `paths` (every entity path), `destination`,
+//! `style`, `error`.
 
 mod blueprint;
 mod destination;
 mod error;
 mod events;
 mod map;
+mod paths;
 mod recorder;
 mod report;
 mod sink;
 mod steps;
 mod style;
-mod windows;
+mod trails;
 
 pub use destination::{DEFAULT_VIEWER, Destination, recording_name, viewer_url};
 pub use error::Error;
@@ -84,5 +86,3 @@ pub const FILE_FLUSH_STEPS: usize = 256;
 /// Per-step data goes to a live viewer this often, or every [`FILE_FLUSH_STEPS`] steps
 /// if that comes first (and at the end).
 pub const VIEWER_FLUSH_INTERVAL: Duration = Duration::from_millis(100);
-/// Steps per trail window (`world/trails/<k>`).
-pub const TRAIL_WINDOW: usize = 64;

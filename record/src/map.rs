@@ -1,21 +1,27 @@
 //! What is known before the run: [`log_before_run`] logs the layout, the map (bounds,
 //! static obstacles with their exact geometry and ids, starts, goals, planned paths) and
-//! the looks of everything the run will move, all static.
+//! the looks of everything the run will move or plot, all static.
 
 use crate::blueprint::send_blueprint;
 use crate::error::Fault;
-use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC, STATIC_GREY, rgb, robot_color, robot_color_alpha, xy};
+use crate::paths::{
+    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, PLANS, RECTS, ROBOTS, STARTS, STATIC_LABELS,
+    TRAILS, WORLD,
+};
+use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, rgb, robot_color, robot_color_alpha, xy};
 use coati_planner::{Plan, Scenario, Shape};
+use coati_sim::Kind;
+use rerun::components::InterpolationMode;
 use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, SeriesLines, Transform3D};
 
 /// Logs everything known before the run: the blueprint, the map and the planned paths.
 pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
     send_blueprint(rec, scenario.d_safe)?;
     // Image convention has y down: flip it, so the map reads as drawn.
-    rec.log_static("world", &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    rec.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
     let w = scenario.world;
     rec.log_static(
-        "world/bounds",
+        BOUNDS,
         &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
             .with_colors([rgb(BOUNDS_GREY)])
             .with_radii([Radius::new_ui_points(1.0)]),
@@ -39,7 +45,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     }
     if !circles.0.is_empty() {
         rec.log_static(
-            "world/static/circles",
+            CIRCLES,
             &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
                 .with_colors([rgb(STATIC_GREY)])
                 .with_line_radii([Radius::new_ui_points(1.5)]),
@@ -47,7 +53,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     }
     if !rects.0.is_empty() {
         rec.log_static(
-            "world/static/rects",
+            RECTS,
             &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
                 .with_colors([rgb(STATIC_GREY)])
                 .with_radii([Radius::new_ui_points(1.5)]),
@@ -55,7 +61,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     }
     if !labels.is_empty() {
         rec.log_static(
-            "world/static/labels",
+            STATIC_LABELS,
             &Points2D::new(labels.iter().map(|(p, _)| *p))
                 .with_radii([Radius::new_ui_points(1.5)])
                 .with_colors([rgb(STATIC_GREY)])
@@ -67,7 +73,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     let colors: Vec<Color> = (0..n).map(robot_color).collect();
     let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
     rec.log_static(
-        "world/starts",
+        STARTS,
         &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
             .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
             .with_colors(colors.iter().copied())
@@ -75,7 +81,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_draw_order(25.0),
     )?;
     rec.log_static(
-        "world/goals",
+        GOALS,
         &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
             .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
             .with_colors((0..n).map(|i| robot_color_alpha(i, 90)))
@@ -83,7 +89,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_draw_order(24.0),
     )?;
     rec.log_static(
-        "world/plans",
+        PLANS,
         &LineStrips2D::new(
             plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
         )
@@ -91,31 +97,39 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
         .with_radii([Radius::new_ui_points(1.0)])
         .with_draw_order(15.0),
     )?;
-    // Styles only for the series that can have values.
-    let kinds = [
-        ("robot", "robots", scenario.robots.len() > 1),
-        ("static", "static", !scenario.static_obstacles.is_empty()),
-        ("dynamic", "dynamic", !scenario.dynamic_obstacles.is_empty()),
-    ];
-    for (i, id) in ids.iter().enumerate() {
-        for (kind, what, _) in kinds.into_iter().filter(|k| k.2) {
-            rec.log_static(
-                format!("metrics/clearance/{id}/{kind}"),
-                &SeriesLines::new().with_names([format!("{id} to {what}")]).with_colors([colors[i]]),
-            )?;
-        }
+    // One entity per kind, one instance per robot, in the robot's colour; one width for all
+    // (a single value holds for every instance).
+    for kind in paths::clearance_kinds(scenario) {
+        let names = ids.iter().map(|id| format!("{id} to {}", series_text(kind)));
+        let style = SeriesLines::new().with_names(names).with_colors(colors.iter().copied()).with_widths([1.5]);
+        rec.log_static(paths::clearance(kind), &style)?;
     }
+    rec.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
     rec.log_static(
-        "metrics/clearance/d_safe",
-        &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]),
+        ARRIVED,
+        &SeriesLines::new()
+            .with_names(["robots arrived"])
+            .with_colors([rgb([230, 230, 230])])
+            .with_widths([2.0])
+            .with_interpolation_mode(InterpolationMode::StepAfter),
     )?;
     rec.log_static(
-        "metrics/arrived",
-        &SeriesLines::new().with_names(["robots arrived"]).with_colors([rgb([230, 230, 230])]).with_widths([2.0]),
+        TRAILS,
+        &LineStrips2D::update_fields()
+            .with_colors(colors.iter().copied())
+            .with_radii([Radius::new_ui_points(2.0)])
+            .with_draw_order(30.0),
+    )?;
+    rec.log_static(
+        CONTACTS,
+        &Points2D::update_fields()
+            .with_radii([Radius::new_ui_points(5.0)])
+            .with_colors([rgb(CONTACT)])
+            .with_draw_order(60.0),
     )?;
     // The disks' looks are static; their positions come every step.
     rec.log_static(
-        "world/robots",
+        ROBOTS,
         &Points2D::update_fields()
             .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
             .with_colors(colors.iter().copied())
@@ -123,9 +137,9 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_draw_order(50.0),
     )?;
     if !scenario.dynamic_obstacles.is_empty() {
-        let [r, g, b, a] = DYNAMIC;
+        let [r, g, b, a] = DYNAMIC_GREY;
         rec.log_static(
-            "world/dynamic",
+            DYNAMIC,
             &Points2D::update_fields()
                 .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
                 .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
@@ -134,4 +148,14 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
         )?;
     }
     Ok(())
+}
+
+/// What a clearance series is to, in its name: `R1 to robots`, `R1 to static`, `R1 to dynamic`.
+fn series_text(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Robot => "robots",
+        Kind::Static => "static",
+        Kind::Dynamic => "dynamic",
+        Kind::Wall => "walls",
+    }
 }

@@ -6,6 +6,7 @@
 use crate::destination::{Destination, reachable, recording_name, viewer_url};
 use crate::error::{Error, Fault};
 use crate::map::log_before_run;
+use crate::paths::REPORT;
 use crate::report::report_markdown;
 use crate::sink::RrdFile;
 use crate::steps::Steps;
@@ -128,7 +129,7 @@ impl Recorder {
         let what = self.destination.describe();
         self.join_before_run();
         let doc = report_markdown(report);
-        let result = self.rec().log_static("report", &TextDocument::from_markdown(doc)).map_err(Fault::from);
+        let result = self.rec().log_static(REPORT, &TextDocument::from_markdown(doc)).map_err(Fault::from);
         self.keep(result);
         if let Some(e) = self.error.take() {
             return Err(Error::Log { what, reason: e.to_string() });

@@ -1,39 +1,28 @@
 //! The run as it is recorded: [`Steps`] buffers what every [`StepRecord`] brings (positions,
-//! clearances, arrivals, trails, contact markers, event entries) and sends it as columns,
-//! one chunk per entity, rather than a message per step and entity.
+//! clearances, arrivals, pieces of trail, contact markers, event entries) and sends it as
+//! columns, one chunk per entity, rather than a message per step and entity.
 
 use crate::TIMELINE;
 use crate::error::Fault;
 use crate::events::EventLog;
-use crate::style::{CONTACT, rgb, robot_color, xy};
-use crate::windows::{Markers, Strip, Trails, Window};
+use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, ROBOTS, TRAILS};
+use crate::style::xy;
+use crate::trails::{Markers, Strip, Trails};
 use coati_planner::Scenario;
 use coati_sim::{Event, Kind, StepRecord};
-use rerun::{LineStrips2D, Points2D, Radius, RecordingStream, Scalars, TimeColumn};
-
-/// One clearance series waiting to be sent.
-#[derive(Default)]
-struct ScalarBuffer {
-    steps: Vec<i64>,
-    values: Vec<f64>,
-}
-
-impl ScalarBuffer {
-    fn push(&mut self, step: i64, v: f64) {
-        self.steps.push(step);
-        self.values.push(v);
-    }
-}
+use rerun::{LineStrips2D, Points2D, RecordingStream, Scalars, TimeColumn};
 
 /// Everything of the steps since the last send.
 pub(crate) struct Steps {
-    robot_ids: Vec<String>,
+    robots: usize,
     d_safe: f64,
+    /// The kinds whose clearances are recorded, each with its values: a row of one value
+    /// per robot for every step.
+    clearances: Vec<(Kind, Vec<f64>)>,
     steps: Vec<i64>,
     robot_positions: Vec<[f32; 2]>,
     dynamic_positions: Vec<[f32; 2]>,
-    clearances: Vec<[ScalarBuffer; 3]>,
-    arrived: Vec<f64>,
+    arrived: Arrivals,
     trails: Trails,
     markers: Markers,
     events: EventLog,
@@ -41,16 +30,16 @@ pub(crate) struct Steps {
 
 impl Steps {
     pub(crate) fn new(scenario: &Scenario) -> Steps {
-        let n = scenario.robots.len();
+        let robots = scenario.robots.len();
         Steps {
-            robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
+            robots,
             d_safe: scenario.d_safe,
+            clearances: paths::clearance_kinds(scenario).into_iter().map(|k| (k, Vec::new())).collect(),
             steps: Vec::new(),
             robot_positions: Vec::new(),
             dynamic_positions: Vec::new(),
-            clearances: (0..n).map(|_| Default::default()).collect(),
-            arrived: Vec::new(),
-            trails: Trails::new(n),
+            arrived: Arrivals::default(),
+            trails: Trails::new(robots),
             markers: Markers::default(),
             events: EventLog::new(scenario.d_safe),
         }
@@ -64,18 +53,18 @@ impl Steps {
     pub(crate) fn push(&mut self, r: &StepRecord) {
         let step = r.step as i64;
         self.steps.push(step);
-        for (i, s) in r.robots.iter().enumerate() {
-            self.robot_positions.push(xy(s.position));
-            for (k, kind) in Kind::MARGIN.into_iter().enumerate() {
-                let v = s.clearance[kind];
-                if v.is_finite() {
-                    self.clearances[i][k].push(step, v);
-                }
-            }
+        self.robot_positions.extend(r.robots.iter().map(|s| xy(s.position)));
+        for (kind, values) in &mut self.clearances {
+            // A kind is recorded only when the scenario has something of it, and the
+            // simulator's queries are unbounded, so every value is finite; NaN (a gap in
+            // the line) would mark one that is not, keeping each row one value per robot.
+            values.extend(
+                r.robots.iter().map(|s| Some(s.clearance[*kind]).filter(|v| v.is_finite()).unwrap_or(f64::NAN)),
+            );
         }
         self.trails.visit(step, r.robots.iter().map(|s| s.position));
         self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
-        self.arrived.push(r.robots.iter().filter(|s| s.arrived).count() as f64);
+        self.arrived.visit(step, r.robots.iter().filter(|s| s.arrived).count());
         for e in &r.events {
             if let Event::ContactStarted { step: at, robot, other, point, .. } = e {
                 self.markers.add(e.step() as i64, xy(*point), format!("{robot}–{other} @{at}"));
@@ -86,93 +75,107 @@ impl Steps {
 
     /// Sends the buffered steps as columns: one chunk per entity.
     pub(crate) fn send(&mut self, rec: &RecordingStream) -> Result<(), Fault> {
-        if self.steps.is_empty() {
+        let (Some(&first), Some(&last)) = (self.steps.first(), self.steps.last()) else {
             return Ok(());
-        }
+        };
         let steps = std::mem::take(&mut self.steps);
         let rows = steps.len();
         let index = || [TimeColumn::new_sequence(TIMELINE, steps.iter().copied())];
         let per_row = |n: usize| std::iter::repeat_n(n, rows);
 
         let robots = std::mem::take(&mut self.robot_positions);
-        let n = robots.len() / rows;
         rec.send_columns(
-            "world/robots",
+            ROBOTS,
             index(),
-            Points2D::update_fields().with_positions(robots).columns(per_row(n))?,
+            Points2D::update_fields().with_positions(robots).columns(per_row(self.robots))?,
         )?;
         let dynamic = std::mem::take(&mut self.dynamic_positions);
         if !dynamic.is_empty() {
             let n = dynamic.len() / rows;
-            rec.send_columns(
-                "world/dynamic",
-                index(),
-                Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?,
-            )?;
+            rec.send_columns(DYNAMIC, index(), Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?)?;
         }
-
-        for (id, series) in self.robot_ids.iter().zip(&mut self.clearances) {
-            for (kind, buf) in ["robot", "static", "dynamic"].into_iter().zip(series.iter_mut()) {
-                if buf.steps.is_empty() {
-                    continue;
-                }
-                let (s, v) = (std::mem::take(&mut buf.steps), std::mem::take(&mut buf.values));
-                rec.send_columns(
-                    format!("metrics/clearance/{id}/{kind}"),
-                    [TimeColumn::new_sequence(TIMELINE, s)],
-                    Scalars::new(v).columns_of_unit_batches()?,
-                )?;
-            }
+        for (kind, values) in &mut self.clearances {
+            let values = std::mem::take(values);
+            rec.send_columns(paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
         }
+        // A constant needs only the ends of the block for its line.
+        let ends: &[i64] = if first == last { &[first] } else { &[first, last] };
         rec.send_columns(
-            "metrics/clearance/d_safe",
-            index(),
-            Scalars::new(std::iter::repeat_n(self.d_safe, rows)).columns_of_unit_batches()?,
+            D_SAFE,
+            [TimeColumn::new_sequence(TIMELINE, ends.iter().copied())],
+            Scalars::new(ends.iter().map(|_| self.d_safe)).columns_of_unit_batches()?,
         )?;
+        let (s, counts): (Vec<i64>, Vec<f64>) = self.arrived.take(last).into_iter().unzip();
         rec.send_columns(
-            "metrics/arrived",
-            index(),
-            Scalars::new(std::mem::take(&mut self.arrived)).columns_of_unit_batches()?,
+            ARRIVED,
+            [TimeColumn::new_sequence(TIMELINE, s)],
+            Scalars::new(counts).columns_of_unit_batches()?,
         )?;
 
-        let n = self.robot_ids.len();
-        for Window { index, rows, new } in self.trails.rows.take() {
-            let path = format!("world/trails/{index}");
-            if new {
-                rec.log_static(
-                    path.as_str(),
-                    &LineStrips2D::update_fields()
-                        .with_colors((0..n).map(robot_color))
-                        .with_radii([Radius::new_ui_points(2.0)])
-                        .with_draw_order(30.0),
-                )?;
-            }
-            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = rows.into_iter().unzip();
-            let lengths = std::iter::repeat_n(n, s.len());
+        if !self.trails.rows.is_empty() {
+            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = std::mem::take(&mut self.trails.rows).into_iter().unzip();
+            let lengths = std::iter::repeat_n(self.robots, s.len());
             let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
-            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+            rec.send_columns(TRAILS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
-        self.events.send(rec)?;
-        for Window { index, rows, new } in self.markers.rows.take() {
-            let path = format!("world/contacts/{index}");
-            if new {
-                rec.log_static(
-                    path.as_str(),
-                    &Points2D::update_fields()
-                        .with_radii([Radius::new_ui_points(5.0)])
-                        .with_colors([rgb(CONTACT)])
-                        .with_draw_order(60.0),
-                )?;
-            }
-            let lengths: Vec<usize> = rows.iter().map(|(_, (points, _))| points.len()).collect();
-            let (s, markers): (Vec<i64>, Vec<_>) = rows.into_iter().unzip();
-            let (points, labels): (Vec<_>, Vec<_>) = markers.into_iter().unzip();
+        if !self.markers.rows.is_empty() {
+            let rows = std::mem::take(&mut self.markers.rows);
+            let lengths: Vec<usize> = rows.iter().map(|(_, points, _)| points.len()).collect();
+            let s: Vec<i64> = rows.iter().map(|(s, _, _)| *s).collect();
+            let (points, labels): (Vec<_>, Vec<_>) = rows.into_iter().map(|(_, p, l)| (p, l)).unzip();
             let cols = Points2D::update_fields()
                 .with_positions(points.into_iter().flatten())
                 .with_labels(labels.into_iter().flatten())
                 .columns(lengths)?;
-            rec.send_columns(path, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+            rec.send_columns(CONTACTS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
-        Ok(())
+        self.events.send(rec)
+    }
+}
+
+/// How many robots have arrived: a row where the count changes (and at step 0), drawn as
+/// a stepped line, so a count that holds for a hundred steps is one row, not a hundred.
+#[derive(Default)]
+struct Arrivals {
+    count: Option<usize>,
+    rows: Vec<(i64, f64)>,
+}
+
+impl Arrivals {
+    fn visit(&mut self, step: i64, count: usize) {
+        if self.count != Some(count) {
+            self.count = Some(count);
+            self.rows.push((step, count as f64));
+        }
+    }
+
+    /// The waiting rows, ending with one at `last` (the last step sent), so the line
+    /// reaches it.
+    fn take(&mut self, last: i64) -> Vec<(i64, f64)> {
+        let mut rows = std::mem::take(&mut self.rows);
+        if let Some(count) = self.count
+            && rows.last().is_none_or(|(s, _)| *s != last)
+        {
+            rows.push((last, count as f64));
+        }
+        rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrivals_are_rows_where_the_count_changes_and_at_the_last_step() {
+        let mut a = Arrivals::default();
+        for (step, count) in [(0, 0), (1, 0), (2, 1), (3, 1), (4, 3), (5, 3)] {
+            a.visit(step, count);
+        }
+        assert_eq!(a.take(5), [(0, 0.0), (2, 1.0), (4, 3.0), (5, 3.0)]);
+        a.visit(6, 3);
+        assert_eq!(a.take(6), [(6, 3.0)], "the next block continues the line");
+        a.visit(7, 4);
+        assert_eq!(a.take(7), [(7, 4.0)], "no second row at a step that changed");
     }
 }

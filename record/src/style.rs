@@ -24,7 +24,7 @@ pub const PALETTE: [[u8; 3]; 12] = [
 pub(crate) const CONTACT: [u8; 3] = [255, 40, 40];
 pub(crate) const STATIC_GREY: [u8; 3] = [175, 175, 175];
 pub(crate) const BOUNDS_GREY: [u8; 3] = [110, 110, 110];
-pub(crate) const DYNAMIC: [u8; 4] = [220, 220, 235, 120];
+pub(crate) const DYNAMIC_GREY: [u8; 4] = [220, 220, 235, 120];
 
 /// The colour of the robot at index `i` in the scenario.
 pub fn robot_color(i: usize) -> Color {
