@@ -230,6 +230,9 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
     for path in rec.entities() {
         assert!(rec.chunks(path).len() <= 2, "{path}: at most a static chunk and one of the run's 61 steps");
     }
+    let name: Vec<rerun::components::Name> =
+        rec.all("/__properties", rerun::RecordingInfo::descriptor_name().component);
+    assert_eq!(name.iter().map(|n| n.as_str()).collect::<Vec<_>>(), ["rec-external"], "named like the outputs");
     assert!(rec.blueprints >= 1 && rec.activations >= 1, "a default blueprint comes with the recording");
 
     // The map is static, and exact.

@@ -4,6 +4,7 @@
 //! blueprint store of its own.
 
 use crate::error::Fault;
+use crate::out::Out;
 use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, EVENTS, REPORT, TRAILS};
 use crate::{APPLICATION_ID, TIMELINE};
 use rerun::blueprint::components::{
@@ -18,7 +19,7 @@ use rerun::external::re_log_types::{
 use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
 use rerun::external::re_tuid::Tuid;
 use rerun::log::{Chunk, LogMsg, RowId};
-use rerun::{RecordingStream, StoreKind, TimePoint, Timeline};
+use rerun::{StoreKind, TimePoint, Timeline};
 
 /// The default layout: the map large on the left; on the right the clearance plot
 /// (zoomed on the band around d_safe, legend hidden: names show on hover), the event log,
@@ -28,7 +29,7 @@ use rerun::{RecordingStream, StoreKind, TimePoint, Timeline};
 /// views cannot yet set properties such as a plot's axis range; and as chunks of a
 /// blueprint store directly, rather than through a second stream, whose threads would
 /// outlive it.
-pub(crate) fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<(), Fault> {
+pub(crate) fn send_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
     let mut b = Layout::new();
     let map = b.view("2D", "map", "/", "world/**")?;
     // Trails and contact markers are drawn over every step up to the cursor: each of their
@@ -64,8 +65,7 @@ pub(crate) fn send_blueprint(rec: &RecordingStream, d_safe: f64) -> Result<(), F
             .with_play_state(PlayState::Following),
     )?;
     let blueprint_id = b.store.clone();
-    rec.send_blueprint(b.msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
-    Ok(())
+    out.send_blueprint(b.msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true })
 }
 
 /// The messages of a blueprint store: views and containers return their blueprint paths.

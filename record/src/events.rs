@@ -4,9 +4,10 @@
 
 use crate::TIMELINE;
 use crate::error::Fault;
+use crate::out::Out;
 use crate::paths::EVENTS;
 use coati_sim::{Event, Kind};
-use rerun::{RecordingStream, TextLog, TextLogLevel, TimeColumn};
+use rerun::{TextLog, TextLogLevel, TimeColumn};
 
 /// The entries since the last send, in the order the events came.
 pub(crate) struct EventLog {
@@ -65,14 +66,14 @@ impl EventLog {
     }
 
     /// Sends the waiting entries as one chunk.
-    pub(crate) fn send(&mut self, rec: &RecordingStream) -> Result<(), Fault> {
+    pub(crate) fn send(&mut self, out: &Out) -> Result<(), Fault> {
         if self.steps.is_empty() {
             return Ok(());
         }
         let (steps, texts, levels) =
             (std::mem::take(&mut self.steps), std::mem::take(&mut self.texts), std::mem::take(&mut self.levels));
         let cols = TextLog::update_fields().with_many_text(texts).with_many_level(levels).columns_of_unit_batches()?;
-        rec.send_columns(EVENTS, [TimeColumn::new_sequence(TIMELINE, steps)], cols)?;
+        out.send_columns(EVENTS, [TimeColumn::new_sequence(TIMELINE, steps)], cols)?;
         Ok(())
     }
 }

@@ -44,22 +44,25 @@
 //! one event log; a constant (`d_safe`) is two rows, not one per step.
 //!
 //! A file is written through a temporary name beside it ([`temp_path`]) and renamed when
-//! complete (the stream flushed and dropped, the footer written and synced), so an
-//! interrupted run never leaves a truncated recording under the final name;
+//! complete (the footer written and synced), so an interrupted run never leaves a truncated
+//! recording under the final name. A file's chunks are encoded straight into it by the
+//! thread that logs them, without rerun's batcher and stream threads; a live viewer gets
+//! them through a `RecordingStream`.
 //! [`Recorder::close`] reports any write error with the file's name ([`Error`]), and a
 //! recorder dropped without it removes its file.
 //!
 //! Modules: `recorder` (the observer's life), `steps` (what each step brings, sent as
 //! columns), `trails` (what stays on the map: driven paths, contact markers), `events` (the
 //! event log), `map` (everything known before the run), `blueprint` (the layout), `report`
-//! (the report as markdown), `sink` (the file), `paths` (every entity path), `destination`,
-//! `style`, `error`.
+//! (the report as markdown), `out` (where chunks go: the file's encoder or a viewer's
+//! stream), `sink` (the file), `paths` (every entity path), `destination`, `style`, `error`.
 
 mod blueprint;
 mod destination;
 mod error;
 mod events;
 mod map;
+mod out;
 mod paths;
 mod recorder;
 mod report;

@@ -4,6 +4,7 @@
 
 use crate::blueprint::send_blueprint;
 use crate::error::Fault;
+use crate::out::Out;
 use crate::paths::{
     self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, PLANS, RECTS, ROBOTS, STARTS, STATIC_LABELS,
     TRAILS, WORLD,
@@ -12,15 +13,15 @@ use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, rgb, robot_c
 use coati_planner::{Plan, Scenario, Shape};
 use coati_sim::Kind;
 use rerun::components::InterpolationMode;
-use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, RecordingStream, SeriesLines, Transform3D};
+use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, SeriesLines, Transform3D};
 
 /// Logs everything known before the run: the blueprint, the map and the planned paths.
-pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
-    send_blueprint(rec, scenario.d_safe)?;
+pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
+    send_blueprint(out, scenario.d_safe)?;
     // Image convention has y down: flip it, so the map reads as drawn.
-    rec.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    out.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
     let w = scenario.world;
-    rec.log_static(
+    out.log_static(
         BOUNDS,
         &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
             .with_colors([rgb(BOUNDS_GREY)])
@@ -44,7 +45,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
         }
     }
     if !circles.0.is_empty() {
-        rec.log_static(
+        out.log_static(
             CIRCLES,
             &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
                 .with_colors([rgb(STATIC_GREY)])
@@ -52,7 +53,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
         )?;
     }
     if !rects.0.is_empty() {
-        rec.log_static(
+        out.log_static(
             RECTS,
             &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
                 .with_colors([rgb(STATIC_GREY)])
@@ -60,7 +61,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
         )?;
     }
     if !labels.is_empty() {
-        rec.log_static(
+        out.log_static(
             STATIC_LABELS,
             &Points2D::new(labels.iter().map(|(p, _)| *p))
                 .with_radii([Radius::new_ui_points(1.5)])
@@ -72,7 +73,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     let n = scenario.robots.len();
     let colors: Vec<Color> = (0..n).map(robot_color).collect();
     let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
-    rec.log_static(
+    out.log_static(
         STARTS,
         &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
             .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
@@ -80,7 +81,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_labels(ids.iter().copied())
             .with_draw_order(25.0),
     )?;
-    rec.log_static(
+    out.log_static(
         GOALS,
         &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
             .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
@@ -88,7 +89,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_labels(ids.iter().copied())
             .with_draw_order(24.0),
     )?;
-    rec.log_static(
+    out.log_static(
         PLANS,
         &LineStrips2D::new(
             plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
@@ -102,10 +103,10 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     for kind in paths::clearance_kinds(scenario) {
         let names = ids.iter().map(|id| format!("{id} to {}", series_text(kind)));
         let style = SeriesLines::new().with_names(names).with_colors(colors.iter().copied()).with_widths([1.5]);
-        rec.log_static(paths::clearance(kind), &style)?;
+        out.log_static(paths::clearance(kind), &style)?;
     }
-    rec.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
-    rec.log_static(
+    out.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
+    out.log_static(
         ARRIVED,
         &SeriesLines::new()
             .with_names(["robots arrived"])
@@ -113,14 +114,14 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_widths([2.0])
             .with_interpolation_mode(InterpolationMode::StepAfter),
     )?;
-    rec.log_static(
+    out.log_static(
         TRAILS,
         &LineStrips2D::update_fields()
             .with_colors(colors.iter().copied())
             .with_radii([Radius::new_ui_points(2.0)])
             .with_draw_order(30.0),
     )?;
-    rec.log_static(
+    out.log_static(
         CONTACTS,
         &Points2D::update_fields()
             .with_radii([Radius::new_ui_points(5.0)])
@@ -128,7 +129,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
             .with_draw_order(60.0),
     )?;
     // The disks' looks are static; their positions come every step.
-    rec.log_static(
+    out.log_static(
         ROBOTS,
         &Points2D::update_fields()
             .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
@@ -138,7 +139,7 @@ pub(crate) fn log_before_run(rec: &RecordingStream, scenario: &Scenario, plan: &
     )?;
     if !scenario.dynamic_obstacles.is_empty() {
         let [r, g, b, a] = DYNAMIC_GREY;
-        rec.log_static(
+        out.log_static(
             DYNAMIC,
             &Points2D::update_fields()
                 .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))

@@ -1,11 +1,12 @@
 //! [`Recorder`]: one recording of one executed plan, from the moment the destination is
 //! opened to the moment the file has its final name (or the viewer has the whole stream).
 //! It is an [`Observer`] of the simulator; what it takes from each step is buffered by
-//! [`Steps`] and sent as columns.
+//! [`Steps`] and sent as columns through [`Out`].
 
 use crate::destination::{Destination, reachable, recording_name, viewer_url};
 use crate::error::{Error, Fault};
 use crate::map::log_before_run;
+use crate::out::Out;
 use crate::paths::REPORT;
 use crate::report::report_markdown;
 use crate::sink::RrdFile;
@@ -14,7 +15,7 @@ use crate::{APPLICATION_ID, FILE_FLUSH_STEPS, VIEWER_FLUSH_INTERVAL};
 use coati_planner::{Plan, Scenario};
 use coati_sim::{Observer, ObserverError, StepRecord, Summary};
 use coati_validate::Report;
-use rerun::{RecordingStream, RecordingStreamBuilder, TextDocument};
+use rerun::{RecordingStreamBuilder, TextDocument};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -25,14 +26,12 @@ const VIEWER_FLUSH: Duration = Duration::from_secs(10);
 /// observer, then [`close`](Recorder::close) it with the report. What is known before the
 /// run is logged on a thread of its own meanwhile.
 pub struct Recorder {
-    rec: Option<RecordingStream>,
+    out: Option<Out>,
     file: Option<RrdFile>,
     destination: Destination,
     steps: Steps,
     /// When per-step data was last sent.
     last_flush: Instant,
-    /// The first logging error; reported by `close`.
-    error: Option<Fault>,
     /// The thread that logs what is known before the run.
     before_run: Option<JoinHandle<Result<(), Fault>>>,
 }
@@ -45,13 +44,12 @@ impl Recorder {
         let what = destination.describe();
         let failed = |e: &dyn std::fmt::Display| Error::Log { what: what.clone(), reason: e.to_string() };
         let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(recording_name(scenario, plan));
-        let (rec, file) = match &destination {
+        let (out, file) = match &destination {
             Destination::File(path) => {
                 let file = RrdFile::create(path)?;
-                let (_, store_info, properties, batcher, hooks, _) = builder.into_args();
-                let sink = Box::new(file.sink());
-                let rec = RecordingStream::new(store_info, properties, batcher, hooks, sink).map_err(|e| failed(&e))?;
-                (rec, Some(file))
+                let (_, store_info, properties, ..) = builder.into_args();
+                let out = Out::file(file.writer(), store_info, properties.as_ref()).map_err(|e| failed(&e))?;
+                (out, Some(file))
             }
             Destination::Viewer(addr) => {
                 let url = viewer_url(addr);
@@ -62,26 +60,23 @@ impl Recorder {
                     .enabled(true)
                     .connect_grpc_opts(url.clone())
                     .map_err(|e| Error::Stream { url, reason: e.to_string() })?;
-                (rec, None)
+                rec.set_log_time_enabled(false);
+                (Out::Viewer(rec), None)
             }
         };
-        rec.set_log_time_enabled(false);
-        // The map, the plans and the blueprint are logged on a thread of their own and
-        // handed to the sink at once, so that they are built and encoded while the run goes on.
-        let (stream, scenario_copy, plan) = (rec.clone(), scenario.clone(), plan.clone());
-        let thread = std::thread::Builder::new().name("coati-recorder".into()).spawn(move || {
-            let result = log_before_run(&stream, &scenario_copy, &plan);
-            let _ = stream.flush_async();
-            result
-        });
+        // The map, the plans and the blueprint are logged and encoded on a thread of their
+        // own while the run goes on.
+        let (map_out, scenario_copy, plan) = (out.clone(), scenario.clone(), plan.clone());
+        let thread = std::thread::Builder::new()
+            .name("coati-recorder".into())
+            .spawn(move || log_before_run(&map_out, &scenario_copy, &plan));
         let thread = thread.map_err(|e| failed(&e))?;
         Ok(Recorder {
-            rec: Some(rec),
+            out: Some(out),
             file,
             destination,
             steps: Steps::new(scenario),
             last_flush: Instant::now(),
-            error: None,
             before_run: Some(thread),
         })
     }
@@ -91,8 +86,8 @@ impl Recorder {
         &self.destination
     }
 
-    fn rec(&self) -> &RecordingStream {
-        self.rec.as_ref().expect("the stream lives until close")
+    fn out(&self) -> &Out {
+        self.out.as_ref().expect("the destination lives until close")
     }
 
     /// What the run stops with when recording fails: the error, naming the recording.
@@ -100,60 +95,40 @@ impl Recorder {
         Box::new(Error::Log { what: self.destination.describe(), reason: e.to_string() })
     }
 
-    fn keep(&mut self, result: Result<(), Fault>) {
-        if let Err(e) = result
-            && self.error.is_none()
-        {
-            self.error = Some(e);
-        }
-    }
-
-    /// Waits for what is logged before the run; keeps its error.
-    fn join_before_run(&mut self) {
-        if let Some(thread) = self.before_run.take() {
-            let result = thread.join().unwrap_or_else(|_| Err("the map could not be logged".into()));
-            self.keep(result);
+    /// Waits for what is logged before the run.
+    fn join_before_run(&mut self) -> Result<(), Fault> {
+        match self.before_run.take() {
+            Some(thread) => thread.join().unwrap_or_else(|_| Err("the map could not be logged".into())),
+            None => Ok(()),
         }
     }
 
     /// Sends what the steps since the last send brought.
     fn flush_steps(&mut self) -> Result<(), Fault> {
         self.last_flush = Instant::now();
-        let rec = self.rec.as_ref().expect("the stream lives until close");
-        self.steps.send(rec)
+        self.steps.send(self.out.as_ref().expect("the destination lives until close"))
     }
 
-    /// Logs the report, then finishes the recording: a file is flushed, completed, synced
-    /// and renamed to its final name; a live stream is flushed to the viewer.
+    /// Logs the report, then finishes the recording: a file gets its footer, is synced and
+    /// renamed to its final name; a live stream is flushed to the viewer.
     pub fn close(mut self, report: &Report) -> Result<(), Error> {
         let what = self.destination.describe();
-        self.join_before_run();
-        let doc = report_markdown(report);
-        let result = self.rec().log_static(REPORT, &TextDocument::from_markdown(doc)).map_err(Fault::from);
-        self.keep(result);
-        if let Some(e) = self.error.take() {
-            return Err(Error::Log { what, reason: e.to_string() });
-        }
-        let rec = self.rec.take().expect("the stream lives until close");
-        match self.file.take() {
-            Some(file) => {
-                // Flushing reaches the sink; dropping the last handle joins the stream's
-                // threads, after which nothing more can arrive.
-                let flushed = rec.flush_blocking();
-                drop(rec);
-                file.finish(flushed.err())
-            }
-            None => match rec.flush_with_timeout(VIEWER_FLUSH) {
-                Ok(()) => {
-                    drop(rec);
-                    Ok(())
-                }
+        let logged = self
+            .join_before_run()
+            .and_then(|()| self.out().log_static(REPORT, &TextDocument::from_markdown(report_markdown(report))));
+        logged.map_err(|e| Error::Log { what: what.clone(), reason: e.to_string() })?;
+        let out = self.out.take().expect("the destination lives until close");
+        match (out, self.file.take()) {
+            (Out::File { .. }, Some(file)) => file.finish(),
+            (Out::Viewer(rec), _) => match rec.flush_with_timeout(VIEWER_FLUSH) {
+                Ok(()) => Ok(()),
                 Err(e) => {
                     // Dropping would wait for the lost viewer; the process is about to end.
                     std::mem::forget(rec);
                     Err(Error::Undelivered { what, reason: e.to_string() })
                 }
             },
+            (Out::File { .. }, None) => unreachable!("a file destination has its file"),
         }
     }
 }
@@ -175,11 +150,11 @@ impl Observer for Recorder {
 
 impl Drop for Recorder {
     /// A recorder that was not closed (an error elsewhere, a panic) leaves no file: the
-    /// stream goes first (once the thread that logs the map has let go of it), so nothing is
-    /// written after the file is removed.
+    /// thread that logs the map is waited for first, so nothing is written after the file is
+    /// removed.
     fn drop(&mut self) {
-        self.join_before_run();
-        drop(self.rec.take());
+        let _ = self.join_before_run();
+        drop(self.out.take());
         drop(self.file.take());
     }
 }

@@ -1,16 +1,15 @@
-//! The `.rrd` file: a rerun [`LogSink`] that encodes through our own file handle, so every
-//! write error is ours to report with the file's name, and [`RrdFile`], which writes under
-//! a temporary name ([`temp_path`]) and renames only once the file is complete.
+//! The `.rrd` file: [`RrdFile`] encodes through our own file handle, so every write error is
+//! ours to report with the file's name, writes under a temporary name ([`temp_path`]) and
+//! renames only once the file is complete (footer written, synced).
 
 use crate::Error;
+use crate::error::Fault;
 use rerun::external::re_build_info::CrateVersion;
 use rerun::log::LogMsg;
-use rerun::sink::{LogSink, SinkFlushError};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::time::Duration;
 
 /// The temporary name a file is written under until it is complete: hidden, in the same
 /// directory (so the rename stays on one file system), unique to this process. The one
@@ -21,8 +20,8 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
 }
 
-/// What the sink writes to, shared between the sink (the stream's thread) and the
-/// recorder, which finishes the file once the stream is gone.
+/// The file's encoder, shared by the writers (the recorder, the thread that logs the map)
+/// and the [`RrdFile`] that finishes it.
 struct FileState {
     encoder: Option<re_log_encoding::Encoder<BufWriter<File>>>,
     /// The first write error; nothing more is written after it.
@@ -40,35 +39,26 @@ fn encode_error_text(e: &re_log_encoding::EncodeError) -> String {
     }
 }
 
-/// The stream's end of a recording file.
-pub(crate) struct SharedSink(Arc<Mutex<FileState>>);
+/// A handle that appends messages to a recording file (cloned for the thread that logs the
+/// map). The first error stops all writing and is returned again by every later append.
+#[derive(Clone)]
+pub(crate) struct FileWriter(Arc<Mutex<FileState>>);
 
-impl LogSink for SharedSink {
-    fn send(&self, msg: LogMsg) {
-        let mut st = lock(&self.0);
-        if st.error.is_some() {
-            return;
-        }
-        if let Some(enc) = st.encoder.as_mut()
-            && let Err(e) = enc.append(&msg)
-        {
-            st.error = Some(encode_error_text(&e));
-        }
-    }
-
-    fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
+impl FileWriter {
+    /// Encodes `msg` into the file.
+    pub(crate) fn append(&self, msg: &LogMsg) -> Result<(), Fault> {
         let mut st = lock(&self.0);
         if let Some(e) = &st.error {
-            return Err(SinkFlushError::failed(e.clone()));
+            return Err(e.clone().into());
         }
-        if let Some(enc) = st.encoder.as_mut()
-            && let Err(e) = enc.flush_blocking()
-        {
+        let Some(enc) = st.encoder.as_mut() else {
+            return Err("the recording was already finished".into());
+        };
+        enc.append(msg).map(|_| ()).map_err(|e| {
             let text = encode_error_text(&e);
             st.error = Some(text.clone());
-            return Err(SinkFlushError::failed(text));
-        }
-        Ok(())
+            text.into()
+        })
     }
 }
 
@@ -106,21 +96,18 @@ impl RrdFile {
         })
     }
 
-    /// The sink a stream writes this file through.
-    pub(crate) fn sink(&self) -> SharedSink {
-        SharedSink(self.state.clone())
+    /// A handle that appends to this file.
+    pub(crate) fn writer(&self) -> FileWriter {
+        FileWriter(self.state.clone())
     }
 
-    /// Writes the footer, syncs and renames; on any failure removes the temporary file.
-    /// `flush_error` is how flushing the stream into the sink went.
-    pub(crate) fn finish(mut self, flush_error: Option<SinkFlushError>) -> Result<(), Error> {
+    /// Writes the footer, syncs and renames; on any failure (an earlier write's included)
+    /// removes the temporary file.
+    pub(crate) fn finish(mut self) -> Result<(), Error> {
         let result = (|| -> Result<(), String> {
             let mut st = lock(&self.state);
             if let Some(e) = st.error.take() {
                 return Err(e);
-            }
-            if let Some(e) = flush_error {
-                return Err(e.to_string());
             }
             let mut enc = st.encoder.take().ok_or("the recording was already finished")?;
             enc.finish().map_err(|e| encode_error_text(&e))?;
@@ -175,7 +162,7 @@ mod tests {
         assert!(!temp_path(&path).exists() && !path.exists(), "nothing is left");
 
         let file = RrdFile::create(&path).unwrap();
-        file.finish(None).unwrap();
+        file.finish().unwrap();
         assert!(path.is_file() && !temp_path(&path).exists());
         let e = RrdFile::create(&dir.path().join("no/such/dir/b.rrd")).err().expect("an error");
         assert!(e.to_string().contains("no/such/dir/b.rrd: cannot create the recording"), "{e}");

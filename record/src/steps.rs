@@ -5,12 +5,13 @@
 use crate::TIMELINE;
 use crate::error::Fault;
 use crate::events::EventLog;
+use crate::out::Out;
 use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, ROBOTS, TRAILS};
 use crate::style::xy;
 use crate::trails::{Markers, Strip, Trails};
 use coati_planner::Scenario;
 use coati_sim::{Event, Kind, StepRecord};
-use rerun::{LineStrips2D, Points2D, RecordingStream, Scalars, TimeColumn};
+use rerun::{LineStrips2D, Points2D, Scalars, TimeColumn};
 
 /// Everything of the steps since the last send.
 pub(crate) struct Steps {
@@ -74,7 +75,7 @@ impl Steps {
     }
 
     /// Sends the buffered steps as columns: one chunk per entity.
-    pub(crate) fn send(&mut self, rec: &RecordingStream) -> Result<(), Fault> {
+    pub(crate) fn send(&mut self, out: &Out) -> Result<(), Fault> {
         let (Some(&first), Some(&last)) = (self.steps.first(), self.steps.last()) else {
             return Ok(());
         };
@@ -84,7 +85,7 @@ impl Steps {
         let per_row = |n: usize| std::iter::repeat_n(n, rows);
 
         let robots = std::mem::take(&mut self.robot_positions);
-        rec.send_columns(
+        out.send_columns(
             ROBOTS,
             index(),
             Points2D::update_fields().with_positions(robots).columns(per_row(self.robots))?,
@@ -92,21 +93,21 @@ impl Steps {
         let dynamic = std::mem::take(&mut self.dynamic_positions);
         if !dynamic.is_empty() {
             let n = dynamic.len() / rows;
-            rec.send_columns(DYNAMIC, index(), Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?)?;
+            out.send_columns(DYNAMIC, index(), Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?)?;
         }
         for (kind, values) in &mut self.clearances {
             let values = std::mem::take(values);
-            rec.send_columns(paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
+            out.send_columns(paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
         }
         // A constant needs only the ends of the block for its line.
         let ends: &[i64] = if first == last { &[first] } else { &[first, last] };
-        rec.send_columns(
+        out.send_columns(
             D_SAFE,
             [TimeColumn::new_sequence(TIMELINE, ends.iter().copied())],
             Scalars::new(ends.iter().map(|_| self.d_safe)).columns_of_unit_batches()?,
         )?;
         let (s, counts): (Vec<i64>, Vec<f64>) = self.arrived.take(last).into_iter().unzip();
-        rec.send_columns(
+        out.send_columns(
             ARRIVED,
             [TimeColumn::new_sequence(TIMELINE, s)],
             Scalars::new(counts).columns_of_unit_batches()?,
@@ -116,7 +117,7 @@ impl Steps {
             let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = std::mem::take(&mut self.trails.rows).into_iter().unzip();
             let lengths = std::iter::repeat_n(self.robots, s.len());
             let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
-            rec.send_columns(TRAILS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+            out.send_columns(TRAILS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
         if !self.markers.rows.is_empty() {
             let rows = std::mem::take(&mut self.markers.rows);
@@ -127,9 +128,9 @@ impl Steps {
                 .with_positions(points.into_iter().flatten())
                 .with_labels(labels.into_iter().flatten())
                 .columns(lengths)?;
-            rec.send_columns(CONTACTS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
+            out.send_columns(CONTACTS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
         }
-        self.events.send(rec)
+        self.events.send(out)
     }
 }
 
