@@ -10,7 +10,6 @@ mod files;
 mod interrupt;
 mod plot;
 mod progress;
-mod record;
 mod table;
 
 use clap::Parser;

@@ -1,0 +1,91 @@
+//! coati's recordings: [`Recorder`] turns an executed plan into a [Rerun](https://rerun.io)
+//! recording, an `.rrd` file or a live stream to a viewer ([`Destination`]).
+//!
+//! Data comes in one way: the scenario and the plan when the recorder is created, every
+//! [`coati_sim::StepRecord`] as the simulator pushes it (the recorder is an
+//! [`coati_sim::Observer`]), and the validation [`coati_validate::Report`] when it is
+//! closed. This crate never plans, simulates or validates.
+//!
+//! One recording per executed plan, on the `step` sequence timeline (one step is one unit
+//! of simulated time, so no second clock is logged). What it holds, by entity path:
+//!
+//! | path | what | when |
+//! | --- | --- | --- |
+//! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
+//! | `world/bounds` | the world's rectangle | static |
+//! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`) | static |
+//! | `world/static/labels` | their ids, at their centres | static |
+//! | `world/starts`, `world/goals` | small start disks and translucent goal disks of the robot's radius, labelled with robot ids | static |
+//! | `world/plans` | one line strip per robot: its planned path | static |
+//! | `world/robots` | one disk per robot, of its true radius, labelled with its id | positions every step |
+//! | `world/dynamic` | one disk per dynamic obstacle, of its radius | positions every step |
+//! | `world/trails` | the piece of path each robot drove during the step, one strip per robot; the map shows every row up to the time cursor, so the whole path driven so far | every step someone moved |
+//! | `world/contacts` | a marker where each contact episode began, labelled with the pair and the step; shown from then on | each step one began |
+//! | `events` | the event log: a WARN entry per contact episode; INFO entries at its end, for margins below d_safe (start and end) and arrivals | |
+//! | `metrics/clearance/robot\|static\|dynamic` | every robot's surface-to-surface clearance to the nearest robot, static or dynamic obstacle: one scalar per robot (instance `i` is robot `i`), series named `R1 to robots`… in the robots' colours (absent when the scenario has nothing of that kind) | every step |
+//! | `metrics/clearance/d_safe` | the threshold, a line through the first and last step of each block | |
+//! | `metrics/arrived` | how many robots have arrived, a stepped line | where it changes, and at the last step |
+//! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
+//!
+//! Instances are in scenario order (robot `i` is instance `i` of `world/robots`,
+//! `world/trails`, `world/plans` and of each clearance entity). Each robot has one colour
+//! ([`PALETTE`], by scenario order) for its disk, markers, paths and clearance lines. A
+//! default blueprint comes with the recording: the map large on the left (trails and
+//! contact markers over every step up to the cursor); clearance plot, event log, report and
+//! arrivals on the right.
+//!
+//! Per-step data, event-log entries and contact markers included, is buffered and sent as
+//! columns, one chunk per entity, every [`FILE_FLUSH_STEPS`] steps (and at the end; a live
+//! viewer gets it at least every [`VIEWER_FLUSH_INTERVAL`]). rerun's cost is mostly per
+//! chunk and per entity (encoding each chunk, and the file's footer, which indexes every
+//! chunk and every entity's components), so the layout keeps both few and independent of
+//! the number of robots, contacts and steps: a clearance entity per kind whose instances
+//! are the robots, one trail and one marker entity whose rows hold only what a step added,
+//! one event log; a constant (`d_safe`) is two rows, not one per step.
+//!
+//! A file is written through a temporary name beside it ([`temp_path`]) and renamed when
+//! complete (the footer written and synced), so an interrupted run never leaves a truncated
+//! recording under the final name. A file's chunks are encoded straight into it by the
+//! thread that logs them, without rerun's batcher and stream threads; a live viewer gets
+//! them through a `RecordingStream`.
+//! [`Recorder::close`] reports any write error with the file's name ([`Error`]), and a
+//! recorder dropped without it removes its file.
+//!
+//! Modules: `recorder` (the observer's life), `steps` (what each step brings, sent as
+//! columns), `trails` (what stays on the map: driven paths, contact markers), `events` (the
+//! event log), `map` (everything known before the run), `blueprint` (the layout), `report`
+//! (the report as markdown), `out` (where chunks go: the file's encoder or a viewer's
+//! stream), `sink` (the file), `paths` (every entity path), `destination`, `style`, `error`.
+
+mod blueprint;
+mod destination;
+mod error;
+mod events;
+mod map;
+mod out;
+mod paths;
+mod recorder;
+mod report;
+mod sink;
+mod steps;
+mod style;
+mod trails;
+
+pub use destination::{DEFAULT_VIEWER, Destination, recording_name, viewer_url};
+pub use error::Error;
+pub use recorder::Recorder;
+pub use report::report_markdown;
+pub use sink::temp_path;
+pub use style::{PALETTE, robot_color};
+
+use std::time::Duration;
+
+/// The application id every recording carries (the viewer keys its blueprints on it).
+pub const APPLICATION_ID: &str = "coati";
+/// The sequence timeline.
+pub const TIMELINE: &str = "step";
+/// Per-step data goes to a file every this many steps (and at the end).
+pub const FILE_FLUSH_STEPS: usize = 256;
+/// Per-step data goes to a live viewer this often, or every [`FILE_FLUSH_STEPS`] steps
+/// if that comes first (and at the end).
+pub const VIEWER_FLUSH_INTERVAL: Duration = Duration::from_millis(100);

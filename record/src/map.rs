@@ -1,0 +1,162 @@
+//! What is known before the run: [`log_before_run`] logs the layout, the map (bounds,
+//! static obstacles with their exact geometry and ids, starts, goals, planned paths) and
+//! the looks of everything the run will move or plot, all static.
+
+use crate::blueprint::send_blueprint;
+use crate::error::Fault;
+use crate::out::Out;
+use crate::paths::{
+    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, PLANS, RECTS, ROBOTS, STARTS, STATIC_LABELS,
+    TRAILS, WORLD,
+};
+use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, rgb, robot_color, robot_color_alpha, xy};
+use coati_planner::{Plan, Scenario, Shape};
+use coati_sim::Kind;
+use rerun::components::InterpolationMode;
+use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, SeriesLines, Transform3D};
+
+/// Logs everything known before the run: the blueprint, the map and the planned paths.
+pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
+    send_blueprint(out, scenario.d_safe)?;
+    // Image convention has y down: flip it, so the map reads as drawn.
+    out.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    let w = scenario.world;
+    out.log_static(
+        BOUNDS,
+        &Boxes2D::from_mins_and_sizes([xy(w.min)], [xy(w.size())])
+            .with_colors([rgb(BOUNDS_GREY)])
+            .with_radii([Radius::new_ui_points(1.0)]),
+    )?;
+    // Labels go on points at the centres: a 2D view places box and ellipse labels as if
+    // y pointed down, which the flip puts outside the map.
+    let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
+    for o in &scenario.static_obstacles {
+        match o.shape {
+            Shape::Circle { center, radius } => {
+                circles.0.push(xy(center));
+                circles.1.push([radius as f32; 2]);
+                labels.push((xy(center), o.id.as_str()));
+            }
+            Shape::Rect { min, max } => {
+                rects.0.push(xy(min));
+                rects.1.push(xy(max - min));
+                labels.push((xy((min + max) * 0.5), o.id.as_str()));
+            }
+        }
+    }
+    if !circles.0.is_empty() {
+        out.log_static(
+            CIRCLES,
+            &Ellipses2D::from_centers_and_half_sizes(circles.0, circles.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_line_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !rects.0.is_empty() {
+        out.log_static(
+            RECTS,
+            &Boxes2D::from_mins_and_sizes(rects.0, rects.1)
+                .with_colors([rgb(STATIC_GREY)])
+                .with_radii([Radius::new_ui_points(1.5)]),
+        )?;
+    }
+    if !labels.is_empty() {
+        out.log_static(
+            STATIC_LABELS,
+            &Points2D::new(labels.iter().map(|(p, _)| *p))
+                .with_radii([Radius::new_ui_points(1.5)])
+                .with_colors([rgb(STATIC_GREY)])
+                .with_labels(labels.iter().map(|(_, id)| *id))
+                .with_draw_order(12.0),
+        )?;
+    }
+    let n = scenario.robots.len();
+    let colors: Vec<Color> = (0..n).map(robot_color).collect();
+    let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+    out.log_static(
+        STARTS,
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+            .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(25.0),
+    )?;
+    out.log_static(
+        GOALS,
+        &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors((0..n).map(|i| robot_color_alpha(i, 90)))
+            .with_labels(ids.iter().copied())
+            .with_draw_order(24.0),
+    )?;
+    out.log_static(
+        PLANS,
+        &LineStrips2D::new(
+            plan.ordered(scenario).iter().map(|rp| rp.waypoints.iter().map(|&p| xy(p)).collect::<Vec<_>>()),
+        )
+        .with_colors((0..n).map(|i| robot_color_alpha(i, 150)))
+        .with_radii([Radius::new_ui_points(1.0)])
+        .with_draw_order(15.0),
+    )?;
+    // One entity per kind, one instance per robot, in the robot's colour; one width for all
+    // (a single value holds for every instance).
+    for kind in paths::clearance_kinds(scenario) {
+        let names = ids.iter().map(|id| format!("{id} to {}", series_text(kind)));
+        let style = SeriesLines::new().with_names(names).with_colors(colors.iter().copied()).with_widths([1.5]);
+        out.log_static(paths::clearance(kind), &style)?;
+    }
+    out.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
+    out.log_static(
+        ARRIVED,
+        &SeriesLines::new()
+            .with_names(["robots arrived"])
+            .with_colors([rgb([230, 230, 230])])
+            .with_widths([2.0])
+            .with_interpolation_mode(InterpolationMode::StepAfter),
+    )?;
+    out.log_static(
+        TRAILS,
+        &LineStrips2D::update_fields()
+            .with_colors(colors.iter().copied())
+            .with_radii([Radius::new_ui_points(2.0)])
+            .with_draw_order(30.0),
+    )?;
+    out.log_static(
+        CONTACTS,
+        &Points2D::update_fields()
+            .with_radii([Radius::new_ui_points(5.0)])
+            .with_colors([rgb(CONTACT)])
+            .with_draw_order(60.0),
+    )?;
+    // The disks' looks are static; their positions come every step.
+    out.log_static(
+        ROBOTS,
+        &Points2D::update_fields()
+            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+            .with_colors(colors.iter().copied())
+            .with_labels(ids.iter().copied())
+            .with_draw_order(50.0),
+    )?;
+    if !scenario.dynamic_obstacles.is_empty() {
+        let [r, g, b, a] = DYNAMIC_GREY;
+        out.log_static(
+            DYNAMIC,
+            &Points2D::update_fields()
+                .with_radii(scenario.dynamic_obstacles.iter().map(|d| d.radius as f32))
+                .with_colors([Color::from_unmultiplied_rgba(r, g, b, a)])
+                .with_labels(scenario.dynamic_obstacles.iter().map(|d| d.id.as_str()))
+                .with_draw_order(40.0),
+        )?;
+    }
+    Ok(())
+}
+
+/// What a clearance series is to, in its name: `R1 to robots`, `R1 to static`, `R1 to dynamic`.
+fn series_text(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Robot => "robots",
+        Kind::Static => "static",
+        Kind::Dynamic => "dynamic",
+        Kind::Wall => "walls",
+    }
+}
