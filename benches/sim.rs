@@ -84,6 +84,7 @@ fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
         robots,
         static_obstacles: statics,
         dynamic_obstacles: dynamics,
+        grid: None,
     }
 }
 

@@ -1,5 +1,7 @@
 //! The command line (clap derive). Parsing only: the commands live in `commands/`.
 
+use crate::commands::import::GridOpts;
+use crate::files::PlanFormat;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coati_planner::{PlanOptions, PlannerKind};
 use coati_sim::SimOptions;
@@ -32,6 +34,51 @@ pub enum Command {
     Compare(CompareArgs),
     /// Write a random valid scenario.
     Gen(GenArgs),
+    /// Write a scenario from another tool's files.
+    #[command(subcommand)]
+    Import(ImportCommand),
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ImportCommand {
+    /// A grid scenario from a MovingAI map and scenario file (.map, .scen): the first N
+    /// agents, each a robot from its start cell's centre to its goal cell's.
+    Movingai(ImportMovingaiArgs),
+}
+
+/// The defaults are a robot on a grid of 1 m cells: a disk 0.6 cells wide, driving 1.5 cells
+/// per second and accelerating at 2 cells per second squared, keeping 0.1 cells clear.
+#[derive(Args, Debug)]
+pub struct ImportMovingaiArgs {
+    /// The map (.map).
+    pub map: PathBuf,
+    /// The scenario file (.scen) of the map.
+    pub scen: PathBuf,
+    /// Import the first N agents [default: all of them].
+    #[arg(long)]
+    pub agents: Option<usize>,
+    /// Map units per cell.
+    #[arg(long, default_value_t = GridOpts::CELL)]
+    pub cell: f64,
+    /// Robot radius, map units.
+    #[arg(long, default_value_t = GridOpts::PARAMS.radius)]
+    pub radius: f64,
+    /// Robot speed limit, map units per step.
+    #[arg(long, default_value_t = GridOpts::PARAMS.max_speed)]
+    pub max_speed: f64,
+    /// Robot acceleration limit, map units per step squared.
+    #[arg(long, default_value_t = GridOpts::PARAMS.max_accel)]
+    pub max_accel: f64,
+    /// Clearance the robots must keep beyond touching, map units.
+    #[arg(long, default_value_t = GridOpts::D_SAFE)]
+    pub d_safe: f64,
+    /// The scenario's name [default: the scenario file's name and the number of agents].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Write the scenario here (its map is named relative to this file's directory) instead
+    /// of standard output (relative to the current directory).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
 }
 
 /// The seed and the planners' options ([`PlanOptions`], their one definition).
@@ -85,9 +132,16 @@ pub struct RecordOpts {
 pub struct SimArgs {
     /// Scenario file (format v1, TOML).
     pub scenario: PathBuf,
-    /// Plan file (coati-plan/1, JSON), from any planner.
+    /// Plan file, from any planner: coati-plan/1 (JSON), a LaCAM result file or an EECBS
+    /// paths file (told apart by their content).
     #[arg(long)]
     pub plan: PathBuf,
+    /// The plan file's format, instead of telling it from the content.
+    #[arg(long, value_enum)]
+    pub plan_format: Option<PlanFormat>,
+    /// Steps of the simulation per solver time step, for LaCAM and EECBS files.
+    #[arg(long, default_value_t = 1.0)]
+    pub step_time: f64,
     #[command(flatten)]
     pub sim: SimOptions,
     /// Write the validation report (coati-report/1) here.
@@ -219,6 +273,10 @@ pub struct GenArgs {
     /// Side of the square world, map units.
     #[arg(long, default_value_t = 100.0)]
     pub world: f64,
+    /// Place the robots on a MovingAI map instead: distinct random start and goal cells in
+    /// its largest connected region, robots as `coati import movingai` makes them.
+    #[arg(long, value_name = "MAP", conflicts_with_all = ["statics", "dynamics", "world"])]
+    pub map: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Write the scenario here instead of standard output.

@@ -3,6 +3,7 @@
 //! an interrupted or failed write never leaves a partial file under the final name.
 
 use anyhow::{Context, Result, anyhow};
+use coati_planner::mapf::{SolverFormat, plans, solvers};
 use coati_planner::{Parsed, Plan, Scenario};
 // The one definition of the temporary name, shared with the recordings' file sink.
 use coati_record::temp_path;
@@ -14,24 +15,92 @@ pub fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))
 }
 
-/// Reads and validates a scenario; warnings go to standard error.
+/// Reads and validates a scenario, and the map of a grid scenario (its path relative to the
+/// scenario file's directory); warnings go to standard error.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let text = read_text(path)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let maps = |name: &str| -> Result<(String, String), String> {
+        let map = dir.join(name);
+        let text = std::fs::read_to_string(&map).map_err(|e| e.to_string())?;
+        Ok((map.display().to_string(), text))
+    };
     let Parsed { scenario, warnings } =
-        Scenario::parse(&text, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
+        Scenario::parse_with(&text, &path.display().to_string(), &maps).map_err(|e| anyhow!("{e}"))?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
     Ok(scenario)
 }
 
-/// Reads a plan and checks that it fits `scenario`.
-pub fn load_plan(path: &Path, scenario: &Scenario) -> Result<Plan> {
+/// The formats of the plan files `coati sim` reads.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlanFormat {
+    /// coati-plan/1 (JSON), from any planner.
+    Coati,
+    /// LaCAM's result file (`key=value` lines, `solution=`, one line per time step).
+    Lacam,
+    /// EECBS's paths file (`Agent i: (row,col)->…`).
+    Eecbs,
+}
+
+impl PlanFormat {
+    /// The format of a file's text: JSON is coati's, else a solver's that its first line
+    /// names; `None` when neither fits.
+    fn detect(text: &str) -> Option<PlanFormat> {
+        if text.trim_start().starts_with('{') {
+            return Some(PlanFormat::Coati);
+        }
+        solvers::detect(text).map(|f| match f {
+            SolverFormat::Lacam => PlanFormat::Lacam,
+            SolverFormat::Eecbs => PlanFormat::Eecbs,
+        })
+    }
+}
+
+/// Reads a plan in `format` (detected from the content when `None`) and checks that it fits
+/// `scenario`; a solver's plan becomes a timed plan through cell centres, `step_time`
+/// steps per solver step. Returns the plan and the file's bytes (whose digest the report
+/// carries).
+pub fn load_plan(
+    path: &Path,
+    scenario: &Scenario,
+    format: Option<PlanFormat>,
+    step_time: f64,
+) -> Result<(Plan, Vec<u8>)> {
     let source = path.display().to_string();
     let text = read_text(path)?;
-    let plan = Plan::parse(&text, &source).map_err(|e| anyhow!("{e}"))?;
-    plan.check(scenario, &source).map_err(|e| anyhow!("{e}"))?;
-    Ok(plan)
+    let format = match format.or_else(|| PlanFormat::detect(&text)) {
+        Some(f) => f,
+        None => {
+            return Err(anyhow!(
+                "{source}: is neither a coati-plan/1 file (JSON) nor a LaCAM result file nor an EECBS paths file; \
+                 name its format with --plan-format coati|lacam|eecbs"
+            ));
+        }
+    };
+    let solver = match format {
+        PlanFormat::Coati => None,
+        PlanFormat::Lacam => Some(SolverFormat::Lacam),
+        PlanFormat::Eecbs => Some(SolverFormat::Eecbs),
+    };
+    let plan = match solver {
+        None => {
+            let plan = Plan::parse(&text, &source).map_err(|e| anyhow!("{e}"))?;
+            plan.check(scenario, &source).map_err(|e| anyhow!("{e}"))?;
+            plan
+        }
+        Some(f) => {
+            if !(step_time.is_finite() && step_time > 0.0) {
+                return Err(anyhow!(
+                    "--step-time: is {step_time}; give the steps (coati's unit of time) of one solver time step, above 0"
+                ));
+            }
+            let solved = solvers::parse(&text, &source, f).map_err(|e| anyhow!("{e}"))?;
+            plans::from_solver(scenario, &solved, step_time, &source).map_err(|e| anyhow!("{e}"))?
+        }
+    };
+    Ok((plan, text.into_bytes()))
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced,

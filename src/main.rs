@@ -30,6 +30,7 @@ fn main() -> ExitCode {
         cli::Command::Merge(a) => commands::regress::merge(a),
         cli::Command::Compare(a) => commands::compare::run(a),
         cli::Command::Gen(a) => commands::generate::run(a),
+        cli::Command::Import(cli::ImportCommand::Movingai(a)) => commands::import::movingai(a),
     };
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,

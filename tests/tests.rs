@@ -6,6 +6,8 @@ mod common;
 mod degenerate;
 mod determinism;
 mod faults;
+mod mapf;
 mod physics_reports;
 mod record;
 mod regress;
+mod signals;

@@ -133,6 +133,7 @@ pub fn generate(o: &GenOptions, control: &Control) -> Result<Scenario, GenError>
         robots,
         static_obstacles: statics,
         dynamic_obstacles: dynamics,
+        grid: None,
     })
 }
 

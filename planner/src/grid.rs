@@ -31,17 +31,23 @@ pub const MOVES: [(i64, i64, f64); 8] = [
 impl Grid {
     /// The grid for robots of radius `radius`, obstacles inflated by `inflation`, with
     /// the options' `grid_resolution` (positive, as [`PlanOptions::validate`] checks) and
-    /// at most `max_cells` nodes.
+    /// at most `max_cells` nodes. Nodes lie at the world's corner and every `resolution`
+    /// from there; on a grid scenario planned at its own cell size, at the cells' centres,
+    /// so that the nodes are the map's cells.
     pub fn new(scenario: &Scenario, radius: f64, inflation: f64, opts: &PlanOptions) -> Result<Grid, PlanError> {
         let res = opts.grid_resolution;
         let size = scenario.world.size();
-        let nx = (size.x / res).floor() as usize + 1;
-        let ny = (size.y / res).floor() as usize + 1;
+        let (origin, nx, ny) = match &scenario.grid {
+            Some(g) if g.cell == res => {
+                (scenario.world.min + Vec2::new(res / 2.0, res / 2.0), g.map.width as usize, g.map.height as usize)
+            }
+            _ => (scenario.world.min, (size.x / res).floor() as usize + 1, (size.y / res).floor() as usize + 1),
+        };
         let cells = nx.saturating_mul(ny);
         if cells > opts.max_cells {
             return Err(PlanError::GridTooLarge { cells, nx, ny, limit: opts.max_cells, resolution: res });
         }
-        let mut g = Grid { origin: scenario.world.min, resolution: res, nx, ny, blocked: vec![false; cells] };
+        let mut g = Grid { origin, resolution: res, nx, ny, blocked: vec![false; cells] };
         for j in 0..ny {
             for i in 0..nx {
                 let p = g.point(j * nx + i);

@@ -42,7 +42,7 @@ pub use input::{InputError, Problem};
 pub use objective::{Evaluator, ObjectiveKind, ObjectiveSettings};
 pub use options::{OptionError, OptionNames, PlanOptions};
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
-pub use scenario::{DynamicObstacle, Parsed, Robot, RobotParams, Scenario, StaticObstacle};
+pub use scenario::{DynamicObstacle, GridSource, Parsed, Robot, RobotParams, Scenario, StaticObstacle};
 pub use timing::Trajectory;
 
 use serde_json::json;
@@ -63,6 +63,18 @@ pub enum PlanError {
     Option(#[from] OptionError),
     #[error("{}", self.describe(OptionNames::Keys))]
     Memory { needed_mb: u64, population: usize, robots: usize, waypoints: usize, limit_mb: u64 },
+    /// A grid planner's error (PIBT).
+    #[error("{}", self.describe(OptionNames::Keys))]
+    Mapf(#[from] mapf::MapfError),
+    /// The planner works on grid scenarios only.
+    #[error("{planner} plans on grid scenarios ([grid] with a MovingAI map); scenario {scenario:?} has no grid")]
+    NeedsGrid { planner: &'static str, scenario: String },
+    /// A robot of a grid planner does not stand on a cell's centre.
+    #[error("robot {robot}: its {which} [{}, {}] is not the centre of a grid cell; grid planners move robots from cell centre to cell centre", point[0], point[1])]
+    OffCell { robot: String, which: &'static str, point: [f64; 2] },
+    /// The scenario is too large for the way the planner works.
+    #[error("{}", self.describe(OptionNames::Keys))]
+    TooLarge { planner: &'static str, what: String, count: usize, limit: usize },
     /// Prioritized planning found no order that fits a robot in.
     #[error("{}", self.describe(OptionNames::Keys))]
     Blocked { robot: String, times: usize, why: String },
@@ -95,6 +107,14 @@ impl PlanError {
                 o("waypoints"),
                 o("max_memory")
             ),
+            PlanError::Mapf(mapf::MapfError::StepLimit { limit, remaining, agents }) => format!(
+                "PIBT reached its step limit of {limit} with {remaining} of {agents} agents not at their goals (PIBT is not complete: agents can keep giving way to each other); raise {}, try another {}, or plan this instance with a complete solver such as LaCAM",
+                o("pibt_steps"),
+                o("seed")
+            ),
+            PlanError::TooLarge { planner, what, count, limit } => format!(
+                "{planner} would work on {count} {what}, more than its limit of {limit}; plan a grid map with pibt or astar, or a scenario with fewer static obstacles"
+            ),
             PlanError::Blocked { robot, times, why } => format!(
                 "robot {robot}: prioritized found no order that fits it in: it was blocked {times} times ({why}); raise {} or {}, or lower {}",
                 o("max_wait"),
@@ -117,11 +137,14 @@ pub enum PlannerKind {
     Thetastar,
     /// Robots planned one after another in space and time, waiting for each other.
     Prioritized,
+    /// Priority Inheritance with Backtracking on a grid map: one cell per step, no vertex
+    /// or swap conflicts.
+    Pibt,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 4] =
-        [PlannerKind::Coa, PlannerKind::Astar, PlannerKind::Thetastar, PlannerKind::Prioritized];
+    pub const ALL: [PlannerKind; 5] =
+        [PlannerKind::Coa, PlannerKind::Astar, PlannerKind::Thetastar, PlannerKind::Prioritized, PlannerKind::Pibt];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -129,6 +152,7 @@ impl PlannerKind {
             PlannerKind::Astar => "astar",
             PlannerKind::Thetastar => "thetastar",
             PlannerKind::Prioritized => "prioritized",
+            PlannerKind::Pibt => "pibt",
         }
     }
 
@@ -138,7 +162,7 @@ impl PlannerKind {
 
     /// Whether the planner draws random numbers (and so is run with several seeds).
     pub fn is_stochastic(self) -> bool {
-        matches!(self, PlannerKind::Coa)
+        matches!(self, PlannerKind::Coa | PlannerKind::Pibt)
     }
 
     /// The names of every planner, for messages: `coa, astar, thetastar, prioritized`.
@@ -225,6 +249,13 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
             options.insert("grid_resolution".into(), json!(o.grid_resolution));
             (thetastar::plan_all(scenario, o, control)?, None, None)
         }
+        PlannerKind::Pibt => {
+            options.insert("step_time".into(), json!(o.step_time));
+            if let Some(k) = o.pibt_steps {
+                options.insert("pibt_steps".into(), json!(k));
+            }
+            (pibt_plan(scenario, o, req.seed, control)?, None, None)
+        }
         PlannerKind::Prioritized => {
             options.insert("margin".into(), json!(o.prioritized_margin()));
             options.insert("max_wait".into(), json!(o.max_wait));
@@ -242,6 +273,25 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
         convergence,
         ..Plan::new(&scenario.name, robots)
     })
+}
+
+/// PIBT on the scenario's grid, robots from the cells of their starts to those of their goals.
+fn pibt_plan(scenario: &Scenario, o: &PlanOptions, seed: u64, control: &Control) -> Result<Vec<RobotPlan>, PlanError> {
+    let grid = scenario
+        .grid
+        .as_ref()
+        .ok_or_else(|| PlanError::NeedsGrid { planner: "pibt", scenario: scenario.name.clone() })?;
+    let cell = |r: &Robot, which: &'static str, p: Vec2| {
+        grid.cell_at(p).ok_or_else(|| PlanError::OffCell { robot: r.id.clone(), which, point: [p.x, p.y] })
+    };
+    let starts = scenario.robots.iter().map(|r| cell(r, "start", r.start)).collect::<Result<Vec<_>, _>>()?;
+    let goals = scenario.robots.iter().map(|r| cell(r, "goal", r.goal)).collect::<Result<Vec<_>, _>>()?;
+    let opts = mapf::pibt::PibtOptions { seed, max_steps: o.pibt_steps };
+    let paths = mapf::pibt::plan(&grid.map, &starts, &goals, &opts, control).map_err(|e| match e {
+        mapf::MapfError::Stopped(stop) => PlanError::Stopped(stop),
+        other => PlanError::Mapf(other),
+    })?;
+    Ok(mapf::plans::timed_plan(scenario, grid, &paths, o.step_time).robots)
 }
 
 /// What COA will allocate, MB, rounded up: three teams per member (current, candidate,

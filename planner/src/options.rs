@@ -102,6 +102,14 @@ pub struct PlanOptions {
     /// The memory COA may plan to use, MB.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_memory))]
     pub max_memory: u64,
+    /// Grid planners (pibt): steps per solver time step (one move to a neighbouring cell
+    /// or a wait).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().step_time))]
+    pub step_time: f64,
+    /// PIBT: the most solver steps to plan before giving up [default: 4 × the longest
+    /// distance from a start to its goal, plus the map's width and height].
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub pibt_steps: Option<usize>,
     /// The longest a planner may plan, seconds: then COA returns its best plan so far and the
     /// other planners stop with an error.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().time_limit))]
@@ -127,6 +135,8 @@ impl Default for PlanOptions {
             grid_resolution: 1.0,
             max_cells: 16_000_000,
             max_memory: 4096,
+            step_time: 1.0,
+            pibt_steps: None,
             time_limit: 3600.0,
         }
     }
@@ -209,6 +219,12 @@ impl PlanOptions {
         if self.max_expansions == 0 {
             return bad("max_expansions", "must be at least 1".into());
         }
+        if !(self.step_time.is_finite() && self.step_time > 0.0) {
+            return bad("step_time", format!("must be a positive number of steps, got {}", self.step_time));
+        }
+        if self.pibt_steps == Some(0) {
+            return bad("pibt_steps", "must be at least 1; leave it unset for the default".into());
+        }
         if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
             return bad("time_limit", format!("must be a positive number of seconds, got {}", self.time_limit));
         }
@@ -263,7 +279,7 @@ mod tests {
     fn keys_come_from_the_struct_and_values_read_by_them() {
         let keys = keys_of::<PlanOptions>();
         assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
-        assert_eq!(keys.len(), 17);
+        assert_eq!(keys.len(), 19);
         let o: PlanOptions =
             serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
                 .unwrap();

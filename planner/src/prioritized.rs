@@ -82,6 +82,16 @@ fn plan_ordered(
     first: First,
 ) -> Result<Outcome, PlanError> {
     opts.validate()?;
+    let circles = crate::tangent::circle_count(scenario);
+    if circles > crate::tangent::MAX_CIRCLES {
+        return Err(PlanError::TooLarge {
+            planner: "prioritized",
+            what: "circles in its roadmap, the tangent graph of the obstacles (static circles and rectangle corners)"
+                .into(),
+            count: circles,
+            limit: crate::tangent::MAX_CIRCLES,
+        });
+    }
     let m = scenario.robots.len();
     let mut p = Planner::new(scenario, opts);
     // Each robot's way among the static obstacles alone: its roadmap and length.

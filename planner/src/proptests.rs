@@ -190,6 +190,7 @@ fn scenario_of(params: Vec<RobotParams>, paths: &[Vec2], n: usize, d_safe: f64) 
         robots,
         static_obstacles: Vec::new(),
         dynamic_obstacles: Vec::new(),
+        grid: None,
     }
 }
 

@@ -63,6 +63,104 @@ pub struct Map {
     shapes: Vec<(Shape, f64)>,
     circles: Vec<(Vec2, f64)>,
     inside: Aabb,
+    /// The shapes by where they reach, so that a clearance test looks only at those near.
+    bins: Bins,
+}
+
+/// A uniform grid of bins over the inflated shapes' boxes: each bin lists the shapes whose
+/// box meets it. A test over a box visits the bins it meets and tests a shape only in the
+/// bin where the box and the shape's box first overlap, so each shape at most once.
+#[derive(Clone, Debug)]
+struct Bins {
+    boxes: Vec<Aabb>,
+    origin: Vec2,
+    side: f64,
+    nx: usize,
+    ny: usize,
+    /// Per bin (row-major), the shapes whose box meets it; empty with few shapes (then
+    /// every shape is tested).
+    cells: Vec<Vec<u32>>,
+}
+
+impl Bins {
+    /// Below this many shapes a plain scan is as fast.
+    const MIN_SHAPES: usize = 32;
+
+    fn new(shapes: &[(Shape, f64)]) -> Bins {
+        let boxes: Vec<Aabb> = shapes
+            .iter()
+            .map(|(s, infl)| {
+                let (c, r) = s.bounding();
+                let (lo, hi) = match *s {
+                    Shape::Rect { min, max } => (min, max),
+                    Shape::Circle { .. } => (c - Vec2::new(r, r), c + Vec2::new(r, r)),
+                };
+                let grow = Vec2::new(infl + 1e-6, infl + 1e-6);
+                Aabb::new(lo - grow, hi + grow)
+            })
+            .collect();
+        let empty = Bins { boxes: boxes.clone(), origin: Vec2::ZERO, side: 1.0, nx: 0, ny: 0, cells: Vec::new() };
+        if boxes.len() < Self::MIN_SHAPES {
+            return empty;
+        }
+        let (mut lo, mut hi) = (boxes[0].min, boxes[0].max);
+        for b in &boxes {
+            lo = Vec2::new(lo.x.min(b.min.x), lo.y.min(b.min.y));
+            hi = Vec2::new(hi.x.max(b.max.x), hi.y.max(b.max.y));
+        }
+        let size = hi - lo;
+        // About one shape per bin, at most 256 bins a side.
+        let side = ((size.x * size.y) / boxes.len() as f64).sqrt().max(size.x.max(size.y) / 256.0).max(1e-6);
+        let nx = ((size.x / side).ceil() as usize).max(1);
+        let ny = ((size.y / side).ceil() as usize).max(1);
+        let mut bins = Bins { origin: lo, side, nx, ny, cells: vec![Vec::new(); nx * ny], ..empty };
+        for (k, b) in boxes.iter().enumerate() {
+            let (x0, y0, x1, y1) = bins.range(b.min, b.max);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    bins.cells[y * nx + x].push(k as u32);
+                }
+            }
+        }
+        bins
+    }
+
+    /// The bin of `p`, clamped to the grid.
+    fn bin(&self, p: Vec2) -> (usize, usize) {
+        let at = |v: f64, o: f64, n: usize| (((v - o) / self.side).floor().max(0.0) as usize).min(n - 1);
+        (at(p.x, self.origin.x, self.nx), at(p.y, self.origin.y, self.ny))
+    }
+
+    /// The bins `lo..hi` meets: the first and last column and row.
+    fn range(&self, lo: Vec2, hi: Vec2) -> (usize, usize, usize, usize) {
+        let ((x0, y0), (x1, y1)) = (self.bin(lo), self.bin(hi));
+        (x0, y0, x1, y1)
+    }
+
+    /// Whether `test` holds for every shape whose box meets `lo..hi`.
+    fn all_near(&self, lo: Vec2, hi: Vec2, mut test: impl FnMut(usize) -> bool) -> bool {
+        let meets = |b: &Aabb| b.min.x <= hi.x && b.max.x >= lo.x && b.min.y <= hi.y && b.max.y >= lo.y;
+        if self.cells.is_empty() {
+            return (0..self.boxes.len()).all(|k| !meets(&self.boxes[k]) || test(k));
+        }
+        let (x0, y0, x1, y1) = self.range(lo, hi);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                for &k in &self.cells[y * self.nx + x] {
+                    let b = &self.boxes[k as usize];
+                    if !meets(b) {
+                        continue;
+                    }
+                    // Test it in the first bin of its overlap with the query's box only.
+                    let first = self.bin(Vec2::new(b.min.x.max(lo.x), b.min.y.max(lo.y)));
+                    if first == (x, y) && !test(k as usize) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
 }
 
 /// A shortest path: its exact length and a polyline that keeps the clearance.
@@ -94,7 +192,8 @@ impl Map {
                 }
             }
         }
-        Map { shapes, circles, inside: scenario.world.shrunk(radius) }
+        let bins = Bins::new(&shapes);
+        Map { shapes, circles, inside: scenario.world.shrunk(radius), bins }
     }
 
     /// Each static obstacle with the clearance a path must keep from it.
@@ -114,14 +213,21 @@ impl Map {
 
     /// Whether `p` keeps the clearance from everything.
     pub fn point_free(&self, p: Vec2) -> bool {
-        self.inside.inner_margin(p) >= -EPS && self.shapes.iter().all(|(s, infl)| s.sdf(p) >= infl - EPS)
+        self.inside.inner_margin(p) >= -EPS
+            && self.bins.all_near(p, p, |k| {
+                let (s, infl) = &self.shapes[k];
+                s.sdf(p) >= infl - EPS
+            })
     }
 
     /// Whether the straight segment keeps the clearance from everything.
     pub fn segment_free(&self, a: Vec2, b: Vec2) -> bool {
         self.inside.inner_margin(a) >= -EPS
             && self.inside.inner_margin(b) >= -EPS
-            && self.shapes.iter().all(|(s, infl)| s.segment_sdf(a, b) >= infl - EPS)
+            && self.bins.all_near(Vec2::new(a.x.min(b.x), a.y.min(b.y)), Vec2::new(a.x.max(b.x), a.y.max(b.y)), |k| {
+                let (s, infl) = &self.shapes[k];
+                s.segment_sdf(a, b) >= infl - EPS
+            })
     }
 
     /// The arc on circle `k` from `a` to `b` (the shorter way, both on the circle) as the
@@ -345,6 +451,18 @@ pub fn bitangents(c1: Vec2, r1: f64, c2: Vec2, r2: f64) -> Vec<(Vec2, Vec2)> {
     out
 }
 
+/// The most circles (static circles, and four per rectangle) the tangent graph is built
+/// for: its bitangents grow with their square and each is checked against every obstacle,
+/// so beyond this a graph (the lower bounds', prioritized planning's roadmap) takes minutes.
+/// Grid maps usually have more.
+pub const MAX_CIRCLES: usize = 1000;
+
+/// The circles a tangent graph of `scenario` wraps: each static circle, and the four
+/// corners of each rectangle.
+pub fn circle_count(scenario: &Scenario) -> usize {
+    scenario.static_obstacles.iter().map(|o| if matches!(o.shape, Shape::Circle { .. }) { 1 } else { 4 }).sum()
+}
+
 /// The two bounds on a scenario's total distance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bounds {
@@ -355,6 +473,8 @@ pub struct Bounds {
     pub shortest: Option<f64>,
     /// Per robot: straight distance and shortest path length.
     pub robots: Vec<(f64, Option<f64>)>,
+    /// Why `shortest` was not computed, when it was not: too many circles.
+    pub skipped: Option<String>,
 }
 
 impl Bounds {
@@ -362,11 +482,25 @@ impl Bounds {
     pub fn gap_percent(&self, total: f64) -> Option<f64> {
         self.shortest.map(|sp| 100.0 * (total - sp) / sp)
     }
+
+    /// Why there is no shortest-paths bound (when there is none).
+    pub fn why_no_shortest(&self) -> &str {
+        self.skipped.as_deref().unwrap_or("some robot has no path among the static obstacles")
+    }
 }
 
 /// Both lower bounds on the total distance of `scenario`; `control` is checked before each
 /// robot's shortest path.
 pub fn bounds(scenario: &Scenario, control: &Control) -> Result<Bounds, Stop> {
+    let circles = circle_count(scenario);
+    if circles > MAX_CIRCLES {
+        let straight = scenario.robots.iter().map(|r| r.start.dist(r.goal)).sum();
+        let robots = scenario.robots.iter().map(|r| (r.start.dist(r.goal), None)).collect();
+        let skipped = Some(format!(
+            "not computed: the tangent graph would wrap {circles} circles (static circles and rectangle corners), more than {MAX_CIRCLES}"
+        ));
+        return Ok(Bounds { straight, shortest: None, robots, skipped });
+    }
     let mut robots = Vec::with_capacity(scenario.robots.len());
     for (i, r) in scenario.robots.iter().enumerate() {
         control.check()?;
@@ -375,7 +509,7 @@ pub fn bounds(scenario: &Scenario, control: &Control) -> Result<Bounds, Stop> {
     }
     let straight = robots.iter().map(|r| r.0).sum();
     let shortest = robots.iter().map(|r| r.1).sum::<Option<f64>>();
-    Ok(Bounds { straight, shortest, robots })
+    Ok(Bounds { straight, shortest, robots, skipped: None })
 }
 
 #[cfg(test)]

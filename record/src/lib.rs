@@ -11,7 +11,7 @@
 //!
 //! | path | what | when |
 //! | --- | --- | --- |
-//! | `world` | a transform that flips y, so the map is the right way up in a 2D view | static |
+//! | `world` | a transform that flips y, so the map is the right way up in a 2D view (none for a grid map, whose rows count from the top) | static |
 //! | `world/bounds` | the world's rectangle | static |
 //! | `world/static/circles`, `world/static/rects` | the static obstacles, exact circles (`Ellipses2D`) and rectangles (`Boxes2D`) | static |
 //! | `world/static/labels` | their ids, at their centres | static |

@@ -18,8 +18,10 @@ use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, SeriesLi
 /// Logs everything known before the run: the blueprint, the map and the planned paths.
 pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
     send_blueprint(out, scenario.d_safe)?;
-    // Image convention has y down: flip it, so the map reads as drawn.
-    out.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
+    // Image convention has y down: flip it, so the map reads as drawn. A grid map's rows
+    // count from the top, as the image convention does, so a grid scenario is not flipped.
+    let flip = if scenario.grid.is_some() { 1.0 } else { -1.0 };
+    out.log_static(WORLD, &Transform3D::from_scale([1.0, flip, 1.0]))?;
     let w = scenario.world;
     out.log_static(
         BOUNDS,
@@ -28,19 +30,26 @@ pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Res
             .with_radii([Radius::new_ui_points(1.0)]),
     )?;
     // Labels go on points at the centres: a 2D view places box and ellipse labels as if
-    // y pointed down, which the flip puts outside the map.
+    // y pointed down, which the flip puts outside the map. Only the scenario file's own
+    // obstacles are labelled: a grid map's thousands of merged blocks would bury the view.
+    let labelled = scenario.file_obstacles().len();
     let (mut circles, mut rects, mut labels) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()), Vec::new());
-    for o in &scenario.static_obstacles {
+    for (k, o) in scenario.static_obstacles.iter().enumerate() {
+        let label = k < labelled;
         match o.shape {
             Shape::Circle { center, radius } => {
                 circles.0.push(xy(center));
                 circles.1.push([radius as f32; 2]);
-                labels.push((xy(center), o.id.as_str()));
+                if label {
+                    labels.push((xy(center), o.id.as_str()));
+                }
             }
             Shape::Rect { min, max } => {
                 rects.0.push(xy(min));
                 rects.1.push(xy(max - min));
-                labels.push((xy((min + max) * 0.5), o.id.as_str()));
+                if label {
+                    labels.push((xy((min + max) * 0.5), o.id.as_str()));
+                }
             }
         }
     }

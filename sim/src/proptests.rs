@@ -53,6 +53,7 @@ fn scenario(robots: Vec<Robot>, dynamic_obstacles: Vec<DynamicObstacle>) -> Scen
         robots,
         static_obstacles: Vec::new(),
         dynamic_obstacles,
+        grid: None,
     }
 }
 

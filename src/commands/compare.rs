@@ -88,10 +88,13 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
             let sc = &scenarios[*si];
             let id = format!("{} {} s{seed}", sc.name, specs[*pi].label);
             let r = one_run(sc, req, sim, *seed).map_err(|e| anyhow!("{id}: {e:#}"));
-            progress.done(
-                &id,
-                r.as_ref().map(|o| if o.report.verdict.clean() { "clean" } else { "violation" }).unwrap_or("error"),
-            );
+            let status = match &r {
+                Ok(o) if o.report.verdict.clean() => "clean",
+                Ok(_) => "violation",
+                Err(_) if interrupt::requested() => "interrupted",
+                Err(_) => "error",
+            };
+            progress.done(&id, status);
             Some(r)
         })
         .collect();

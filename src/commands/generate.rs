@@ -2,11 +2,14 @@
 
 use super::Outcome;
 use super::Written;
+use super::import::{self, GridOpts};
 use crate::cli::GenArgs;
 use crate::files;
 use crate::interrupt;
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use coati_planner::generate::{GenError, GenOptions, generate};
+use coati_planner::mapf::pibt::random_instance;
+use std::path::Path;
 
 pub fn run(args: &GenArgs) -> Result<Outcome> {
     if !(args.world.is_finite() && args.world > 0.0) {
@@ -14,6 +17,9 @@ pub fn run(args: &GenArgs) -> Result<Outcome> {
     }
     if args.robots == 0 {
         bail!("--robots must be at least 1");
+    }
+    if let Some(map_path) = &args.map {
+        return on_map(args, map_path);
     }
     let o = GenOptions {
         robots: args.robots,
@@ -35,5 +41,32 @@ pub fn run(args: &GenArgs) -> Result<Outcome> {
         }
         None => print!("{text}"),
     }
+    Ok(Outcome::Clean)
+}
+
+/// `coati gen --map`: robots on random free cells of a MovingAI map.
+fn on_map(args: &GenArgs, map_path: &Path) -> Result<Outcome> {
+    let text = files::read_text(map_path)?;
+    let map = import::read_map(map_path, &text)?;
+    eprintln!("gen: placing {} robots on {}", args.robots, map_path.display());
+    let (starts, goals) = random_instance(&map, args.robots, args.seed)
+        .map_err(|e| anyhow!("--robots: {e}; give fewer robots or a larger map"))?;
+    let pairs: Vec<_> = starts.into_iter().zip(goals).collect();
+    let stem = map_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let grid = GridOpts {
+        map: map_path,
+        map_text: &text,
+        cell: GridOpts::CELL,
+        params: GridOpts::PARAMS,
+        d_safe: GridOpts::D_SAFE,
+    };
+    let name = format!("{stem}-random-a{}-s{}", args.robots, args.seed);
+    let description = format!(
+        "{} robots on random free cells of {}, made by coati gen --map with seed {}",
+        args.robots,
+        map_path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        args.seed
+    );
+    import::write_grid_scenario(&grid, map, name, description, &pairs, args.output.as_deref())?;
     Ok(Outcome::Clean)
 }

@@ -4,6 +4,7 @@
 
 pub mod compare;
 pub mod generate;
+pub mod import;
 pub mod plan;
 pub mod regress;
 pub mod run;

@@ -63,10 +63,7 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
             fixed(sp, 4),
             fixed(gap, 2)
         ),
-        _ => println!(
-            "lower bounds: straight lines {}; some robot has no path among the static obstacles",
-            fixed(b.straight, 4)
-        ),
+        _ => println!("lower bounds: straight lines {}; shortest paths {}", fixed(b.straight, 4), b.why_no_shortest()),
     }
     println!("planned in {:.3} s; plan written to {}", elapsed.as_secs_f64(), out.display());
     Ok(Outcome::Clean)
@@ -85,11 +82,22 @@ pub fn time_limit_note(plan: &Plan, o: &coati_planner::PlanOptions) -> Option<St
 
 /// The paper's Tables 1 and 2 for one or more plans: nominal steps (ceil(length /
 /// max_speed)) and distance per robot, planners as rows, then the total.
+/// The most robots whose columns the paper's tables print; beyond, only the totals.
+const PER_ROBOT_COLUMNS: usize = 40;
+
 pub fn plan_table(scenario: &Scenario, plans: &[&Plan]) -> String {
-    let mut columns: Vec<String> = scenario.robots.iter().map(|r| r.id.clone()).collect();
+    let per_robot = scenario.robots.len() <= PER_ROBOT_COLUMNS;
+    let mut columns: Vec<String> =
+        if per_robot { scenario.robots.iter().map(|r| r.id.clone()).collect() } else { Vec::new() };
     columns.push("total".into());
-    let mut steps = PaperTable::new("Steps per robot (nominal: ceil(length / max_speed))", columns.clone());
-    let mut dist = PaperTable::new("Travel distance per robot (planned)", columns);
+    let left_out = if per_robot {
+        String::new()
+    } else {
+        format!(" (totals of {} robots; the plan file has each robot's path)", scenario.robots.len())
+    };
+    let mut steps =
+        PaperTable::new(format!("Steps per robot (nominal: ceil(length / max_speed)){left_out}"), columns.clone());
+    let mut dist = PaperTable::new(format!("Travel distance per robot (planned){left_out}"), columns);
     for plan in plans {
         let label = plan.planner.clone().unwrap_or_else(|| "plan".into());
         let (mut s_cells, mut d_cells) = (Vec::new(), Vec::new());
@@ -99,8 +107,10 @@ pub fn plan_table(scenario: &Scenario, plans: &[&Plan]) -> String {
             let s = nominal_steps(len, robot.params.max_speed);
             s_total += s;
             d_total += len;
-            s_cells.push(s.to_string());
-            d_cells.push(fixed(len, 4));
+            if per_robot {
+                s_cells.push(s.to_string());
+                d_cells.push(fixed(len, 4));
+            }
         }
         s_cells.push(s_total.to_string());
         d_cells.push(fixed(d_total, 4));

@@ -194,7 +194,7 @@ pub fn comparison(scenario: &Scenario, results: &[(Plan, Report)], seed: u64, b:
                 ));
             }
         }
-        None => out.push_str("; some robot has no path among the static obstacles\n"),
+        None => out.push_str(&format!("; shortest paths {}\n", b.why_no_shortest())),
     }
     if scenario.name == PAPER_SCENARIO {
         out.push_str("\nThe paper's published totals, for its own layout (never published; this scenario is a reconstruction):\n");

@@ -7,11 +7,13 @@ use crate::files;
 use crate::interrupt;
 use crate::table::fixed;
 use anyhow::{Result, anyhow};
+use coati_planner::mapf::Motion;
 use coati_planner::plan::run_id;
 use coati_planner::{Control, Plan, Scenario};
 use coati_record::{Destination, Recorder};
 use coati_sim::{Kind, Observer, SimError, SimOptions, Summary, TraceCollector};
 use coati_validate::Report;
+use coati_validate::mapf::MapfFacts;
 use coati_validate::report::TimingMs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -84,8 +86,7 @@ pub fn execute(
 
 pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
-    let plan = files::load_plan(&args.plan, &scenario)?;
-    let bytes = files::read_text(&args.plan)?.into_bytes();
+    let (plan, bytes) = files::load_plan(&args.plan, &scenario, args.plan_format, args.step_time)?;
     let opts = args.sim;
     let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
     let mut recorder = match destination(&args.record, default_rrd)? {
@@ -106,6 +107,9 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0, &interrupt::control())
         .map_err(|e| written.sim_error(e, &doing))?;
     print!("{}", robot_table(&report));
+    if let Some(m) = &report.mapf {
+        print!("{}", mapf_text(m, &report));
+    }
     if let Some(path) = &args.report {
         files::write_atomic(path, report.to_json().as_bytes())?;
         written.add(path);
@@ -193,6 +197,45 @@ pub fn robot_table(r: &Report) -> String {
         for f in &rr.flags {
             out.push_str(&format!("flag: {}: the plan's times ask too much: {f}\n", rr.id));
         }
+    }
+    out
+}
+
+/// A grid plan read as MAPF: validity with its first findings, sum of costs and makespan,
+/// and the classes of motion behind the robot-robot contacts.
+pub fn mapf_text(m: &MapfFacts, r: &Report) -> String {
+    let mut out = format!(
+        "as MAPF ({} steps per solver step): sum of costs {}, makespan {}, ",
+        fixed(m.step_time, 3),
+        m.sum_of_costs,
+        m.makespan
+    );
+    if m.valid {
+        out.push_str("valid (no vertex or swap conflict, no jump, no blocked cell)\n");
+    } else {
+        let counts: Vec<String> = m.counts.iter().map(|(k, n)| format!("{n} {k}")).collect();
+        out.push_str(&format!("INVALID: {}\n", counts.join(", ")));
+        for f in m.findings.iter().take(10) {
+            out.push_str(&format!("  {} ({})\n", f.text, f.robots.join(", ")));
+        }
+        let total: usize = m.counts.values().sum();
+        if total > 10 {
+            let listed = if m.findings.len() < total {
+                format!("the report lists the first {}", m.findings.len())
+            } else {
+                "the report lists them all".to_string()
+            };
+            out.push_str(&format!("  … and {} more ({listed})\n", total - 10));
+        }
+    }
+    let mut by_motion = std::collections::BTreeMap::<&str, usize>::new();
+    for e in r.contact_episodes.iter().filter(|e| e.kind == Kind::Robot) {
+        *by_motion.entry(e.motion.as_deref().unwrap_or("not classified")).or_default() += 1;
+    }
+    for (motion, n) in by_motion {
+        let why = Motion::ALL.iter().find(|m| m.as_str() == motion).map(|m| m.assumption()).unwrap_or("");
+        out.push_str(&format!("robot-robot contacts while {motion}: {n}"));
+        out.push_str(&if why.is_empty() { "\n".to_string() } else { format!(" (assumption broken: {why})\n") });
     }
     out
 }

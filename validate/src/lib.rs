@@ -10,6 +10,7 @@
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
 //! rapier: it reads what the simulator produced. It knows nothing of files on disk.
 
+pub mod mapf;
 pub mod regress;
 pub mod report;
 pub mod stats;

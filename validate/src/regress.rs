@@ -340,6 +340,7 @@ mod tests {
                 flags: vec![],
             }],
             contact_episodes: vec![],
+            mapf: None,
             events: vec![],
             timing_ms: TimingMs::default(),
         }

@@ -4,6 +4,7 @@
 //! [`Summary`]; only `timing_ms` depends on the machine. Numbers are rounded to six
 //! decimals so that reports read well and diff cleanly; digests keep the exact values.
 
+use crate::mapf::{MapfFacts, MapfView};
 use coati_planner::input::{InputError, JsonFormat, Problem, read_json, repeated_ids, write_json};
 use coati_planner::plan::nominal_steps;
 use coati_planner::{Plan, Scenario, Vec2};
@@ -104,6 +105,11 @@ pub struct ReportEpisode {
     /// that only came within rapier's contact distance.
     pub depth: f64,
     pub point: Vec2,
+    /// For robot-robot on a plan that reads as MAPF: the relative motion of the pair during
+    /// the solver step in which the contact began (`following at a right angle`, …), which
+    /// names the solver's assumption that broke. Absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -137,6 +143,10 @@ pub struct Report {
     /// before contacts had a depth).
     #[serde(default)]
     pub contact_episodes: Vec<ReportEpisode>,
+    /// The plan read as MAPF, when it is a grid plan that moves cell to cell at solver
+    /// steps (see [`crate::mapf`]). Absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mapf: Option<MapfFacts>,
     pub events: Vec<ReportEvent>,
     pub timing_ms: TimingMs,
 }
@@ -217,10 +227,15 @@ impl Report {
                 substep: e.substep(),
             })
             .collect();
+        let mapf = MapfView::of(scenario, plan);
         let contact_episodes = summary
             .episodes
             .iter()
             .map(|e| ReportEpisode {
+                motion: match (&mapf, e.kind) {
+                    (Some(m), Kind::Robot) => m.motion(&e.a, &e.b, e.start_step).map(|c| c.as_str().to_string()),
+                    _ => None,
+                },
                 kind: e.kind,
                 a: e.a.clone(),
                 b: e.b.clone(),
@@ -247,6 +262,7 @@ impl Report {
             totals,
             robots,
             contact_episodes,
+            mapf: mapf.map(|m| m.facts),
             events,
             timing_ms: TimingMs { plan: r3(timing.plan), sim: r3(timing.sim) },
         }

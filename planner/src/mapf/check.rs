@@ -82,6 +82,31 @@ impl FindingKind {
 }
 
 impl Finding {
+    /// The step at which it holds, for the findings that have one.
+    pub fn step(&self) -> Option<usize> {
+        match *self {
+            Finding::Vertex { step, .. }
+            | Finding::Swap { step, .. }
+            | Finding::Jump { step, .. }
+            | Finding::Blocked { step, .. }
+            | Finding::OutOfMap { step, .. } => Some(step),
+            Finding::EmptyPath { .. } | Finding::Endpoint { .. } | Finding::AgentCount { .. } => None,
+        }
+    }
+
+    /// The agents involved, in increasing order.
+    pub fn agents(&self) -> Vec<usize> {
+        match *self {
+            Finding::Vertex { a, b, .. } | Finding::Swap { a, b, .. } => vec![a, b],
+            Finding::Jump { agent, .. }
+            | Finding::Blocked { agent, .. }
+            | Finding::OutOfMap { agent, .. }
+            | Finding::EmptyPath { agent }
+            | Finding::Endpoint { agent, .. } => vec![agent],
+            Finding::AgentCount { .. } => Vec::new(),
+        }
+    }
+
     pub fn kind(&self) -> FindingKind {
         match self {
             Finding::Vertex { .. } => FindingKind::Vertex,

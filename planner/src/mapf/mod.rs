@@ -21,6 +21,7 @@
 pub mod check;
 pub mod movingai;
 pub mod pibt;
+pub mod plans;
 pub mod scen;
 pub mod solvers;
 
@@ -62,7 +63,7 @@ pub enum MapfError {
     )]
     Unreachable { agent: usize, start: Cell, goal: Cell },
     #[error(
-        "PIBT reached its step limit of {limit} with {remaining} of {agents} agents not at their goals (PIBT is not complete: agents can keep giving way to each other); raise --max-steps, try another --seed, or plan this instance with a complete solver such as LaCAM"
+        "PIBT reached its step limit of {limit} with {remaining} of {agents} agents not at their goals (PIBT is not complete: agents can keep giving way to each other); raise the step limit (pibt_steps), try another seed, or plan this instance with a complete solver such as LaCAM"
     )]
     StepLimit { limit: usize, remaining: usize, agents: usize },
     #[error("{agents} agents were asked for, but the largest free region of the map has {free} cells")]

@@ -217,6 +217,40 @@ impl GridMap {
         self.index((x, y)).is_some_and(|i| !self.blocked[i])
     }
 
+    /// The blocked cells as few rectangles, each `(first cell, last cell)` inclusive: every
+    /// blocked cell in exactly one. A row's runs of blocked cells, each grown down while the
+    /// rows below have the same run uncovered; rows are scanned from the top, runs from the
+    /// left, so the same map always gives the same rectangles.
+    pub fn rectangles(&self) -> Vec<(Cell, Cell)> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let blocked = |x: usize, y: usize| self.blocked.get(y * w + x).copied().unwrap_or(false);
+        let mut covered = vec![false; w * h];
+        let mut out = Vec::new();
+        for y in 0..h {
+            let mut x = 0;
+            while x < w {
+                if !blocked(x, y) || covered[y * w + x] {
+                    x += 1;
+                    continue;
+                }
+                let x0 = x;
+                while x < w && blocked(x, y) && !covered[y * w + x] {
+                    x += 1;
+                }
+                let x1 = x - 1;
+                let mut y1 = y;
+                while y1 + 1 < h && (x0..=x1).all(|c| blocked(c, y1 + 1) && !covered[(y1 + 1) * w + c]) {
+                    y1 += 1;
+                }
+                for yy in y..=y1 {
+                    covered[yy * w + x0..=yy * w + x1].fill(true);
+                }
+                out.push(((x0 as u32, y as u32), (x1 as u32, y1 as u32)));
+            }
+        }
+        out
+    }
+
     /// The free 4-neighbours of `c`, in the fixed order +x, -x, +y, -y.
     pub fn neighbours(&self, (x, y): Cell) -> impl Iterator<Item = Cell> + '_ {
         let steps = [
@@ -285,6 +319,29 @@ mod tests {
         // `\r\n` and no final newline read the same.
         assert_eq!(GridMap::parse(&TINY.replace('\n', "\r\n"), "m.map").unwrap(), p);
         assert_eq!(GridMap::parse(TINY.trim_end(), "m.map").unwrap(), p);
+    }
+
+    #[test]
+    fn blocked_cells_become_few_rectangles_covering_each_cell_once() {
+        let m =
+            GridMap::parse("type octile\nheight 4\nwidth 5\nmap\n@@.@@\n@@.@@\n.....\n.@@@.\n", "m.map").unwrap().map;
+        assert_eq!(m.rectangles(), vec![((0, 0), (1, 1)), ((3, 0), (4, 1)), ((1, 3), (3, 3))]);
+        for name in ["random-32-32-10.map", "warehouse-20-40-10-2-2.map"] {
+            let text =
+                std::fs::read_to_string(format!("{}/../scenarios/mapf/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+            let m = GridMap::parse(&text, name).unwrap().map;
+            let mut count = vec![0u8; m.cells()];
+            for ((x0, y0), (x1, y1)) in m.rectangles() {
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        count[m.index((x, y)).unwrap()] += 1;
+                    }
+                }
+            }
+            for (i, &c) in count.iter().enumerate() {
+                assert_eq!(c, u8::from(m.blocked[i]), "{name}: cell {:?}", m.cell(i));
+            }
+        }
     }
 
     #[test]

@@ -230,7 +230,7 @@ fn pibt_errors_name_the_agent_and_the_fix() {
             &[(3, 0)],
             Some(3),
             false,
-            "PIBT reached its step limit of 3 with 1 of 1 agents not at their goals (PIBT is not complete: agents can keep giving way to each other); raise --max-steps, try another --seed, or plan this instance with a complete solver such as LaCAM",
+            "PIBT reached its step limit of 3 with 1 of 1 agents not at their goals (PIBT is not complete: agents can keep giving way to each other); raise the step limit (pibt_steps), try another seed, or plan this instance with a complete solver such as LaCAM",
         ),
         (&m, &[(0, 0)], &[(3, 0)], None, true, "planning stopped: cancelled"),
     ];

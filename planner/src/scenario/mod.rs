@@ -3,14 +3,21 @@
 //! The types live here; `read` parses a TOML file into them (every problem of a file in
 //! one pass, each naming its line, its entry and what to change) and `write` writes them
 //! back in a fixed layout.
+//!
+//! A grid scenario takes its static obstacles from a MovingAI map (`[grid]`): the world is
+//! the map's extent, cell `(x, y)` (column x, row y from the top) has its centre at
+//! `((x + 0.5)·cell, (y + 0.5)·cell)`, so y grows downwards as the map's rows do, and the
+//! blocked cells become a few rectangles ([`GridMap::rectangles`]) after the file's own
+//! obstacles.
 
 mod read;
 mod reader;
 mod write;
 
-pub use read::Parsed;
+pub use read::{MapFiles, Parsed};
 
 use crate::geom::{Aabb, Shape, Vec2};
+use crate::mapf::{Cell, GridMap};
 
 /// Motion limits of one robot. A step is one unit of time everywhere.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,11 +86,97 @@ pub struct Scenario {
     /// Clearance required beyond touching.
     pub d_safe: f64,
     pub robots: Vec<Robot>,
+    /// The file's own obstacles (`S1`, `S2`, …), then those of the grid, if any.
     pub static_obstacles: Vec<StaticObstacle>,
     pub dynamic_obstacles: Vec<DynamicObstacle>,
+    /// The map of a grid scenario.
+    pub grid: Option<GridSource>,
+}
+
+/// The MovingAI map behind a grid scenario's static obstacles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridSource {
+    /// The map file as the scenario names it (relative to the scenario file).
+    pub path: String,
+    /// Map units per cell.
+    pub cell: f64,
+    pub map: GridMap,
+    /// How many static obstacles, at the end of the list, are the map's blocked cells.
+    pub rects: usize,
+}
+
+impl GridSource {
+    /// The centre of cell `(x, y)`, in map units.
+    pub fn center(&self, (x, y): Cell) -> Vec2 {
+        Vec2::new((x as f64 + 0.5) * self.cell, (y as f64 + 0.5) * self.cell)
+    }
+
+    /// The cell whose centre `p` is (within a thousandth of a cell), if any.
+    pub fn cell_at(&self, p: Vec2) -> Option<Cell> {
+        let (fx, fy) = (p.x / self.cell - 0.5, p.y / self.cell - 0.5);
+        let (x, y) = (fx.round(), fy.round());
+        let on_centre = (fx - x).abs() <= 1e-3 && (fy - y).abs() <= 1e-3;
+        let on_map = x >= 0.0 && y >= 0.0 && x < self.map.width as f64 && y < self.map.height as f64;
+        (on_centre && on_map).then_some((x as u32, y as u32))
+    }
+
+    /// The static obstacles of the blocked cells: the map's rectangles in map units, named
+    /// by the cells they cover (`cells x3-5 y7`).
+    pub fn obstacles(&self) -> Vec<StaticObstacle> {
+        let c = self.cell;
+        let span = |a: u32, b: u32| if a == b { a.to_string() } else { format!("{a}-{b}") };
+        self.map
+            .rectangles()
+            .into_iter()
+            .map(|((x0, y0), (x1, y1))| StaticObstacle {
+                id: format!("cells x{} y{}", span(x0, x1), span(y0, y1)),
+                shape: Shape::Rect {
+                    min: Vec2::new(x0 as f64 * c, y0 as f64 * c),
+                    max: Vec2::new((x1 + 1) as f64 * c, (y1 + 1) as f64 * c),
+                },
+            })
+            .collect()
+    }
 }
 
 impl Scenario {
+    /// The grid scenario of `grid` (its obstacles are computed here) with a robot `A0`,
+    /// `A1`, … of `params` from the centre of each pair's first cell to that of its second.
+    pub fn on_grid(
+        name: String,
+        description: String,
+        mut grid: GridSource,
+        params: RobotParams,
+        d_safe: f64,
+        pairs: &[(Cell, Cell)],
+    ) -> Scenario {
+        let extent = Vec2::new(grid.map.width as f64 * grid.cell, grid.map.height as f64 * grid.cell);
+        let static_obstacles = grid.obstacles();
+        grid.rects = static_obstacles.len();
+        let robots = pairs
+            .iter()
+            .enumerate()
+            .map(|(i, &(s, t))| Robot { id: format!("A{i}"), start: grid.center(s), goal: grid.center(t), params })
+            .collect();
+        Scenario {
+            name,
+            description,
+            world: Aabb::new(Vec2::ZERO, extent),
+            robot_defaults: params,
+            d_safe,
+            robots,
+            static_obstacles,
+            dynamic_obstacles: Vec::new(),
+            grid: Some(grid),
+        }
+    }
+
+    /// The static obstacles the scenario file lists (a grid's come after them).
+    pub fn file_obstacles(&self) -> &[StaticObstacle] {
+        let rects = self.grid.as_ref().map_or(0, |g| g.rects);
+        &self.static_obstacles[..self.static_obstacles.len() - rects]
+    }
+
     /// Minimum centre distance between robots `i` and `j`: D_min = r_i + r_j + d_safe.
     pub fn d_min(&self, i: usize, j: usize) -> f64 {
         self.robots[i].params.radius + self.robots[j].params.radius + self.d_safe

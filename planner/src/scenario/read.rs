@@ -6,9 +6,10 @@
 //! collected in one pass and each one names its line, its entry and what to change.
 
 use super::reader::{Reader, Table, entry_name, finish, round4};
-use super::{DynamicObstacle, Robot, RobotParams, Scenario, StaticObstacle};
+use super::{DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::input::InputError;
+use crate::mapf::GridMap;
 use std::collections::BTreeMap;
 use toml::de::DeTable;
 
@@ -20,8 +21,13 @@ pub struct Parsed {
 }
 
 /// The keys of the top level, in the order the format lists them.
-const TOP_KEYS: [&str; 8] =
-    ["name", "description", "world", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"];
+const TOP_KEYS: [&str; 9] =
+    ["name", "description", "world", "grid", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"];
+
+/// Where a scenario's map files come from: given the path a `[grid]` table names, the
+/// file's name for messages and its text, or why it cannot be read. The library reads no
+/// file itself; the binary resolves the path against the scenario's directory.
+pub type MapFiles<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
 
 /// A `[[robots]]` entry as read: every value that could be read, and where.
 struct RawRobot {
@@ -62,12 +68,21 @@ struct Raw {
     robots: Vec<RawRobot>,
     statics: Vec<(usize, String, Shape)>,
     dynamics: Vec<(usize, String, DynamicObstacle)>,
+    /// A grid's map and its obstacles, and where `[grid]` is.
+    grid: Option<(GridSource, Vec<StaticObstacle>, usize)>,
 }
 
 impl Scenario {
-    /// Reads and checks a format v1 scenario. `source` names the file in messages.
-    /// All problems are returned together; suspicious but valid content becomes warnings.
+    /// Reads and checks a format v1 scenario without its files: a `[grid]` scenario is
+    /// refused (read it with [`Scenario::parse_with`]). `source` names the file in messages.
     pub fn parse(text: &str, source: &str) -> Result<Parsed, InputError> {
+        Scenario::parse_with(text, source, &|_| Err("the scenario was read without its files".into()))
+    }
+
+    /// Reads and checks a format v1 scenario, its map (if it has a `[grid]`) from `maps`.
+    /// All problems are returned together (a map with problems of its own gets those,
+    /// naming the map file); suspicious but valid content becomes warnings.
+    pub fn parse_with(text: &str, source: &str, maps: MapFiles) -> Result<Parsed, InputError> {
         let mut r = Reader::new(text);
         let doc = match DeTable::parse(text) {
             Ok(doc) => doc,
@@ -85,13 +100,39 @@ impl Scenario {
         r.only_keys(top, "", &TOP_KEYS);
         let name = read_name(&mut r, top);
         let description = Reader::get(top, "description").and_then(|v| r.string(v, "description")).unwrap_or_default();
-        let world = read_world(&mut r, top);
+        let mut map_warnings = Vec::new();
+        let (world, grid) = match read_grid(&mut r, top) {
+            None => (read_world(&mut r, top), None),
+            Some((path, cell, at)) => {
+                if let Some(v) = Reader::get(top, "world") {
+                    let message = "a grid scenario's world is its map's extent; remove [world]";
+                    r.problem(Some(v.span().start), "world", message);
+                }
+                match maps(&path) {
+                    Err(e) => {
+                        r.problem(Some(at), "grid.map", format!("cannot read {path}: {e}"));
+                        (None, None)
+                    }
+                    Ok((name, text)) => {
+                        let parsed = GridMap::parse(&text, &name)?;
+                        map_warnings = parsed.warnings;
+                        let map = parsed.map;
+                        let extent = Vec2::new(map.width as f64 * cell, map.height as f64 * cell);
+                        let mut source = GridSource { path, cell, map, rects: 0 };
+                        let obstacles = source.obstacles();
+                        source.rects = obstacles.len();
+                        (Some(Aabb::new(Vec2::ZERO, extent)), Some((source, obstacles, at)))
+                    }
+                }
+            }
+        };
         let defaults = read_defaults(&mut r, top);
         let d_safe = read_safety(&mut r, top);
         let raw = Raw {
             robots: read_robots(&mut r, top, defaults),
             statics: read_statics(&mut r, top),
             dynamics: read_dynamics(&mut r, top),
+            grid,
         };
         check_ids(&mut r, &raw);
         let all_known = raw.robots.iter().all(RawRobot::complete);
@@ -109,7 +150,8 @@ impl Scenario {
             return Err(finish(source, r.problems));
         };
         let scenario = assemble(name, description, world, d_safe, defaults, raw);
-        let warnings = warnings(&scenario, source);
+        let mut warnings = warnings(&scenario, source);
+        warnings.extend(map_warnings);
         Ok(Parsed { scenario, warnings })
     }
 }
@@ -143,6 +185,21 @@ fn read_world(r: &mut Reader, top: &Table) -> Option<Aabb> {
         );
         None
     }
+}
+
+/// `[grid]`: the map file (relative to the scenario file) and the map units per cell.
+fn read_grid(r: &mut Reader, top: &Table) -> Option<(String, f64, usize)> {
+    let v = Reader::get(top, "grid")?;
+    let t = r.table(v, "grid")?;
+    r.only_keys(t, "grid", &["map", "cell"]);
+    let at = v.span().start;
+    let map = r.required(t, at, "grid", "map").and_then(|m| r.string(m, "grid.map"));
+    let cell = match Reader::get(t, "cell") {
+        Some(c) => r.positive(c, "grid.cell"),
+        None => Some(1.0),
+    };
+    let at = Reader::get(t, "map").map_or(at, |m| m.span().start);
+    Some((map?, cell?, at))
 }
 
 /// `[robot]`, the defaults of every robot.
@@ -331,7 +388,11 @@ fn check_placement(r: &mut Reader, raw: &Raw, world: &Aabb, d_safe: f64) {
                 );
                 r.problem(Some(at), format!("{}.{what}", rr.entry), message);
             }
-            for (_, oentry, shape) in &raw.statics {
+            let grid = raw.grid.iter().flat_map(|(g, obstacles, _)| {
+                obstacles.iter().map(move |o| (format!("the blocked {} of {}", o.id, g.path), o.shape))
+            });
+            let file = raw.statics.iter().map(|(_, e, shape)| (e.clone(), *shape));
+            for (oentry, shape) in file.chain(grid) {
                 let d = shape.sdf(p);
                 if d < radius + d_safe {
                     let message = format!(
@@ -395,14 +456,18 @@ fn assemble(name: String, description: String, world: Aabb, d_safe: f64, default
         max_speed: defaults.max_speed.unwrap_or(first.max_speed),
         max_accel: defaults.max_accel.unwrap_or(first.max_accel),
     };
-    let static_obstacles = raw
+    let mut static_obstacles: Vec<StaticObstacle> = raw
         .statics
         .into_iter()
         .enumerate()
         .map(|(i, (_, _, shape))| StaticObstacle { id: format!("S{}", i + 1), shape })
         .collect();
+    let grid = raw.grid.map(|(g, obstacles, _)| {
+        static_obstacles.extend(obstacles);
+        g
+    });
     let dynamic_obstacles = raw.dynamics.into_iter().map(|(_, _, d)| d).collect();
-    Scenario { name, description, world, robot_defaults, d_safe, robots, static_obstacles, dynamic_obstacles }
+    Scenario { name, description, world, robot_defaults, d_safe, robots, static_obstacles, dynamic_obstacles, grid }
 }
 
 /// What is allowed but suspicious: scripted bodies pass through static obstacles, and an
@@ -410,16 +475,24 @@ fn assemble(name: String, description: String, world: Aabb, d_safe: f64, default
 fn warnings(s: &Scenario, source: &str) -> Vec<String> {
     let mut warnings = Vec::new();
     for d in &s.dynamic_obstacles {
-        for o in &s.static_obstacles {
-            if o.shape.segment_sdf(d.start, d.goal) - d.radius < 0.0 {
+        let crosses = |o: &&StaticObstacle| o.shape.segment_sdf(d.start, d.goal) - d.radius < 0.0;
+        for o in s.file_obstacles().iter().filter(crosses) {
+            warnings.push(format!(
+                "{source}: dynamic obstacle {} passes through static obstacle {} (scripted bodies ignore static ones)",
+                d.id, o.id
+            ));
+        }
+        if let Some(g) = &s.grid {
+            let n = s.static_obstacles[s.static_obstacles.len() - g.rects..].iter().filter(crosses).count();
+            if n > 0 {
                 warnings.push(format!(
-                    "{source}: dynamic obstacle {} passes through static obstacle {} (scripted bodies ignore static ones)",
-                    d.id, o.id
+                    "{source}: dynamic obstacle {} passes through {n} blocks of blocked cells of {} (scripted bodies ignore static ones)",
+                    d.id, g.path
                 ));
             }
         }
     }
-    for o in &s.static_obstacles {
+    for o in s.file_obstacles() {
         let (c, rad) = o.shape.bounding();
         if s.world.sdf(c) > rad {
             warnings.push(format!("{source}: static obstacle {} lies outside the world", o.id));

@@ -13,7 +13,14 @@ impl Scenario {
         let v = |p: Vec2| format!("[{}, {}]", num(p.x), num(p.y));
         let _ = writeln!(s, "name = {}", quote(&self.name));
         let _ = writeln!(s, "description = {}", quote(&self.description));
-        let _ = writeln!(s, "\n[world]\nmin = {}\nmax = {}", v(self.world.min), v(self.world.max));
+        match &self.grid {
+            Some(g) => {
+                let _ = writeln!(s, "\n[grid]\nmap = {}\ncell = {}", quote(&g.path), num(g.cell));
+            }
+            None => {
+                let _ = writeln!(s, "\n[world]\nmin = {}\nmax = {}", v(self.world.min), v(self.world.max));
+            }
+        }
         let d = self.robot_defaults;
         let _ = writeln!(
             s,
@@ -35,7 +42,7 @@ impl Scenario {
                 }
             }
         }
-        for o in &self.static_obstacles {
+        for o in self.file_obstacles() {
             match o.shape {
                 Shape::Circle { center, radius } => {
                     let _ = writeln!(

@@ -1,0 +1,195 @@
+//! Grid paths and timed plans, both ways: a MAPF plan (a cell per time step per agent, from a
+//! solver's file or from [`super::pibt`]) becomes a `coati-plan/1` plan through cell
+//! centres, one solver time step per `step_time` steps, a wait as a repeated waypoint; and a
+//! plan on a grid scenario whose robots stand on cell centres at every solver step is read
+//! back as grid paths, so that its report can speak MAPF (validity, sum of costs, the class of
+//! each contact).
+
+use super::{Cell, SolverPlan};
+use crate::geom::Vec2;
+use crate::input::{InputError, Problem};
+use crate::plan::{Plan, RobotPlan};
+use crate::scenario::{GridSource, Scenario};
+use crate::timing::Trajectory;
+use serde_json::json;
+
+/// The timed plan of `paths` (one per robot of `scenario`, in its order) on the scenario's
+/// grid: through cell centres, solver step `t` at time `t · step_time`. Runs of equal cells
+/// become one wait and straight runs one segment, so the plan is small and its motion the
+/// same.
+pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], step_time: f64) -> Plan {
+    let robots = scenario
+        .robots
+        .iter()
+        .zip(paths)
+        .map(|(r, path)| {
+            let (mut points, mut times): (Vec<Vec2>, Vec<f64>) = (Vec::new(), Vec::new());
+            // The per-step move of the stretch that ends at the last point, if it can grow.
+            let mut stretch: Option<Vec2> = None;
+            for (t, &cell) in path.iter().enumerate() {
+                let (p, at) = (grid.center(cell), t as f64 * step_time);
+                let step = points.last().map(|&last| p - last);
+                match (stretch, step) {
+                    // The same move (or wait) as the step before: the stretch grows.
+                    (Some(d), Some(s)) if d == s => {
+                        let n = points.len();
+                        points[n - 1] = p;
+                        times[n - 1] = at;
+                        continue;
+                    }
+                    _ => {}
+                }
+                stretch = step;
+                points.push(p);
+                times.push(at);
+            }
+            if points.len() == 1 {
+                // A robot that never moves still holds its cell for a step.
+                points.push(points[0]);
+                times.push(step_time);
+            }
+            RobotPlan::new(&r.id, points, Some(times))
+        })
+        .collect();
+    let mut plan = Plan::new(&scenario.name, robots);
+    plan.options.insert("step_time".into(), json!(step_time));
+    plan
+}
+
+/// A solver's plan on `scenario` (a grid scenario; `source` names the plan's file): each
+/// agent the scenario's robot of the same position, its first cell the robot's start, its
+/// last its goal. Every mismatch is a problem naming the agent and the step.
+pub fn from_solver(scenario: &Scenario, solver: &SolverPlan, step_time: f64, source: &str) -> Result<Plan, InputError> {
+    let Some(grid) = &scenario.grid else {
+        let message = format!(
+            "is a {} plan of grid cells, but scenario {:?} has no [grid]; execute it against the grid scenario of its map (coati import movingai)",
+            solver.format.name(),
+            scenario.name
+        );
+        return Err(InputError::one(source, Problem::new("", message)));
+    };
+    let mut problems = Vec::new();
+    let (agents, robots) = (solver.paths.len(), scenario.robots.len());
+    if agents != robots {
+        let message = format!(
+            "has {agents} agents but scenario {:?} has {robots} robots; give one path per robot, in the scenario's order",
+            scenario.name
+        );
+        problems.push(Problem::new("agents", message));
+    }
+    for (i, (path, robot)) in solver.paths.iter().zip(&scenario.robots).enumerate() {
+        let entry = format!("agent {i} ({})", robot.id);
+        let cell_of = |p| grid.cell_at(p);
+        let (Some(start), Some(goal)) = (cell_of(robot.start), cell_of(robot.goal)) else {
+            let message = format!("robot {} does not start and end on cell centres of the grid", robot.id);
+            problems.push(Problem::new(entry, message));
+            continue;
+        };
+        let Some((&first, &last)) = path.first().zip(path.last()) else {
+            problems.push(Problem::new(entry, "has an empty path"));
+            continue;
+        };
+        let shown = |c: Cell| format!("({}, {})", c.0, c.1);
+        if first != start {
+            let message =
+                format!("is at {} at step 0, but robot {} starts at {}", shown(first), robot.id, shown(start));
+            problems.push(Problem::new(entry.clone(), message));
+        }
+        if last != goal {
+            let message = format!(
+                "ends at {} at step {}, but robot {}'s goal is {}",
+                shown(last),
+                path.len() - 1,
+                robot.id,
+                shown(goal)
+            );
+            problems.push(Problem::new(entry.clone(), message));
+        }
+        for (which, given, cells) in [("starts", start, &solver.starts), ("goals", goal, &solver.goals)] {
+            if let Some(c) = cells.as_ref().and_then(|c| c.get(i))
+                && *c != given
+            {
+                let message =
+                    format!("is {} in the file's {which} line, but the scenario says {}", shown(*c), shown(given));
+                problems.push(Problem::new(format!("{entry}.{which}"), message));
+            }
+        }
+    }
+    InputError::check(source, problems)?;
+    let mut plan = timed_plan(scenario, grid, &solver.paths, step_time);
+    let solver_name = solver.meta.get("solver").cloned().unwrap_or_else(|| solver.format.name().to_string());
+    plan.planner = Some(solver_name);
+    plan.options.insert("format".into(), json!(solver.format.name()));
+    Ok(plan)
+}
+
+/// The solver time step of a plan: its `step_time` option, else 1.
+pub fn step_time_of(plan: &Plan) -> f64 {
+    plan.options.get("step_time").and_then(|v| v.as_f64()).filter(|t| *t > 0.0).unwrap_or(1.0)
+}
+
+/// The grid paths of `plan` on `scenario`, if every robot stands on a cell centre at every
+/// solver step until the last one arrives (a plan from a MAPF solver or PIBT); else `None`.
+pub fn cell_paths(scenario: &Scenario, plan: &Plan) -> Option<Vec<Vec<Cell>>> {
+    let grid = scenario.grid.as_ref()?;
+    let step_time = step_time_of(plan);
+    let ordered = plan.ordered(scenario);
+    let trajectories: Vec<Trajectory> =
+        scenario.robots.iter().zip(&ordered).map(|(r, rp)| Trajectory::for_plan(rp, &r.params)).collect();
+    let end = trajectories.iter().map(Trajectory::end_time).fold(0.0, f64::max);
+    let steps = (end / step_time - 1e-9).ceil().max(0.0) as usize;
+    trajectories
+        .iter()
+        .map(|t| (0..=steps).map(|k| grid.cell_at(t.position(k as f64 * step_time))).collect::<Option<Vec<Cell>>>())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mapf::solvers::{self, SolverFormat};
+
+    fn grid_scenario(robots: &str) -> Scenario {
+        let map = "type octile\nheight 3\nwidth 4\nmap\n....\n.@..\n....\n".to_string();
+        let text = format!(
+            "name = \"g\"\n[grid]\nmap = \"m.map\"\n[robot]\nradius = 0.3\nmax_speed = 1.5\nmax_accel = 2.0\n[safety]\nd_safe = 0.1\n{robots}"
+        );
+        Scenario::parse_with(&text, "g.toml", &|p| Ok((p.to_string(), map.clone()))).unwrap().scenario
+    }
+
+    const TWO: &str = "[[robots]]\nid = \"A0\"\nstart = [0.5, 0.5]\ngoal = [3.5, 0.5]\n[[robots]]\nid = \"A1\"\nstart = [0.5, 2.5]\ngoal = [0.5, 1.5]\n";
+
+    #[test]
+    fn a_solver_plan_becomes_a_timed_plan_through_cell_centres_and_back() {
+        let sc = grid_scenario(TWO);
+        let lacam = "agents=2\nsolver=planner\nstarts=(0,0),(0,2),\ngoals=(3,0),(0,1),\nsolution=\n0:(0,0),(0,2),\n1:(1,0),(0,2),\n2:(2,0),(0,1),\n3:(3,0),(0,1),\n";
+        let solver = solvers::parse(lacam, "p.txt", SolverFormat::Lacam).unwrap();
+        let plan = from_solver(&sc, &solver, 2.0, "p.txt").unwrap();
+        plan.check(&sc, "p.txt").unwrap();
+        // A0 drives straight at one cell per solver step: one segment of 3 steps of 2.
+        assert_eq!(plan.robots[0].waypoints, vec![Vec2::new(0.5, 0.5), Vec2::new(3.5, 0.5)]);
+        assert_eq!(plan.robots[0].times, Some(vec![0.0, 6.0]));
+        // A1 waits one step, moves one, then holds its goal.
+        assert_eq!(
+            plan.robots[1].waypoints,
+            vec![Vec2::new(0.5, 2.5), Vec2::new(0.5, 2.5), Vec2::new(0.5, 1.5), Vec2::new(0.5, 1.5)]
+        );
+        assert_eq!(plan.robots[1].times, Some(vec![0.0, 2.0, 4.0, 6.0]));
+        assert_eq!((plan.planner.as_deref(), step_time_of(&plan)), (Some("planner"), 2.0));
+        assert_eq!(cell_paths(&sc, &plan), Some(solver.paths.clone()));
+    }
+
+    #[test]
+    fn a_plan_that_does_not_fit_the_scenario_names_the_agent_and_the_step() {
+        let sc = grid_scenario(TWO);
+        let eecbs = "Agent 0: (0,0)->(0,1)->(0,2)->\nAgent 1: (2,0)->(2,1)->\n";
+        let solver = solvers::parse(eecbs, "p.txt", SolverFormat::Eecbs).unwrap();
+        let e = from_solver(&sc, &solver, 1.0, "p.txt").unwrap_err().to_string();
+        assert!(e.contains("p.txt: agent 0 (A0): ends at (2, 0) at step 2, but robot A0's goal is (3, 0)"), "{e}");
+        assert!(e.contains("agent 1 (A1): ends at (1, 2) at step 1, but robot A1's goal is (0, 1)"), "{e}");
+        let three = "Agent 0: (0,0)->(0,1)->(0,2)->(0,3)->\nAgent 1: (2,0)->(1,0)->\nAgent 2: (2,2)->\n";
+        let solver = solvers::parse(three, "p.txt", SolverFormat::Eecbs).unwrap();
+        let e = from_solver(&sc, &solver, 1.0, "p.txt").unwrap_err().to_string();
+        assert!(e.contains("agents: has 3 agents but scenario \"g\" has 2 robots"), "{e}");
+    }
+}

@@ -1,0 +1,175 @@
+//! `coati import`: scenarios from other tools' files.
+
+use super::Outcome;
+use crate::cli::ImportMovingaiArgs;
+use crate::files;
+use anyhow::{Result, anyhow, bail};
+use coati_planner::mapf::{Cell, GridMap, check_agents, parse_scen};
+use coati_planner::{GridSource, RobotParams, Scenario};
+use std::path::{Path, PathBuf};
+
+/// `coati import movingai MAP SCEN`: a grid scenario of the map with the first N agents of
+/// the scenario file, written so that it reads back (it is read back before it is written).
+pub fn movingai(args: &ImportMovingaiArgs) -> Result<Outcome> {
+    let positive = |name: &str, v: f64| -> Result<()> {
+        if v.is_finite() && v > 0.0 { Ok(()) } else { bail!("--{name}: is {v}; give a number above 0") }
+    };
+    positive("cell", args.cell)?;
+    positive("radius", args.radius)?;
+    positive("max-speed", args.max_speed)?;
+    positive("max-accel", args.max_accel)?;
+    if !(args.d_safe.is_finite() && args.d_safe >= 0.0) {
+        bail!("--d-safe: is {}; give a clearance of 0 or more", args.d_safe);
+    }
+    if 2.0 * args.radius + args.d_safe > args.cell {
+        bail!(
+            "--radius {} with --d-safe {} needs {} map units between neighbouring robots, more than a cell ({}): \
+             robots on neighbouring cells would already break the margin; give a radius of at most {}",
+            args.radius,
+            args.d_safe,
+            2.0 * args.radius + args.d_safe,
+            args.cell,
+            (args.cell - args.d_safe) / 2.0
+        );
+    }
+    let map_text = files::read_text(&args.map)?;
+    let map = read_map(&args.map, &map_text)?;
+    let scen_source = args.scen.display().to_string();
+    let mut agents = parse_scen(&files::read_text(&args.scen)?, &scen_source).map_err(|e| anyhow!("{e}"))?;
+    let n = args.agents.unwrap_or(agents.len());
+    if n == 0 || n > agents.len() {
+        bail!(
+            "--agents: is {n}, but {scen_source} has {} agents; give a number from 1 to {}",
+            agents.len(),
+            agents.len()
+        );
+    }
+    agents.truncate(n);
+    check_agents(&agents, &map, &scen_source).map_err(|e| anyhow!("{e}"))?;
+
+    let n = agents.len();
+    let scen_name = args.scen.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let grid = GridOpts {
+        map: &args.map,
+        map_text: &map_text,
+        cell: args.cell,
+        params: RobotParams { radius: args.radius, max_speed: args.max_speed, max_accel: args.max_accel },
+        d_safe: args.d_safe,
+    };
+    let pairs: Vec<(Cell, Cell)> = agents.iter().map(|a| (a.start, a.goal)).collect();
+    let name = args.name.clone().unwrap_or_else(|| format!("{scen_name}-a{n}"));
+    let description = format!(
+        "The first {n} agents of {} on {}, imported by coati import movingai",
+        file_name(&args.scen),
+        file_name(&args.map)
+    );
+    write_grid_scenario(&grid, map, name, description, &pairs, args.output.as_deref())?;
+    Ok(Outcome::Clean)
+}
+
+/// The grid of a scenario being written: its map file and the robots' defaults.
+pub struct GridOpts<'a> {
+    pub map: &'a Path,
+    pub map_text: &'a str,
+    pub cell: f64,
+    pub params: RobotParams,
+    pub d_safe: f64,
+}
+
+impl GridOpts<'_> {
+    /// The defaults of `coati import movingai` and `coati gen --map`.
+    pub const CELL: f64 = 1.0;
+    pub const PARAMS: RobotParams = RobotParams { radius: 0.3, max_speed: 1.5, max_accel: 2.0 };
+    pub const D_SAFE: f64 = 0.1;
+}
+
+/// Writes the grid scenario of `map` with a robot per (start, goal) pair, `A0`, `A1`, … (to
+/// standard output when `output` is `None`), naming the map relative to the scenario's
+/// directory. The text is read back as any command would read it before it is written.
+pub fn write_grid_scenario(
+    g: &GridOpts<'_>,
+    map: GridMap,
+    name: String,
+    description: String,
+    pairs: &[(Cell, Cell)],
+    output: Option<&Path>,
+) -> Result<()> {
+    let out_dir = output.and_then(Path::parent).map(Path::to_path_buf).unwrap_or_default();
+    let map_path = relative_path(g.map, &out_dir)?;
+    let grid = GridSource { path: map_path, cell: g.cell, map, rects: 0 };
+    let scenario = Scenario::on_grid(name, description, grid, g.params, g.d_safe, pairs);
+    let text = scenario.to_toml();
+    let map_source = g.map.display().to_string();
+    let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), g.map_text.to_string())) };
+    let source = output.map_or("the scenario".to_string(), |p| p.display().to_string());
+    let back = Scenario::parse_with(&text, &source, &maps).map_err(|e| anyhow!("{e}"))?;
+    for w in &back.warnings {
+        eprintln!("warning: {w}");
+    }
+    match output {
+        Some(path) => {
+            files::write_atomic(path, text.as_bytes())?;
+            let grid = scenario.grid.as_ref().expect("a grid scenario");
+            eprintln!(
+                "scenario {} written to {} ({} robot{} on a {} x {} map, {} blocked cells as {} rectangles)",
+                scenario.name,
+                path.display(),
+                scenario.robots.len(),
+                if scenario.robots.len() == 1 { "" } else { "s" },
+                grid.map.width,
+                grid.map.height,
+                grid.map.blocked_count(),
+                grid.rects,
+            );
+        }
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+/// Reads a MovingAI map; its warnings go to standard error.
+pub fn read_map(path: &Path, text: &str) -> Result<GridMap> {
+    let parsed = GridMap::parse(text, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
+    for w in &parsed.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(parsed.map)
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
+}
+
+/// `target` as a path relative to the directory `base` (both may be relative to the current
+/// directory; `base` empty is the current directory), with `/` between components.
+pub fn relative_path(target: &Path, base: &Path) -> Result<String> {
+    let absolute = |p: &Path| -> Result<PathBuf> {
+        let p = if p.as_os_str().is_empty() { Path::new(".") } else { p };
+        std::fs::canonicalize(p).map_err(|e| anyhow!("{}: {e}", p.display()))
+    };
+    let target = absolute(target)?;
+    let base = absolute(base).map_err(|e| anyhow!("the output directory {e}; create it first"))?;
+    let (t, b): (Vec<_>, Vec<_>) = (target.components().collect(), base.components().collect());
+    let common = t.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); b.len() - common];
+    parts.extend(t[common..].iter().map(|c| c.as_os_str().to_string_lossy().into_owned()));
+    Ok(parts.join("/"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_path;
+
+    #[test]
+    fn a_map_is_named_relative_to_the_scenario_directory() {
+        let dir = std::env::temp_dir().join(format!("coati-rel-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("maps")).unwrap();
+        std::fs::create_dir_all(dir.join("out/deep")).unwrap();
+        std::fs::write(dir.join("maps/m.map"), "x").unwrap();
+        assert_eq!(relative_path(&dir.join("maps/m.map"), &dir.join("out/deep")).unwrap(), "../../maps/m.map");
+        assert_eq!(relative_path(&dir.join("maps/m.map"), &dir).unwrap(), "maps/m.map");
+        let missing = relative_path(&dir.join("maps/m.map"), &dir.join("nope")).unwrap_err().to_string();
+        assert!(missing.contains("create it first"), "{missing}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
