@@ -136,5 +136,34 @@ fn other_planners(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, evaluations, coa_runs, other_planners);
+/// Prioritized planning at scale: the bundled generated worlds of 50 and 200 robots, and 500
+/// robots on an 800 × 800 world generated here as `coati gen` makes it.
+fn prioritized_at_scale(c: &mut Criterion) {
+    let mut g = c.benchmark_group("prioritized_scale");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    let big = coati_planner::generate::generate(
+        &coati_planner::generate::GenOptions { robots: 500, statics: 100, dynamics: 30, world: 800.0, seed: 5 },
+        &Control::NONE,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    for (name, sc) in [("gen50", load("gen50")), ("gen200", load("gen200")), ("gen500", big)] {
+        let req = PlanRequest::new(PlannerKind::Prioritized, 1);
+        let expected =
+            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{name}: {e}")).to_json();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let p = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
+                assert_eq!(p.robots.len(), sc.robots.len());
+                p
+            })
+        });
+        assert_eq!(
+            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json(),
+            expected
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, evaluations, coa_runs, other_planners, prioritized_at_scale);
 criterion_main!(benches);
