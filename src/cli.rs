@@ -28,6 +28,8 @@ pub enum Command {
     Regress(RegressArgs),
     /// Combine the results of `regress --shard` runs into one results file and JUnit file.
     Merge(MergeArgs),
+    /// Draw each run's contacts and minimum clearances over the nights of a history file.
+    Trend(TrendArgs),
     /// Many runs of many planners on many scenarios, executed and summarised.
     Compare(CompareArgs),
     /// Write a random valid scenario.
@@ -158,6 +160,29 @@ pub struct RegressArgs {
     /// a changed digest is only reported).
     #[arg(long)]
     pub exact: bool,
+    /// Which runs get Rerun recordings in OUT: a regressed run gets OUT/<id>.rrd and, from
+    /// its baseline's plan, OUT/<id>.baseline.rrd (open both together); `all` also records
+    /// every other run (OUT/<id>.rrd).
+    #[arg(long, value_enum, default_value_t = RrdChoice::Regressed)]
+    pub rrd: RrdChoice,
+    /// Also write a Markdown summary here (counts, the regressed runs with their diffs and
+    /// recordings, how to reproduce each).
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
+    /// Run only the run with this id (repeat the option for several).
+    #[arg(long = "only", value_name = "RUN")]
+    pub only: Vec<String>,
+}
+
+/// Which runs of `coati regress` are recorded.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RrdChoice {
+    /// Every run (and a regressed one's baseline).
+    All,
+    /// Each regressed run and its baseline.
+    Regressed,
+    /// None.
+    None,
 }
 
 #[derive(Args, Debug)]
@@ -174,6 +199,31 @@ pub struct MergeArgs {
     /// Write zeros for the timings in the JUnit file.
     #[arg(long)]
     pub no_timings: bool,
+    /// Also write a Markdown summary of the whole suite here.
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
+    /// Append the night to this history file (coati-history/1, one line per run; created if
+    /// missing; a night already in it is replaced).
+    #[arg(long, value_name = "FILE", requires_all = ["date", "commit"])]
+    pub history: Option<PathBuf>,
+    /// The night's date, YYYY-MM-DD (with --history).
+    #[arg(long, requires = "history")]
+    pub date: Option<String>,
+    /// The commit the night ran (with --history).
+    #[arg(long, requires = "history")]
+    pub commit: Option<String>,
+    /// Draw each run's trend over the history's nights as SVG here (with --history).
+    #[arg(long, value_name = "DIR", requires = "history")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct TrendArgs {
+    /// The history file (coati-history/1), as `coati merge --history` writes it.
+    pub history: PathBuf,
+    /// Draw each run's contacts and minimum clearances over the nights as SVG here.
+    #[arg(long, value_name = "DIR")]
+    pub plot: PathBuf,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]

@@ -11,6 +11,7 @@ mod interrupt;
 mod plot;
 mod progress;
 mod table;
+mod trend_plot;
 
 use clap::Parser;
 use commands::Outcome;
@@ -28,6 +29,7 @@ fn main() -> ExitCode {
         cli::Command::Run(a) => commands::run::run(a),
         cli::Command::Regress(a) => commands::regress::run(a),
         cli::Command::Merge(a) => commands::regress::merge(a),
+        cli::Command::Trend(a) => commands::regress::trend(a),
         cli::Command::Compare(a) => commands::compare::run(a),
         cli::Command::Gen(a) => commands::generate::run(a),
     };

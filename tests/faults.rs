@@ -66,7 +66,20 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     let out = dir.path().join("out");
     let mut run = Running::start(
         dir.path(),
-        &["regress", "--suite", &s, "--baseline", base.to_str().unwrap(), "--out", out.to_str().unwrap(), "--bless"],
+        &[
+            "regress",
+            "--suite",
+            &s,
+            "--baseline",
+            base.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--bless",
+            "--rrd",
+            "all",
+            "--summary",
+            dir.path().join("summary.md").to_str().unwrap(),
+        ],
     );
     run.wait_for("regress: running 6 runs");
     run.signal("INT");
@@ -74,10 +87,11 @@ fn an_interrupt_during_regress_writes_no_results_and_no_baselines() {
     assert_eq!(code, 130, "{err}");
     assert!(
         err.contains("coati: interrupted by SIGINT after ")
-            && err.contains("of 6 runs; no results, JUnit file or baseline was written"),
+            && err.contains("of 6 runs; no results, JUnit file, summary or baseline was written"),
         "{err}"
     );
     assert_eq!(files(&base), Vec::<String>::new(), "the baselines are untouched");
-    assert!(!out.join("results.json").exists());
+    assert!(!out.join("results.json").exists() && !dir.path().join("summary.md").exists());
     assert!(files(&out).iter().all(|f| !f.starts_with('.')), "no temporary file is left: {:?}", files(&out));
+    assert!(files(&out).iter().all(|f| !f.ends_with(".rrd") || f.starts_with("slow")), "{:?}", files(&out));
 }

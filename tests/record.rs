@@ -72,48 +72,53 @@ const PLAN: &str = r#"{
 
 /// Everything a recording holds, by entity path: the recording store's chunks, and the
 /// blueprint store's.
-struct Recording {
-    chunks: BTreeMap<String, Vec<Chunk>>,
-    blueprint: BTreeMap<String, Vec<Chunk>>,
-    blueprints: usize,
-    activations: usize,
+pub(crate) struct Recording {
+    pub chunks: BTreeMap<String, Vec<Chunk>>,
+    pub blueprint: BTreeMap<String, Vec<Chunk>>,
+    pub blueprints: usize,
+    pub activations: usize,
+    /// The recording store's application id and recording id.
+    pub store: Option<(String, String)>,
 }
 
 impl Recording {
-    fn read(path: &Path) -> Recording {
+    pub(crate) fn read(path: &Path) -> Recording {
         let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let decoder = re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(file)).expect("an rrd stream");
         let (mut chunks, mut blueprint) =
             (BTreeMap::<String, Vec<Chunk>>::new(), BTreeMap::<String, Vec<Chunk>>::new());
-        let (mut blueprints, mut activations) = (0, 0);
+        let (mut blueprints, mut activations, mut store) = (0, 0, None);
         for msg in decoder {
             match msg.expect("every message decodes") {
                 LogMsg::SetStoreInfo(info) if info.info.store_id.kind() == StoreKind::Blueprint => blueprints += 1,
+                LogMsg::SetStoreInfo(info) => {
+                    let id = &info.info.store_id;
+                    store = Some((id.application_id().to_string(), id.recording_id().to_string()));
+                }
                 LogMsg::BlueprintActivationCommand(_) => activations += 1,
                 LogMsg::ArrowMsg(store, arrow) => {
                     let chunk = Chunk::from_arrow_msg(&arrow).expect("a chunk");
                     let into = if store.kind() == StoreKind::Recording { &mut chunks } else { &mut blueprint };
                     into.entry(chunk.entity_path().to_string()).or_default().push(chunk);
                 }
-                _ => {}
             }
         }
-        Recording { chunks, blueprint, blueprints, activations }
+        Recording { chunks, blueprint, blueprints, activations, store }
     }
 
     /// The recording's entity paths, the SDK's own `/__properties` left out.
-    fn entities(&self) -> Vec<&str> {
+    pub(crate) fn entities(&self) -> Vec<&str> {
         self.chunks.keys().map(String::as_str).filter(|p| !p.starts_with("/__")).collect()
     }
 
     /// Every row of a scalar entity: (step, one value per instance).
-    fn scalars(&self, path: &str) -> Vec<(i64, Vec<f64>)> {
+    pub(crate) fn scalars(&self, path: &str) -> Vec<(i64, Vec<f64>)> {
         let rows = self.temporal::<rerun::components::Scalar>(path, rerun::Scalars::descriptor_scalars().component);
         rows.into_iter().map(|(s, v)| (s, v.iter().map(|x| x.0.0).collect())).collect()
     }
 
     /// The names of a series entity's instances.
-    fn series_names(&self, path: &str) -> Vec<String> {
+    pub(crate) fn series_names(&self, path: &str) -> Vec<String> {
         let names: Vec<rerun::components::Name> = self.all(path, rerun::SeriesLines::descriptor_names().component);
         names.iter().map(|n| n.as_str().to_string()).collect()
     }
@@ -127,7 +132,11 @@ impl Recording {
     }
 
     /// Every (step, values) of one component of an entity's temporal chunks.
-    fn temporal<C: rerun::Component + Clone>(&self, path: &str, component: ComponentIdentifier) -> Vec<(i64, Vec<C>)> {
+    pub(crate) fn temporal<C: rerun::Component + Clone>(
+        &self,
+        path: &str,
+        component: ComponentIdentifier,
+    ) -> Vec<(i64, Vec<C>)> {
         let mut out = Vec::new();
         for chunk in self.chunks(path).iter().filter(|c| !c.is_static()) {
             let steps = chunk.iter_component_indices(TimelineName::from("step"), component).map(|(t, _)| t.as_i64());
@@ -138,7 +147,7 @@ impl Recording {
     }
 
     /// Every value of one component of an entity, static or temporal.
-    fn all<C: rerun::Component + Clone>(&self, path: &str, component: ComponentIdentifier) -> Vec<C> {
+    pub(crate) fn all<C: rerun::Component + Clone>(&self, path: &str, component: ComponentIdentifier) -> Vec<C> {
         self.chunks(path).iter().flat_map(|c| c.iter_component::<C>(component).flat_map(|v| v.to_vec())).collect()
     }
 

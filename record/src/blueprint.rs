@@ -1,11 +1,14 @@
-//! The layout a recording opens on: [`send_blueprint`] builds the viewer's blueprint (the
-//! map large on the left, showing the trails and contact markers up to the time cursor; the
-//! clearance plot, the event log, the report and the arrivals on the right) as chunks of a
-//! blueprint store of its own.
+//! The layouts a recording opens on, as chunks of a blueprint store of its own:
+//! [`send_blueprint`] for one run (the map large on the left, showing the trails and
+//! contact markers up to the time cursor; the clearance plot, the event log, the report and
+//! the arrivals on the right), [`send_comparison_blueprint`] for the two sides of a
+//! comparison pair (the two maps side by side, the two clearance plots under them, the
+//! smallest clearances of both runs in one plot, the comparison, events and reports in tabs).
 
 use crate::error::Fault;
 use crate::out::Out;
-use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, EVENTS, REPORT, TRAILS};
+use crate::pair::{COMPARISON, PAIR_APPLICATION_ID, Side};
+use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, D_SAFE, EVENTS, MIN_CLEARANCE, REPORT, TRAILS};
 use crate::{APPLICATION_ID, TIMELINE};
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
@@ -30,42 +33,63 @@ use rerun::{StoreKind, TimePoint, Timeline};
 /// blueprint store directly, rather than through a second stream, whose threads would
 /// outlive it.
 pub(crate) fn send_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
-    let mut b = Layout::new();
-    let map = b.view("2D", "map", "/", "world/**")?;
-    // Trails and contact markers are drawn over every step up to the cursor: each of their
-    // rows holds only what its step added.
-    let history = VisibleTimeRange(datatypes::VisibleTimeRange {
-        timeline: TIMELINE.into(),
-        range: TimeRange { start: TimeRangeBoundary::Infinite, end: TimeRangeBoundary::AT_CURSOR },
-    });
-    for path in [TRAILS, CONTACTS] {
-        b.log(
-            &format!("{map}/ViewContents/overrides/{path}/visualizers"),
-            &bpa::VisibleTimeRanges::new([history.clone()]),
-        )?;
-    }
-    let clearance = b.view("TimeSeries", "clearance (surface to surface)", CLEARANCE, "$origin/**")?;
-    let top = (4.0 * d_safe).max(d_safe + 2.0);
-    b.log(&format!("{clearance}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))?;
-    b.log(&format!("{clearance}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    let mut b = Layout::new(APPLICATION_ID);
+    let map = b.map("map", "")?;
+    let clearance = b.clearance("clearance (surface to surface)", CLEARANCE, d_safe)?;
     let events = b.view("TextLog", "events", EVENTS, "$origin/**")?;
     let report = b.view("TextDocument", "report", REPORT, "$origin/**")?;
     let arrived = b.view("TimeSeries", "arrived", ARRIVED, "$origin/**")?;
     let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
     let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
     let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;
-    b.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(&root))))?;
-    b.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    b.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
-    b.log(
-        "time_panel",
-        &bpa::TimePanelBlueprint::new()
-            .with_state(PanelState::Collapsed)
-            .with_timeline(TimelineName(TIMELINE.into()))
-            .with_play_state(PlayState::Following),
+    b.finish(out, &root)
+}
+
+/// The layout of a comparison pair, the same in both files (a viewer that opens both keeps
+/// one): on the left the baseline's map and this run's side by side on the one time bar,
+/// each side's clearance plot under its map on the same axis; on the right the smallest
+/// clearance of each kind of both runs in one plot (the baseline's lines faint), and tabs
+/// with the comparison, this run's and the baseline's events and reports.
+pub(crate) fn send_comparison_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
+    let (base, cur) = (Side::Baseline, Side::Current);
+    let mut b = Layout::new(PAIR_APPLICATION_ID);
+    let base_map = b.map(base.title(), base.root())?;
+    let cur_map = b.map(cur.title(), cur.root())?;
+    let clearance = |side: Side| format!("{}/{CLEARANCE}", side.root());
+    let base_plot = b.clearance(&format!("{}: clearance", base.title()), &clearance(base), d_safe)?;
+    let cur_plot = b.clearance(&format!("{}: clearance", cur.title()), &clearance(cur), d_safe)?;
+    let minima = b.view_of(
+        "TimeSeries",
+        "smallest clearance: to robots blue, static orange, dynamic green; baseline faint, this run bold",
+        "/",
+        &[
+            format!("+ {}/{MIN_CLEARANCE}", base.root()),
+            format!("+ {}/{MIN_CLEARANCE}", cur.root()),
+            format!("+ {}/{D_SAFE}", cur.root()),
+        ],
     )?;
-    let blueprint_id = b.store.clone();
-    out.send_blueprint(b.msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true })
+    b.axis(&minima, d_safe)?;
+    b.log(&format!("{minima}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    let comparison = b.view("TextDocument", "comparison", COMPARISON, "$origin")?;
+    let side_view = |b: &mut Layout, class: &str, what: &str, side: Side, path: &str| {
+        b.view(class, &format!("{what}: {}", side.title()), &format!("{}/{path}", side.root()), "$origin/**")
+    };
+    let cur_events = side_view(&mut b, "TextLog", "events", cur, EVENTS)?;
+    let base_events = side_view(&mut b, "TextLog", "events", base, EVENTS)?;
+    let cur_report = side_view(&mut b, "TextDocument", "report", cur, REPORT)?;
+    let base_report = side_view(&mut b, "TextDocument", "report", base, REPORT)?;
+    let tabs = b.container(
+        ContainerKind::Tabs,
+        &[&comparison, &cur_events, &base_events, &cur_report, &base_report],
+        None,
+        None,
+    )?;
+    let maps = b.container(ContainerKind::Horizontal, &[&base_map, &cur_map], None, None)?;
+    let plots = b.container(ContainerKind::Horizontal, &[&base_plot, &cur_plot], None, None)?;
+    let left = b.container(ContainerKind::Vertical, &[&maps, &plots], None, Some(&[3.0, 2.0]))?;
+    let right = b.container(ContainerKind::Vertical, &[&minima, &tabs], None, Some(&[2.0, 3.0]))?;
+    let root = b.container(ContainerKind::Horizontal, &[&left, &right], Some(&[3.0, 1.4]), None)?;
+    b.finish(out, &root)
 }
 
 /// The messages of a blueprint store: views and containers return their blueprint paths.
@@ -75,8 +99,8 @@ struct Layout {
 }
 
 impl Layout {
-    fn new() -> Layout {
-        let store = StoreId::new(StoreKind::Blueprint, APPLICATION_ID, RecordingId::random());
+    fn new(application_id: &'static str) -> Layout {
+        let store = StoreId::new(StoreKind::Blueprint, application_id, RecordingId::random());
         let info = StoreInfo::new(store.clone(), StoreSource::Other("coati".into()));
         let msgs = vec![LogMsg::SetStoreInfo(SetStoreInfo { row_id: Tuid::new(), info })];
         Layout { store, msgs }
@@ -90,8 +114,14 @@ impl Layout {
     }
 
     fn view(&mut self, class: &str, name: &str, origin: &str, contents: &str) -> Result<String, Fault> {
+        self.view_of(class, name, origin, &[contents.to_string()])
+    }
+
+    /// A view whose contents are several query expressions (`+ path`, `path/**`).
+    fn view_of(&mut self, class: &str, name: &str, origin: &str, contents: &[String]) -> Result<String, Fault> {
         let path = format!("view/{}", new_uuid());
-        self.log(&format!("{path}/ViewContents"), &bpa::ViewContents::new([QueryExpression(contents.into())]))?;
+        let queries = contents.iter().map(|c| QueryExpression(c.as_str().into()));
+        self.log(&format!("{path}/ViewContents"), &bpa::ViewContents::new(queries))?;
         self.log(
             &path,
             &bpa::ViewBlueprint::new(ViewClass(class.into()))
@@ -99,6 +129,61 @@ impl Layout {
                 .with_space_origin(origin),
         )?;
         Ok(path)
+    }
+
+    /// A map of the world under `root` (empty: the recording's own `world`): trails and
+    /// contact markers drawn over every step up to the cursor, since each of their rows holds
+    /// only what its step added.
+    fn map(&mut self, name: &str, root: &str) -> Result<String, Fault> {
+        let under = |path: &str| if root.is_empty() { path.to_string() } else { format!("{root}/{path}") };
+        let origin = if root.is_empty() { "/".to_string() } else { root.to_string() };
+        let map = self.view("2D", name, &origin, &format!("{}/**", under("world")))?;
+        let history = VisibleTimeRange(datatypes::VisibleTimeRange {
+            timeline: TIMELINE.into(),
+            range: TimeRange { start: TimeRangeBoundary::Infinite, end: TimeRangeBoundary::AT_CURSOR },
+        });
+        for path in [TRAILS, CONTACTS] {
+            self.log(
+                &format!("{map}/ViewContents/overrides/{}/visualizers", under(path)),
+                &bpa::VisibleTimeRanges::new([history.clone()]),
+            )?;
+        }
+        Ok(map)
+    }
+
+    /// A clearance plot of everything under `origin`, zoomed on the band around `d_safe`,
+    /// its legend hidden (a line per robot and kind: names show on hover).
+    fn clearance(&mut self, name: &str, origin: &str, d_safe: f64) -> Result<String, Fault> {
+        let view = self.view("TimeSeries", name, origin, "$origin/**")?;
+        self.axis(&view, d_safe)?;
+        self.log(&format!("{view}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+        Ok(view)
+    }
+
+    /// A plot's value axis: the band around `d_safe` (double-click shows everything).
+    fn axis(&mut self, view: &str, d_safe: f64) -> Result<(), Fault> {
+        let top = (4.0 * d_safe).max(d_safe + 2.0);
+        self.log(&format!("{view}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([-0.25 * top, top]))
+    }
+
+    /// The viewport on `root`, the side panels collapsed, the time bar following the run;
+    /// then the command that makes this blueprint the layout.
+    fn finish(mut self, out: &Out, root: &str) -> Result<(), Fault> {
+        self.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(RootContainer(uuid_of(root))))?;
+        self.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+        self.log("selection_panel", &bpa::PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+        self.log(
+            "time_panel",
+            &bpa::TimePanelBlueprint::new()
+                .with_state(PanelState::Collapsed)
+                .with_timeline(TimelineName(TIMELINE.into()))
+                .with_play_state(PlayState::Following),
+        )?;
+        let blueprint_id = self.store.clone();
+        out.send_blueprint(
+            self.msgs,
+            BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true },
+        )
     }
 
     fn container(

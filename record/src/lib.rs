@@ -63,6 +63,7 @@ mod error;
 mod events;
 mod map;
 mod out;
+mod pair;
 mod paths;
 mod recorder;
 mod report;
@@ -73,8 +74,9 @@ mod trails;
 
 pub use destination::{DEFAULT_VIEWER, Destination, recording_name, viewer_url};
 pub use error::Error;
+pub use pair::{PAIR_APPLICATION_ID, Pair, Side};
 pub use recorder::Recorder;
-pub use report::report_markdown;
+pub use report::{comparison_markdown, report_markdown};
 pub use sink::temp_path;
 pub use style::{PALETTE, robot_color};
 

@@ -2,22 +2,41 @@
 //! static obstacles with their exact geometry and ids, starts, goals, planned paths) and
 //! the looks of everything the run will move or plot, all static.
 
-use crate::blueprint::send_blueprint;
+use crate::blueprint::{send_blueprint, send_comparison_blueprint};
 use crate::error::Fault;
 use crate::out::Out;
+use crate::pair::Side;
 use crate::paths::{
-    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, PLANS, RECTS, ROBOTS, STARTS, STATIC_LABELS,
-    TRAILS, WORLD,
+    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, MIN_CLEARANCE, PLANS, RECTS, ROBOTS, STARTS,
+    STATIC_LABELS, TRAILS, WORLD,
 };
-use crate::style::{BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, rgb, robot_color, robot_color_alpha, xy};
+use crate::style::{
+    BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, kind_color, rgb, robot_color, robot_color_alpha, xy,
+};
 use coati_planner::{Plan, Scenario, Shape};
 use coati_sim::Kind;
 use rerun::components::InterpolationMode;
 use rerun::{Boxes2D, Color, Ellipses2D, LineStrips2D, Points2D, Radius, SeriesLines, Transform3D};
 
-/// Logs everything known before the run: the blueprint, the map and the planned paths.
-pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Result<(), Fault> {
-    send_blueprint(out, scenario.d_safe)?;
+/// Logs everything known before the run: the blueprint, the map and the planned paths;
+/// for a side of a comparison pair, the comparison layout and the looks of its smallest
+/// clearances.
+pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan, side: Option<Side>) -> Result<(), Fault> {
+    match side {
+        None => send_blueprint(out, scenario.d_safe)?,
+        Some(side) => {
+            send_comparison_blueprint(out, scenario.d_safe)?;
+            // One instance per kind; the baseline's lines faint and thin, this run's full.
+            let kinds = paths::clearance_kinds(scenario);
+            let (alpha, width) = if side == Side::Baseline { (100, 1.5) } else { (255, 3.0) };
+            let names = kinds.iter().map(|&k| format!("{}: smallest to {}", side.root(), series_text(k)));
+            let style = SeriesLines::new()
+                .with_names(names)
+                .with_colors(kinds.iter().map(|&k| kind_color(k, alpha)))
+                .with_widths([width]);
+            out.log_static(MIN_CLEARANCE, &style)?;
+        }
+    }
     // Image convention has y down: flip it, so the map reads as drawn.
     out.log_static(WORLD, &Transform3D::from_scale([1.0, -1.0, 1.0]))?;
     let w = scenario.world;
@@ -103,7 +122,7 @@ pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan) -> Res
     for kind in paths::clearance_kinds(scenario) {
         let names = ids.iter().map(|id| format!("{id} to {}", series_text(kind)));
         let style = SeriesLines::new().with_names(names).with_colors(colors.iter().copied()).with_widths([1.5]);
-        out.log_static(paths::clearance(kind), &style)?;
+        out.log_static(&paths::clearance(kind), &style)?;
     }
     out.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
     out.log_static(

@@ -20,6 +20,9 @@ pub(crate) const EVENTS: &str = "events";
 pub(crate) const CLEARANCE: &str = "metrics/clearance";
 pub(crate) const D_SAFE: &str = "metrics/clearance/d_safe";
 pub(crate) const ARRIVED: &str = "metrics/arrived";
+/// A comparison pair's side only: the smallest clearance of each kind over the robots, one
+/// instance per kind the scenario has.
+pub(crate) const MIN_CLEARANCE: &str = "metrics/min_clearance";
 pub(crate) const REPORT: &str = "report";
 
 /// `metrics/clearance/robot|static|dynamic`: every robot's clearance to the nearest thing

@@ -1,12 +1,14 @@
 //! [`Recorder`]: one recording of one executed plan, from the moment the destination is
 //! opened to the moment the file has its final name (or the viewer has the whole stream).
 //! It is an [`Observer`] of the simulator; what it takes from each step is buffered by
-//! [`Steps`] and sent as columns through [`Out`].
+//! [`Steps`] and sent as columns through [`Out`]. A recorder records one run on its own, or
+//! one side of a comparison [`Pair`].
 
 use crate::destination::{Destination, reachable, recording_name, viewer_url};
 use crate::error::{Error, Fault};
 use crate::map::log_before_run;
-use crate::out::Out;
+use crate::out::{Out, To};
+use crate::pair::{COMPARISON, PAIR_APPLICATION_ID, Pair, Side};
 use crate::paths::REPORT;
 use crate::report::report_markdown;
 use crate::sink::RrdFile;
@@ -21,6 +23,25 @@ use std::time::{Duration, Instant};
 
 /// How long closing waits for a viewer to take the rest of a live stream.
 const VIEWER_FLUSH: Duration = Duration::from_secs(10);
+
+/// What a recording is.
+#[derive(Clone, Debug)]
+pub(crate) enum Role {
+    /// One run, with the layout of one run.
+    Single,
+    /// One side of a comparison pair: entities under the side's root, the pair's ids, the
+    /// comparison layout, and the smallest clearance of each kind.
+    Side(Pair, Side),
+}
+
+impl Role {
+    pub(crate) fn side(&self) -> Option<Side> {
+        match self {
+            Role::Single => None,
+            Role::Side(_, side) => Some(*side),
+        }
+    }
+}
 
 /// Records one executed plan. Create it before the run, pass it to the simulator as an
 /// observer, then [`close`](Recorder::close) it with the report. What is known before the
@@ -41,15 +62,35 @@ impl Recorder {
     /// blueprint, the map and the planned paths) on a thread of its own. A file is created
     /// under its temporary name; a viewer must be listening already.
     pub fn new(destination: Destination, scenario: &Scenario, plan: &Plan) -> Result<Recorder, Error> {
+        Recorder::open(destination, scenario, plan, Role::Single)
+    }
+
+    pub(crate) fn open(
+        destination: Destination,
+        scenario: &Scenario,
+        plan: &Plan,
+        role: Role,
+    ) -> Result<Recorder, Error> {
         let what = destination.describe();
         let failed = |e: &dyn std::fmt::Display| Error::Log { what: what.clone(), reason: e.to_string() };
-        let builder = RecordingStreamBuilder::new(APPLICATION_ID).recording_name(recording_name(scenario, plan));
+        let builder = match &role {
+            Role::Single => RecordingStreamBuilder::new(APPLICATION_ID).recording_name(recording_name(scenario, plan)),
+            // Both sides name the recording alike, so whichever comes last says the same.
+            Role::Side(pair, _) => RecordingStreamBuilder::new(PAIR_APPLICATION_ID)
+                .recording_id(pair.recording_id())
+                .send_properties(true)
+                .recording_name(pair.name()),
+        };
         let (out, file) = match &destination {
             Destination::File(path) => {
                 let file = RrdFile::create(path)?;
                 let (_, store_info, properties, ..) = builder.into_args();
-                let out = Out::file(file.writer(), store_info, properties.as_ref()).map_err(|e| failed(&e))?;
+                let root = role.side().map(Side::root);
+                let out = Out::file(file.writer(), store_info, properties.as_ref(), root).map_err(|e| failed(&e))?;
                 (out, Some(file))
+            }
+            Destination::Viewer(_) if role.side().is_some() => {
+                return Err(Error::Log { what, reason: "a comparison pair is written to files only".into() });
             }
             Destination::Viewer(addr) => {
                 let url = viewer_url(addr);
@@ -61,21 +102,22 @@ impl Recorder {
                     .connect_grpc_opts(url.clone())
                     .map_err(|e| Error::Stream { url, reason: e.to_string() })?;
                 rec.set_log_time_enabled(false);
-                (Out::Viewer(rec), None)
+                (Out::viewer(rec), None)
             }
         };
         // The map, the plans and the blueprint are logged and encoded on a thread of their
         // own while the run goes on.
+        let side = role.side();
         let (map_out, scenario_copy, plan) = (out.clone(), scenario.clone(), plan.clone());
         let thread = std::thread::Builder::new()
             .name("coati-recorder".into())
-            .spawn(move || log_before_run(&map_out, &scenario_copy, &plan));
+            .spawn(move || log_before_run(&map_out, &scenario_copy, &plan, side));
         let thread = thread.map_err(|e| failed(&e))?;
         Ok(Recorder {
             out: Some(out),
             file,
             destination,
-            steps: Steps::new(scenario),
+            steps: Steps::new(scenario, side.is_some()),
             last_flush: Instant::now(),
             before_run: Some(thread),
         })
@@ -111,16 +153,32 @@ impl Recorder {
 
     /// Logs the report, then finishes the recording: a file gets its footer, is synced and
     /// renamed to its final name; a live stream is flushed to the viewer.
-    pub fn close(mut self, report: &Report) -> Result<(), Error> {
+    pub fn close(self, report: &Report) -> Result<(), Error> {
+        self.close_with(report, None)
+    }
+
+    /// [`close`](Recorder::close) for the current side of a pair, which also holds the
+    /// comparison (`comparison`, markdown, shown in the pair's layout): what changed from
+    /// the baseline, and whether the baseline's run was reproduced.
+    pub fn close_compared(self, report: &Report, comparison: &str) -> Result<(), Error> {
+        self.close_with(report, Some(comparison))
+    }
+
+    fn close_with(mut self, report: &Report, comparison: Option<&str>) -> Result<(), Error> {
         let what = self.destination.describe();
-        let logged = self
-            .join_before_run()
-            .and_then(|()| self.out().log_static(REPORT, &TextDocument::from_markdown(report_markdown(report))));
+        let logged = self.join_before_run().and_then(|()| {
+            let out = self.out();
+            out.log_static(REPORT, &TextDocument::from_markdown(report_markdown(report)))?;
+            match comparison {
+                Some(text) => out.log_shared(COMPARISON, &TextDocument::from_markdown(text)),
+                None => Ok(()),
+            }
+        });
         logged.map_err(|e| Error::Log { what: what.clone(), reason: e.to_string() })?;
         let out = self.out.take().expect("the destination lives until close");
-        match (out, self.file.take()) {
-            (Out::File { .. }, Some(file)) => file.finish(),
-            (Out::Viewer(rec), _) => match rec.flush_with_timeout(VIEWER_FLUSH) {
+        match (out.to, self.file.take()) {
+            (To::File { .. }, Some(file)) => file.finish(),
+            (To::Viewer(rec), _) => match rec.flush_with_timeout(VIEWER_FLUSH) {
                 Ok(()) => Ok(()),
                 Err(e) => {
                     // Dropping would wait for the lost viewer; the process is about to end.
@@ -128,7 +186,7 @@ impl Recorder {
                     Err(Error::Undelivered { what, reason: e.to_string() })
                 }
             },
-            (Out::File { .. }, None) => unreachable!("a file destination has its file"),
+            (To::File { .. }, None) => unreachable!("a file destination has its file"),
         }
     }
 }

@@ -6,7 +6,7 @@ use crate::TIMELINE;
 use crate::error::Fault;
 use crate::events::EventLog;
 use crate::out::Out;
-use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, ROBOTS, TRAILS};
+use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, MIN_CLEARANCE, ROBOTS, TRAILS};
 use crate::style::xy;
 use crate::trails::{Markers, Strip, Trails};
 use coati_planner::Scenario;
@@ -20,6 +20,9 @@ pub(crate) struct Steps {
     /// The kinds whose clearances are recorded, each with its values: a row of one value
     /// per robot for every step.
     clearances: Vec<(Kind, Vec<f64>)>,
+    /// For a side of a comparison pair: every step's smallest clearance of each recorded
+    /// kind over the robots, a row of one value per kind.
+    minima: Option<Vec<f64>>,
     steps: Vec<i64>,
     robot_positions: Vec<[f32; 2]>,
     dynamic_positions: Vec<[f32; 2]>,
@@ -30,12 +33,15 @@ pub(crate) struct Steps {
 }
 
 impl Steps {
-    pub(crate) fn new(scenario: &Scenario) -> Steps {
+    /// The steps of a run of `scenario`; `minima` also keeps each step's smallest
+    /// clearance of each kind.
+    pub(crate) fn new(scenario: &Scenario, minima: bool) -> Steps {
         let robots = scenario.robots.len();
         Steps {
             robots,
             d_safe: scenario.d_safe,
             clearances: paths::clearance_kinds(scenario).into_iter().map(|k| (k, Vec::new())).collect(),
+            minima: minima.then(Vec::new),
             steps: Vec::new(),
             robot_positions: Vec::new(),
             dynamic_positions: Vec::new(),
@@ -62,6 +68,11 @@ impl Steps {
             values.extend(
                 r.robots.iter().map(|s| Some(s.clearance[*kind]).filter(|v| v.is_finite()).unwrap_or(f64::NAN)),
             );
+            if let Some(minima) = &mut self.minima {
+                let min =
+                    r.robots.iter().map(|s| s.clearance[*kind]).filter(|v| v.is_finite()).fold(f64::NAN, f64::min);
+                minima.push(min);
+            }
         }
         self.trails.visit(step, r.robots.iter().map(|s| s.position));
         self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
@@ -97,7 +108,12 @@ impl Steps {
         }
         for (kind, values) in &mut self.clearances {
             let values = std::mem::take(values);
-            out.send_columns(paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
+            out.send_columns(&paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
+        }
+        if let Some(minima) = &mut self.minima {
+            let values = std::mem::take(minima);
+            let kinds = self.clearances.len();
+            out.send_columns(MIN_CLEARANCE, index(), Scalars::new(values).columns(per_row(kinds))?)?;
         }
         // A constant needs only the ends of the block for its line.
         let ends: &[i64] = if first == last { &[first] } else { &[first, last] };

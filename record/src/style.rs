@@ -26,6 +26,19 @@ pub(crate) const STATIC_GREY: [u8; 3] = [175, 175, 175];
 pub(crate) const BOUNDS_GREY: [u8; 3] = [110, 110, 110];
 pub(crate) const DYNAMIC_GREY: [u8; 4] = [220, 220, 235, 120];
 
+/// The lines of a comparison's smallest clearances, by kind (robots, static, dynamic).
+const KIND_COLORS: [[u8; 3]; 3] = [[100, 160, 255], [255, 150, 40], [120, 210, 90]];
+
+/// The colour of the smallest clearance to things of `kind`, with opacity `alpha`.
+pub(crate) fn kind_color(kind: coati_sim::Kind, alpha: u8) -> Color {
+    let [r, g, b] = match kind {
+        coati_sim::Kind::Robot => KIND_COLORS[0],
+        coati_sim::Kind::Static => KIND_COLORS[1],
+        _ => KIND_COLORS[2],
+    };
+    Color::from_unmultiplied_rgba(r, g, b, alpha)
+}
+
 /// The colour of the robot at index `i` in the scenario.
 pub fn robot_color(i: usize) -> Color {
     robot_color_alpha(i, 255)

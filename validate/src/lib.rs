@@ -5,14 +5,18 @@
 //!   simulator's [`coati_sim::Summary`].
 //! - [`suite`] reads the suite file and shards it; [`regress`] compares reports with
 //!   baselines, merges shard results and writes JUnit XML.
+//! - [`summary`] writes a run's Markdown summary; [`history`] keeps the nightly trend
+//!   (`coati-history/1`): one line per night and run, read back as each run's series.
 //! - [`stats`] summarises many runs of one planner (`coati compare`).
 //!
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
-//! rapier: it reads what the simulator produced. It knows nothing of files on disk.
+//! rapier: it reads what the simulator produced. It knows nothing of files on disk, and never reads a clock.
 
+pub mod history;
 pub mod regress;
 pub mod report;
 pub mod stats;
 pub mod suite;
+pub mod summary;
 
 pub use report::{Report, Verdict};

@@ -145,8 +145,31 @@ pub fn compare(baseline: &Report, current: &Report, strictness: Strictness) -> V
     found
 }
 
+/// What executing a baseline's committed plan again (`rerun`) says about the baseline:
+/// nothing when it gives the baseline's plan and trace digests (execution is
+/// deterministic, so it is the baseline's run), else why its recording is not quite the run
+/// the baseline was blessed from.
+pub fn rerun_notes(baseline: &Report, rerun: &Report) -> Vec<String> {
+    let mut notes = Vec::new();
+    if rerun.plan_digest != baseline.plan_digest {
+        notes.push(format!(
+            "the plan beside the baseline is not the one its report was made from (plan digest {} against the report's {}); bless again to keep the two together",
+            short(&rerun.plan_digest),
+            short(&baseline.plan_digest)
+        ));
+    }
+    if rerun.trace_digest != baseline.trace_digest {
+        notes.push(format!(
+            "the baseline's plan, executed now, gives trace digest {}, not the baseline's {}: the simulator changed since the baseline was blessed, so its recording shows the baseline's plan in today's physics",
+            short(&rerun.trace_digest),
+            short(&baseline.trace_digest)
+        ));
+    }
+    notes
+}
+
 /// The first twelve hex digits of a digest: enough to tell two apart in a summary.
-fn short(digest: &str) -> &str {
+pub fn short(digest: &str) -> &str {
     digest.get(..12).unwrap_or(digest)
 }
 
@@ -374,6 +397,23 @@ mod tests {
         assert_eq!(f[0].message, "contacts robot_robot: 1 -> 0");
         assert_eq!(status(&f), Status::Improved);
         assert_eq!(status(&compare(&base, &base, Strictness::default())), Status::Pass);
+    }
+
+    #[test]
+    fn a_baseline_run_again_is_its_run_unless_a_digest_differs() {
+        let base = report(Contacts::default(), 1.5, true);
+        assert!(rerun_notes(&base, &base).is_empty());
+        let mut again = base.clone();
+        again.trace_digest = "0123456789abcdef".into();
+        assert_eq!(
+            rerun_notes(&base, &again),
+            [
+                "the baseline's plan, executed now, gives trace digest 0123456789ab, not the baseline's t: the simulator changed since the baseline was blessed, so its recording shows the baseline's plan in today's physics"
+            ]
+        );
+        again.plan_digest = "feedfeedfeedfeed".into();
+        let notes = rerun_notes(&base, &again);
+        assert!(notes[0].starts_with("the plan beside the baseline is not the one its report was made from (plan digest feedfeedfeed against the report's p)"), "{notes:?}");
     }
 
     #[test]

@@ -92,6 +92,30 @@ impl RunOptions {
     }
 }
 
+impl RunOptions {
+    /// The options that differ from their defaults, as `(key, value)` in key order, the
+    /// planners' and the simulator's apart, values as the command line takes them (`5`,
+    /// `0.5`, `paper`, `per-coati`): what commands that repeat the run must give.
+    pub fn changed(&self) -> (Vec<(String, String)>, Vec<(String, String)>) {
+        (changed_keys(&self.plan, &PlanOptions::default()), changed_keys(&self.sim, &SimOptions::default()))
+    }
+}
+
+fn changed_keys<T: serde::Serialize>(value: &T, default: &T) -> Vec<(String, String)> {
+    let (Ok(serde_json::Value::Object(v)), Ok(serde_json::Value::Object(d))) =
+        (serde_json::to_value(value), serde_json::to_value(default))
+    else {
+        return Vec::new();
+    };
+    let mut out: Vec<(String, String)> = v
+        .into_iter()
+        .filter(|(k, x)| !x.is_null() && d.get(k) != Some(x))
+        .map(|(k, x)| (k, x.as_str().map(String::from).unwrap_or_else(|| x.to_string())))
+        .collect();
+    out.sort();
+    out
+}
+
 /// An options struct from the keys that belong to it; a value of the wrong type is an
 /// error naming its key.
 fn read_options<T: DeserializeOwned>(table: toml::Table) -> Result<T, OptionError> {
@@ -261,6 +285,22 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn changed_options_are_those_off_their_default_as_the_command_line_spells_them() {
+        let pairs = |p: &[(&str, &str)]| {
+            RunOptions::from_pairs(&p.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect::<Vec<_>>())
+                .unwrap()
+                .changed()
+        };
+        let owned = |p: &[(&str, &str)]| p.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect::<Vec<_>>();
+        assert_eq!(pairs(&[]), (vec![], vec![]));
+        let got = pairs(&[("warm_start", "5"), ("randomness", "per-coati"), ("substeps", "20"), ("waypoints", "10")]);
+        let want = (owned(&[("randomness", "per-coati"), ("warm_start", "5")]), owned(&[("substeps", "20")]));
+        assert_eq!(got, want, "a default value is left out");
+        let got = pairs(&[("objective", "paper"), ("line_noise", "0.1"), ("max_steps", "90")]);
+        assert_eq!(got, (owned(&[("line_noise", "0.1"), ("objective", "paper")]), owned(&[("max_steps", "90")])));
     }
 
     #[test]

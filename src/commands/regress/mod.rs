@@ -1,24 +1,32 @@
-//! `coati regress` and `coati merge`: the nightly comparison of a suite of runs with the
-//! committed baselines, sharded over machines if wanted.
+//! `coati regress`, `coati merge` and `coati trend`: the nightly comparison of a suite of
+//! runs with the committed baselines, sharded over machines if wanted; the recordings of
+//! what regressed; the Markdown summary; the history of the nights.
 //!
-//! Everything that can be wrong with the inputs (suite, scenarios, options, baselines) is
-//! checked before the first run, so a bad suite fails in a second with exit 2. Baselines
-//! are only ever written by `--bless`, each atomically.
+//! Everything that can be wrong with the inputs (suite, scenarios, options, baselines and
+//! their plans) is checked before the first run, so a bad suite fails in a second with exit
+//! 2. Baselines (reports and plans) are only ever written by `--bless`, all or none.
+
+mod merge;
+mod record;
+mod text;
+
+pub use merge::{merge, trend};
 
 use super::sim::execute;
 use super::{Interrupted, Outcome};
-use crate::cli::{MergeArgs, RegressArgs};
+use crate::cli::RegressArgs;
 use crate::files;
 use crate::interrupt;
 use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow, bail};
-use coati_planner::{PlanRequest, Scenario};
-use coati_sim::{Kind, SimOptions};
+use coati_planner::{Plan, PlanRequest, Scenario};
+use coati_sim::SimOptions;
 use coati_validate::Report;
-use coati_validate::regress::{self, Results, RunResult, Status, Strictness};
+use coati_validate::regress::{self, Results, RunResult};
 use coati_validate::report::digest;
 use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
+use record::Recordings;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -31,6 +39,17 @@ struct Prepared {
     sim: SimOptions,
     baseline: Option<Report>,
     baseline_path: PathBuf,
+    /// `<baseline dir>/<id>.plan.json`: where the baseline's plan is (or is written).
+    plan_path: PathBuf,
+    /// The baseline's plan and its bytes, when one is beside the baseline.
+    baseline_plan: Option<(Plan, Vec<u8>)>,
+}
+
+/// One finished run: its result, its plan as written, its recordings.
+struct Done {
+    result: RunResult,
+    plan_json: String,
+    recordings: Recordings,
 }
 
 pub fn run(args: &RegressArgs) -> Result<Outcome> {
@@ -39,13 +58,19 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     let runs = suite::parse(&suite_text, &source).map_err(|e| anyhow!("{e}"))?;
     let total = runs.len();
     let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(|e| anyhow!(e))?;
+    if let Some(unknown) = args.only.iter().find(|id| !runs.iter().any(|r| &r.id == *id)) {
+        let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+        bail!("--only {unknown}: {source} has no run of this id; its runs are {}", ids.join(", "));
+    }
     let suite_dir = args.suite.parent().unwrap_or(Path::new(".")).to_path_buf();
 
     // Every input first.
     let mut scenarios: Vec<Scenario> = Vec::new();
     let mut scenario_index: BTreeMap<String, usize> = BTreeMap::new();
     let mut prepared = Vec::new();
-    for run in runs.into_iter().filter(|r| shard.is_none_or(|s| s.contains(r.index))) {
+    let chosen =
+        |r: &SuiteRun| shard.is_none_or(|s| s.contains(r.index)) && (args.only.is_empty() || args.only.contains(&r.id));
+    for run in runs.into_iter().filter(chosen) {
         let context = || format!("{source}: run {} ({})", run.index, run.id);
         let idx = match scenario_index.get(&run.scenario) {
             Some(&i) => i,
@@ -59,6 +84,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         let request = PlanRequest { planner: run.planner, seed: run.seed, options: run.options.plan.clone() };
         let sim = run.options.sim;
         let baseline_path = args.baseline.join(format!("{}.report.json", run.id));
+        let plan_path = args.baseline.join(format!("{}.plan.json", run.id));
         let baseline = if baseline_path.exists() {
             let text = files::read_text(&baseline_path)?;
             Some(Report::parse(&text, &baseline_path.display().to_string()).map_err(|e| anyhow!("{e}"))?)
@@ -72,15 +98,28 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
                 run.id
             );
         };
-        prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path });
+        // A baseline made before baselines kept their plans still compares; only its
+        // recording needs a new bless. A bless replaces the plan, so a broken one does not
+        // stop it (its pair is then not recorded).
+        let load = || -> Result<(Plan, Vec<u8>)> {
+            let text = files::read_text(&plan_path)?;
+            Ok((files::load_plan(&plan_path, &scenarios[idx])?, text.into_bytes()))
+        };
+        let baseline_plan = match (plan_path.exists(), args.bless) {
+            (false, _) => None,
+            (true, false) => Some(load()?),
+            (true, true) => load().ok(),
+        };
+        prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path, plan_path, baseline_plan });
     }
     files::ensure_dir(&args.out)?;
 
     // The runs, in parallel; results keep suite order. A signal stops the runs under way
-    // at their next check, starts no other, and writes no results, JUnit file or baseline.
+    // at their next check (a recording being written is removed), starts no other, and
+    // writes no results, JUnit file, summary or baseline.
     eprintln!("regress: running {} runs on {} threads", prepared.len(), rayon::current_num_threads());
     let progress = Progress::new(prepared.len());
-    let outcomes: Vec<Option<Result<RunResult>>> = prepared
+    let outcomes: Vec<Option<Result<Done>>> = prepared
         .par_iter()
         .map(|p| {
             if interrupt::requested() {
@@ -90,7 +129,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
             if interrupt::requested() {
                 return None;
             }
-            progress.done(&p.run.id, r.as_ref().map(|x| status_name(x.status)).unwrap_or("error"));
+            progress.done(&p.run.id, r.as_ref().map(|x| text::status_name(x.result.status)).unwrap_or("error"));
             Some(r)
         })
         .collect();
@@ -98,15 +137,21 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     if interrupt::requested() {
         let done = outcomes.iter().filter(|o| o.is_some()).count();
         return Err(anyhow::Error::new(Interrupted(format!(
-            "interrupted by {} after {done} of {} runs; no results, JUnit file or baseline was written (the plans of finished runs stay in {})",
+            "interrupted by {} after {done} of {} runs; no results, JUnit file, summary or baseline was written (the plans and recordings of finished runs stay in {})",
             interrupt::name(),
             prepared.len(),
             args.out.display()
         ))));
     }
-    let mut results = Vec::with_capacity(outcomes.len());
+    let mut done = Vec::with_capacity(outcomes.len());
     for o in outcomes.into_iter().flatten() {
-        results.push(o?);
+        done.push(o?);
+    }
+    let (mut results, mut plans, mut recordings) = (Vec::new(), Vec::new(), BTreeMap::new());
+    for d in done {
+        plans.push(d.plan_json);
+        recordings.insert(d.result.id.clone(), d.recordings);
+        results.push(d.result);
     }
     let results = Results {
         format: regress::RESULTS_FORMAT.into(),
@@ -116,27 +161,36 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         suite_runs: total,
         runs: if args.no_timings { results.into_iter().map(zero_timing).collect() } else { results },
     };
-    for p in &prepared {
-        let r = results.runs.iter().find(|r| r.index == p.run.index);
-        if let Some(r) = r {
-            files::write_atomic(&args.out.join(format!("{}.report.json", r.id)), r.report.to_json().as_bytes())?;
-        }
+    for r in &results.runs {
+        files::write_atomic(&args.out.join(format!("{}.report.json", r.id)), r.report.to_json().as_bytes())?;
     }
     let results_path = args.results.clone().unwrap_or_else(|| args.out.join("results.json"));
     files::write_atomic(&results_path, results.to_json().as_bytes())?;
     if let Some(j) = &args.junit {
         files::write_atomic(j, regress::junit(&results, !args.no_timings).as_bytes())?;
     }
-    print!("{}", summary_text(&results));
+    let runs: BTreeMap<String, &SuiteRun> = prepared.iter().map(|p| (p.run.id.clone(), &p.run)).collect();
+    let commands = text::Commands::new(&args.suite, &args.baseline, args.tolerance, args.exact);
+    let extras = text::extras(&results, &recordings, &runs, &commands);
+    if let Some(path) = &args.summary {
+        let md = coati_validate::summary::markdown("coati regress", &results, &extras);
+        files::write_atomic(path, md.as_bytes())?;
+    }
+    print!("{}", text::summary_text(&results, &recordings));
     println!("results written to {}", results_path.display());
+    if let Some(path) = &args.summary {
+        println!("summary written to {}", path.display());
+    }
 
     if args.bless {
-        // Every baseline is written under its temporary name first and renamed only when
-        // all are written, so a failure or an interrupt leaves the old set whole.
+        // Every baseline and its plan is written under its temporary name first and
+        // renamed only when all are written, so a failure or an interrupt leaves the old set
+        // whole.
         files::ensure_dir(&args.baseline)?;
-        let mut staged = Vec::with_capacity(prepared.len());
-        for (p, r) in prepared.iter().zip(&results.runs) {
+        let mut staged = Vec::with_capacity(2 * prepared.len());
+        for ((p, r), plan) in prepared.iter().zip(&results.runs).zip(&plans) {
             staged.push(files::stage(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?);
+            staged.push(files::stage(&p.plan_path, plan.as_bytes())?);
         }
         if interrupt::requested() {
             return Err(anyhow::Error::new(Interrupted(format!(
@@ -147,7 +201,7 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         for s in staged {
             s.commit()?;
         }
-        println!("blessed {} baselines in {}", prepared.len(), args.baseline.display());
+        println!("blessed {} baselines and their plans in {}", prepared.len(), args.baseline.display());
         return Ok(Outcome::Clean);
     }
     Ok(if results.failed() { Outcome::Violation } else { Outcome::Clean })
@@ -158,7 +212,7 @@ fn zero_timing(mut r: RunResult) -> RunResult {
     r
 }
 
-fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<RunResult> {
+fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<Done> {
     let started = Instant::now();
     let control = interrupt::control().with_deadline(Some(p.request.options.deadline()));
     let plan = coati_planner::plan(scenario, &p.request, &control).map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
@@ -168,64 +222,11 @@ fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<
     let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms, &interrupt::control())
         .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
     let findings = match &p.baseline {
-        Some(b) => regress::compare(b, &report, Strictness { tolerance: args.tolerance, exact: args.exact }),
+        Some(b) => regress::compare(b, &report, regress::Strictness { tolerance: args.tolerance, exact: args.exact }),
         None => Vec::new(),
     };
-    Ok(RunResult { index: p.run.index, id: p.run.id.clone(), status: regress::status(&findings), findings, report })
-}
-
-/// One line per run, then the findings of every run that has any.
-fn summary_text(results: &Results) -> String {
-    let mut out = String::new();
-    let count = |s: Status| results.runs.iter().filter(|r| r.status == s).count();
-    for r in &results.runs {
-        let c = r.report.contacts;
-        out.push_str(&format!(
-            "{:<10} {:<36} contacts {}/{}/{}/{}  {}\n",
-            status_name(r.status),
-            r.id,
-            c[Kind::Robot],
-            c[Kind::Static],
-            c[Kind::Dynamic],
-            c[Kind::Wall],
-            if r.report.verdict.clean() { "clean" } else { "violation" }
-        ));
-        for f in &r.findings {
-            out.push_str(&format!("    {} {}\n", f.kind.label(), f.message));
-        }
-    }
-    out.push_str(&format!(
-        "{} runs: {} pass, {} improved, {} regressed (contacts are robot-robot/static/dynamic/wall)\n",
-        results.runs.len(),
-        count(Status::Pass),
-        count(Status::Improved),
-        count(Status::Regressed)
-    ));
-    out
-}
-
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Pass => "pass",
-        Status::Improved => "improved",
-        Status::Regressed => "REGRESSED",
-    }
-}
-
-/// `coati merge`: shard results into one results file and one JUnit file.
-pub fn merge(args: &MergeArgs) -> Result<Outcome> {
-    let mut parts = Vec::new();
-    for path in &args.inputs {
-        let source = path.display().to_string();
-        let r = Results::parse(&files::read_text(path)?, &source).map_err(|e| anyhow!("{e}"))?;
-        parts.push((source, r));
-    }
-    let merged = regress::merge(&parts).map_err(|e| anyhow!(e))?;
-    files::write_atomic(&args.results, merged.to_json().as_bytes())?;
-    if let Some(j) = &args.junit {
-        files::write_atomic(j, regress::junit(&merged, !args.no_timings).as_bytes())?;
-    }
-    print!("{}", summary_text(&merged));
-    println!("merged {} runs into {}", merged.runs.len(), args.results.display());
-    Ok(if merged.failed() { Outcome::Violation } else { Outcome::Clean })
+    let status = regress::status(&findings);
+    let recordings = record::record(p, scenario, &plan, json.as_bytes(), &report, &findings, args)?;
+    let result = RunResult { index: p.run.index, id: p.run.id.clone(), status, findings, report };
+    Ok(Done { result, plan_json: json, recordings })
 }

@@ -1,0 +1,159 @@
+//! SVG figures of `coati trend` and `coati merge --plot`: per run, its contact episodes of
+//! each kind and its minimum clearance of each kind over the nights of a history, so that a
+//! slow drift shows before the gate fails. Drawn with `plotters`' SVG backend, like
+//! `compare --plot`.
+
+use anyhow::{Result, anyhow};
+use coati_sim::Kind;
+use coati_validate::history::{History, Series};
+use coati_validate::regress::Status;
+use plotters::prelude::*;
+
+/// One colour per kind: robots, static, dynamic, walls.
+const KIND_COLORS: [RGBColor; 4] =
+    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+const REGRESSED: RGBColor = RGBColor(214, 39, 40);
+
+fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing a trend: {e:?}")
+}
+
+/// The figures of every run, as (file name, SVG text): `<run>.svg`.
+pub fn figures(history: &History) -> Result<Vec<(String, String)>> {
+    let nights = history.nights();
+    history.series().iter().map(|s| Ok((format!("{}.svg", file_stem(s.run)), figure(s, &nights)?))).collect()
+}
+
+/// A run id as a file name: anything but letters, digits, `.`, `-` and `_` becomes `_`.
+fn file_stem(run: &str) -> String {
+    run.chars().map(|c| if c.is_ascii_alphanumeric() || ".-_".contains(c) { c } else { '_' }).collect()
+}
+
+fn figure(series: &Series, nights: &[&str]) -> Result<String> {
+    let x_of = |date: &str| nights.iter().position(|d| *d == date).unwrap_or(0) as f64;
+    let n = nights.len().max(1) as f64;
+    let x_range = -0.5..(n - 0.5).max(0.5);
+    let label = |x: &f64| {
+        let i = x.round();
+        if (x - i).abs() < 1e-6 && i >= 0.0 {
+            nights.get(i as usize).map(|d| d.to_string()).unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let regressed: Vec<f64> =
+        series.entries.iter().filter(|e| e.status == Status::Regressed).map(|e| x_of(&e.date)).collect();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (title, body) = root.split_vertically(36);
+        let last = series.entries.last().map(|e| format!(", last {} ({})", e.date, e.commit)).unwrap_or_default();
+        title
+            .titled(
+                &format!("{}: {} nights{last}; red: a night that regressed", series.run, series.entries.len()),
+                ("sans-serif", 17),
+            )
+            .map_err(err)?;
+        let (top, bottom) = body.split_vertically(300);
+
+        // Contact episodes per kind.
+        let max = series.entries.iter().map(|e| Kind::ALL.iter().map(|&k| e.contacts[k]).max().unwrap_or(0)).max();
+        let y_top = (max.unwrap_or(0) as f64 + 1.0).max(2.0);
+        let mut chart = ChartBuilder::on(&top)
+            .caption("contact episodes per kind", ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(x_range.clone(), -0.2..y_top)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_labels(nights.len().clamp(2, 12))
+            .x_label_formatter(&label)
+            .y_desc("episodes")
+            .draw()
+            .map_err(err)?;
+        for &x in &regressed {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.3, -0.2), (x + 0.3, y_top)],
+                    REGRESSED.mix(0.15).filled(),
+                )))
+                .map_err(err)?;
+        }
+        for (i, &kind) in Kind::ALL.iter().enumerate() {
+            let points: Vec<(f64, f64)> =
+                series.entries.iter().map(|e| (x_of(&e.date), e.contacts[kind] as f64)).collect();
+            line(&mut chart, points, KIND_COLORS[i], kind.label())?;
+        }
+        legend(&mut chart)?;
+
+        // Minimum clearance per kind.
+        let values: Vec<f64> =
+            series.entries.iter().flat_map(|e| Kind::MARGIN.iter().filter_map(|&k| e.min_clearance[k])).collect();
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = ((hi - lo) * 0.15).max(0.05);
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption("minimum clearance per kind (surface to surface)", ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(x_range, (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_labels(nights.len().clamp(2, 12))
+            .x_label_formatter(&label)
+            .y_desc("map units")
+            .draw()
+            .map_err(err)?;
+        for &x in &regressed {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.3, lo - pad), (x + 0.3, hi + pad)],
+                    REGRESSED.mix(0.15).filled(),
+                )))
+                .map_err(err)?;
+        }
+        for (i, &kind) in Kind::MARGIN.iter().enumerate() {
+            let points: Vec<(f64, f64)> =
+                series.entries.iter().filter_map(|e| e.min_clearance[kind].map(|v| (x_of(&e.date), v))).collect();
+            if !points.is_empty() {
+                line(&mut chart, points, KIND_COLORS[i], &format!("to {}", kind.other()))?;
+            }
+        }
+        legend(&mut chart)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A series as a line with a dot at every night.
+fn line(chart: &mut Chart, points: Vec<(f64, f64)>, color: RGBColor, name: &str) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+        .map_err(err)?
+        .label(name.to_string())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, color.filled()))).map_err(err)?;
+    Ok(())
+}
+
+fn legend<'b>(chart: &mut Chart<'b, 'b>) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
+}
