@@ -417,6 +417,30 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
         md.contains("`circle8-astar-s1.rrd` (this run) and `circle8-astar-s1.baseline.rrd` (the baseline's) in the output of shard 1/2"),
         "{md}"
     );
+    // Where the baselines are here to tell (merge runs from the repository's root), one
+    // without its plan gets the note, and only this run's recording is named.
+    std::fs::create_dir_all(dir.path().join("scenarios/baselines")).unwrap();
+    let o = coati_in(
+        dir.path(),
+        &[
+            "merge",
+            &parts[0],
+            &parts[1],
+            "--results",
+            dir.path().join("m3.json").to_str().unwrap(),
+            "--summary",
+            dir.path().join("s3.md").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.path().join("s3.md")).unwrap();
+    assert!(md.contains("| `circle8-astar-s1.rrd` (this run) in the output of shard 1/2 |\n"), "{md}");
+    assert!(
+        md.contains("- scenarios/baselines/circle8-astar-s1.plan.json: the baseline has no plan beside it"),
+        "{md}"
+    );
+    assert!(!md.contains("circle8-astar-s1.baseline.rrd"), "{md}");
+    std::fs::remove_dir_all(dir.path().join("scenarios")).unwrap();
     let o = merge("2026-12-17", "bbb222", &["--plot", plots.to_str().unwrap()]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     let text = std::fs::read_to_string(&history).unwrap();
@@ -449,6 +473,38 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
         coati_in(dir.path(), &["trend", history.to_str().unwrap(), "--plot", dir.path().join("t2").to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(stdout(&o).contains("trend: 5 runs over 2 nights drawn in"), "{}", stdout(&o));
+
+    // The same inputs give the same bytes: the summary, the history (the last night merged
+    // again with its commit), the figures.
+    let md_before = std::fs::read(&summary).unwrap();
+    let history_before = std::fs::read(&history).unwrap();
+    let o = merge("2026-12-17", "ccc333", &[]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    assert_eq!(std::fs::read(&history).unwrap(), history_before);
+    let again = coati_in(
+        dir.path(),
+        &[
+            "merge",
+            &parts[0],
+            &parts[1],
+            "--results",
+            dir.path().join("m2.json").to_str().unwrap(),
+            "--summary",
+            dir.path().join("s2.md").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code(&again), 1);
+    assert_eq!(std::fs::read(dir.path().join("s2.md")).unwrap(), md_before, "the summary");
+    let t3 = dir.path().join("t3");
+    let o = coati_in(dir.path(), &["trend", history.to_str().unwrap(), "--plot", t3.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for svg in names(&t3) {
+        assert_eq!(
+            std::fs::read(t3.join(&svg)).unwrap(),
+            std::fs::read(dir.path().join("t2").join(&svg)).unwrap(),
+            "{svg}"
+        );
+    }
 
     // A foreign or broken history is bad input, with its line and column, and is left as it is.
     let results = dir.path().join("merged.json");

@@ -50,13 +50,9 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome> {
             .collect();
         let suite_runs = suite_runs(&merged);
         let runs: BTreeMap<String, &SuiteRun> = suite_runs.iter().map(|r| (r.id.clone(), r)).collect();
-        let commands = Commands::new(
-            Path::new(&merged.suite),
-            Path::new("scenarios/baselines"),
-            regress::DEFAULT_CLEARANCE_TOLERANCE,
-            false,
-        );
-        let extras = text::merged_extras(&merged, &shards, &runs, &commands);
+        let baselines = Path::new("scenarios/baselines");
+        let commands = Commands::new(Path::new(&merged.suite), baselines, regress::DEFAULT_CLEARANCE_TOLERANCE, false);
+        let extras = text::merged_extras(&merged, &shards, &runs, &commands, baselines);
         let md = coati_validate::summary::markdown("coati merge", &merged, &extras);
         files::write_atomic(path, md.as_bytes())?;
         written.add(path);

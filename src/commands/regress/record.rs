@@ -59,10 +59,7 @@ pub(super) fn record(
         (Some(baseline), Some(bplan)) if wanted && regressed => Some((baseline, bplan)),
         // Under --bless the plan is about to be written: nothing to say.
         (Some(_), None) if wanted && regressed && !args.bless => {
-            out.notes.push(format!(
-                "{}: the baseline has no plan beside it (it was blessed before baselines kept their plans), so the recording of the baseline's run cannot be made until it is blessed again (coati regress --bless)",
-                p.plan_path.display()
-            ));
+            out.notes.push(no_plan_note(&p.plan_path));
             None
         }
         _ => None,
@@ -105,6 +102,14 @@ pub(super) fn record(
         None => {}
     }
     Ok(out)
+}
+
+/// What is said of a regressed run whose baseline has no plan at `plan_path`.
+pub(super) fn no_plan_note(plan_path: &Path) -> String {
+    format!(
+        "{}: the baseline has no plan beside it (it was blessed before baselines kept their plans), so the recording of the baseline's run cannot be made until it is blessed again (coati regress --bless)",
+        plan_path.display()
+    )
 }
 
 /// Executes `plan` with `recorder` as its one observer: the report of the run recorded.

@@ -153,21 +153,31 @@ pub(super) fn extras(
 }
 
 /// What `coati merge` knows of a shard's recordings: their names, by the shard that ran it.
+/// A regressed run has the pair unless its baseline in `baselines` has no plan (when that
+/// directory is here to tell), then its own recording and the note that says why.
 pub(super) fn merged_extras(
     results: &Results,
     shards: &BTreeMap<usize, String>,
     runs: &BTreeMap<String, &SuiteRun>,
     commands: &Commands,
+    baselines: &Path,
 ) -> BTreeMap<String, RunExtras> {
     let mut out = BTreeMap::new();
     for r in results.runs.iter().filter(|r: &&RunResult| r.status == Status::Regressed) {
         let from = shards.get(&r.index).map(|s| format!(" in the output of {s}")).unwrap_or_default();
+        let plan = baselines.join(format!("{}.plan.json", r.id));
+        let pair = !baselines.is_dir() || plan.exists();
+        let (recordings, notes) = if pair {
+            (format!("`{0}.rrd` (this run) and `{0}.baseline.rrd` (the baseline's){from}", r.id), Vec::new())
+        } else {
+            (format!("`{}.rrd` (this run){from}", r.id), vec![super::record::no_plan_note(&plan)])
+        };
         out.insert(
             r.id.clone(),
             RunExtras {
-                recordings: vec![format!("`{0}.rrd` (this run) and `{0}.baseline.rrd` (the baseline's){from}", r.id)],
-                notes: Vec::new(),
-                reproduce: commands.reproduce(&r.id, runs.get(&r.id).copied(), true),
+                recordings: vec![recordings],
+                notes,
+                reproduce: commands.reproduce(&r.id, runs.get(&r.id).copied(), pair),
             },
         );
     }
