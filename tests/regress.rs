@@ -219,6 +219,17 @@ fn bless_keeps_each_baselines_plan_beside_its_report() {
     }
     assert!(recordings_in(&dir.path().join("out")).is_empty(), "nothing regressed, nothing recorded");
 
+    // An output whose directory is missing fails before the first run.
+    let missing = dir.path().join("nowhere/summary.md");
+    let o = regress(dir.path(), &s, &["--summary", missing.to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "{}", stdout(&o));
+    let want = format!(
+        "--summary {}: the directory {} does not exist",
+        missing.display(),
+        missing.parent().unwrap().display()
+    );
+    assert!(stderr(&o).contains(&want) && !stderr(&o).contains("regress: running"), "{}", stderr(&o));
+
     // A baseline's plan that is not a plan is bad input, named.
     let bad = base.join("akay2023-s1-thetastar-s1.plan.json");
     std::fs::write(&bad, "{\"format\": \"coati-plan/1\", \"scenario\": \"akay2023-s1\", \"robots\": []}").unwrap();
@@ -505,6 +516,19 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
             "{svg}"
         );
     }
+
+    // An empty history has nothing to draw: an error, no figure.
+    let empty = dir.path().join("empty.jsonl");
+    std::fs::write(&empty, "").unwrap();
+    let o =
+        coati_in(dir.path(), &["trend", empty.to_str().unwrap(), "--plot", dir.path().join("t4").to_str().unwrap()]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("empty.jsonl: the history has no night to draw; append nights with coati merge --history"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("t4").exists());
 
     // A foreign or broken history is bad input, with its line and column, and is left as it is.
     let results = dir.path().join("merged.json");

@@ -82,6 +82,12 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome> {
 /// `coati trend`: a history's runs drawn over its nights.
 pub fn trend(args: &TrendArgs) -> Result<Outcome> {
     let history = read_history(&args.history, false)?;
+    if history.entries.is_empty() {
+        anyhow::bail!(
+            "{}: the history has no night to draw; append nights with coati merge --history",
+            args.history.display()
+        );
+    }
     let mut written = Written::default();
     plot(&history, &args.plot, &mut written)?;
     Ok(Outcome::Clean)

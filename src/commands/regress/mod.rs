@@ -113,6 +113,19 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path, plan_path, baseline_plan });
     }
     files::ensure_dir(&args.out)?;
+    // Outputs written after the runs are checked before them: a directory that is not
+    // there fails now, not after the suite has run.
+    for (option, path) in [("--summary", &args.summary), ("--junit", &args.junit), ("--results", &args.results)] {
+        if let Some(dir) = path.as_deref().and_then(Path::parent).filter(|d| !d.as_os_str().is_empty())
+            && !dir.is_dir()
+        {
+            bail!(
+                "{option} {}: the directory {} does not exist; create it or write elsewhere",
+                path.as_deref().unwrap_or(dir).display(),
+                dir.display()
+            );
+        }
+    }
 
     // The runs, in parallel; results keep suite order. A signal stops the runs under way
     // at their next check (a recording being written is removed), starts no other, and
