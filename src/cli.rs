@@ -215,6 +215,10 @@ pub struct MergeArgs {
     /// Draw each run's trend over the history's nights as SVG here (with --history).
     #[arg(long, value_name = "DIR", requires = "history")]
     pub plot: Option<PathBuf>,
+    /// The baselines the shards compared with, when here: which regressed runs have their
+    /// baseline's plan (for the summary), and each run's gate (for the trend).
+    #[arg(long, default_value = "scenarios/baselines")]
+    pub baseline: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -224,6 +228,10 @@ pub struct TrendArgs {
     /// Draw each run's contacts and minimum clearances over the nights as SVG here.
     #[arg(long, value_name = "DIR")]
     pub plot: PathBuf,
+    /// The committed baselines, when here: each figure draws its run's gate (the baseline's
+    /// contacts, its clearances less the tolerance) as dashed lines.
+    #[arg(long, default_value = "scenarios/baselines")]
+    pub baseline: PathBuf,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]

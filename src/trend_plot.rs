@@ -5,9 +5,12 @@
 
 use anyhow::{Result, anyhow};
 use coati_sim::Kind;
+use coati_validate::Report;
 use coati_validate::history::{History, Series};
 use coati_validate::regress::Status;
+use coati_validate::report::{Contacts, MinClearance};
 use plotters::prelude::*;
+use std::collections::BTreeMap;
 
 /// One colour per kind: robots, static, dynamic, walls.
 const KIND_COLORS: [RGBColor; 4] =
@@ -18,10 +21,30 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing a trend: {e:?}")
 }
 
-/// The figures of every run, as (file name, SVG text): `<run>.svg`.
-pub fn figures(history: &History) -> Result<Vec<(String, String)>> {
+/// What fails a run, from its committed baseline: more contact episodes of a kind than
+/// the baseline's, or a minimum clearance below the baseline's by more than the tolerance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gate {
+    pub contacts: Contacts,
+    pub min_clearance: MinClearance,
+    pub tolerance: f64,
+}
+
+impl Gate {
+    pub fn of(baseline: &Report, tolerance: f64) -> Gate {
+        Gate { contacts: baseline.contacts, min_clearance: baseline.min_clearance, tolerance }
+    }
+}
+
+/// The figures of every run, as (file name, SVG text): `<run>.svg`; a run in `gates` gets
+/// its gate drawn.
+pub fn figures(history: &History, gates: &BTreeMap<String, Gate>) -> Result<Vec<(String, String)>> {
     let nights = history.nights();
-    history.series().iter().map(|s| Ok((format!("{}.svg", file_stem(s.run)), figure(s, &nights)?))).collect()
+    history
+        .series()
+        .iter()
+        .map(|s| Ok((format!("{}.svg", file_stem(s.run)), figure(s, &nights, gates.get(s.run))?)))
+        .collect()
 }
 
 /// A run id as a file name: anything but letters, digits, `.`, `-` and `_` becomes `_`.
@@ -29,7 +52,7 @@ fn file_stem(run: &str) -> String {
     run.chars().map(|c| if c.is_ascii_alphanumeric() || ".-_".contains(c) { c } else { '_' }).collect()
 }
 
-fn figure(series: &Series, nights: &[&str]) -> Result<String> {
+fn figure(series: &Series, nights: &[&str], gate: Option<&Gate>) -> Result<String> {
     let x_of = |date: &str| nights.iter().position(|d| *d == date).unwrap_or(0) as f64;
     let n = nights.len().max(1) as f64;
     let x_range = -0.5..(n - 0.5).max(0.5);
@@ -47,19 +70,28 @@ fn figure(series: &Series, nights: &[&str]) -> Result<String> {
     {
         let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let (title, body) = root.split_vertically(36);
-        let last = series.entries.last().map(|e| format!(", last {} ({})", e.date, e.commit)).unwrap_or_default();
-        title
-            .titled(
-                &format!("{}: {} nights{last}; red: a night that regressed", series.run, series.entries.len()),
-                ("sans-serif", 17),
-            )
+        let (title, body) = root.split_vertically(52);
+        let (line1, line2) = title.split_vertically(28);
+        let last = series
+            .entries
+            .last()
+            .map(|e| format!(", last {} ({})", e.date, e.commit.get(..12).unwrap_or(&e.commit)))
+            .unwrap_or_default();
+        line1
+            .titled(&format!("{}: {} nights{last}", series.run, series.entries.len()), ("sans-serif", 17))
             .map_err(err)?;
-        let (top, bottom) = body.split_vertically(300);
+        let key = if gate.is_some() {
+            "shaded red: a night that regressed; dashed: the gate of the committed baseline (beyond it the run fails)"
+        } else {
+            "shaded red: a night that regressed"
+        };
+        line2.titled(key, ("sans-serif", 13)).map_err(err)?;
+        let (top, bottom) = body.split_vertically(292);
 
         // Contact episodes per kind.
         let max = series.entries.iter().map(|e| Kind::ALL.iter().map(|&k| e.contacts[k]).max().unwrap_or(0)).max();
-        let y_top = (max.unwrap_or(0) as f64 + 1.0).max(2.0);
+        let gate_max = gate.map_or(0, |g| Kind::ALL.iter().map(|&k| g.contacts[k]).max().unwrap_or(0));
+        let y_top = (max.unwrap_or(0).max(gate_max) as f64 + 1.0).max(2.0);
         let mut chart = ChartBuilder::on(&top)
             .caption("contact episodes per kind", ("sans-serif", 15))
             .margin(10)
@@ -87,11 +119,23 @@ fn figure(series: &Series, nights: &[&str]) -> Result<String> {
                 series.entries.iter().map(|e| (x_of(&e.date), e.contacts[kind] as f64)).collect();
             line(&mut chart, points, KIND_COLORS[i], kind.label())?;
         }
+        if let Some(g) = gate {
+            // More episodes than the baseline's fail: the line is the most that passes.
+            for (i, &kind) in Kind::ALL.iter().enumerate() {
+                dashed(&mut chart, g.contacts[kind] as f64, &x_range, KIND_COLORS[i])?;
+            }
+        }
         legend(&mut chart)?;
 
         // Minimum clearance per kind.
-        let values: Vec<f64> =
-            series.entries.iter().flat_map(|e| Kind::MARGIN.iter().filter_map(|&k| e.min_clearance[k])).collect();
+        let floor = |g: &Gate, k: Kind| g.min_clearance[k].map(|v| v - g.tolerance);
+        let gates = gate.map(|g| Kind::MARGIN.iter().filter_map(|&k| floor(g, k)).collect::<Vec<f64>>());
+        let values: Vec<f64> = series
+            .entries
+            .iter()
+            .flat_map(|e| Kind::MARGIN.iter().filter_map(|&k| e.min_clearance[k]))
+            .chain(gates.into_iter().flatten())
+            .collect();
         let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
@@ -101,7 +145,7 @@ fn figure(series: &Series, nights: &[&str]) -> Result<String> {
             .margin(10)
             .x_label_area_size(30)
             .y_label_area_size(45)
-            .build_cartesian_2d(x_range, (lo - pad)..(hi + pad))
+            .build_cartesian_2d(x_range.clone(), (lo - pad)..(hi + pad))
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -125,6 +169,14 @@ fn figure(series: &Series, nights: &[&str]) -> Result<String> {
                 line(&mut chart, points, KIND_COLORS[i], &format!("to {}", kind.other()))?;
             }
         }
+        if let Some(g) = gate {
+            // A clearance below the baseline's by more than the tolerance fails.
+            for (i, &kind) in Kind::MARGIN.iter().enumerate() {
+                if let Some(v) = floor(g, kind) {
+                    dashed(&mut chart, v, &x_range, KIND_COLORS[i])?;
+                }
+            }
+        }
         legend(&mut chart)?;
         root.present().map_err(err)?;
     }
@@ -145,6 +197,13 @@ fn line(chart: &mut Chart, points: Vec<(f64, f64)>, color: RGBColor, name: &str)
         .label(name.to_string())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, color.filled()))).map_err(err)?;
+    Ok(())
+}
+
+/// A gate: a dashed horizontal line at `y` across the nights.
+fn dashed(chart: &mut Chart, y: f64, x: &std::ops::Range<f64>, color: RGBColor) -> Result<()> {
+    let points = vec![(x.start, y), (x.end, y)];
+    chart.draw_series(DashedLineSeries::new(points, 6, 4, color.mix(0.8).stroke_width(1))).map_err(err)?;
     Ok(())
 }
 

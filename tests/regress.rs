@@ -430,7 +430,8 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
     );
     // Where the baselines are here to tell (merge runs from the repository's root), one
     // without its plan gets the note, and only this run's recording is named.
-    std::fs::create_dir_all(dir.path().join("scenarios/baselines")).unwrap();
+    let empty_baselines = dir.path().join("empty-baselines");
+    std::fs::create_dir_all(&empty_baselines).unwrap();
     let o = coati_in(
         dir.path(),
         &[
@@ -439,6 +440,8 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
             &parts[1],
             "--results",
             dir.path().join("m3.json").to_str().unwrap(),
+            "--baseline",
+            empty_baselines.to_str().unwrap(),
             "--summary",
             dir.path().join("s3.md").to_str().unwrap(),
         ],
@@ -447,11 +450,13 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
     let md = std::fs::read_to_string(dir.path().join("s3.md")).unwrap();
     assert!(md.contains("| `circle8-astar-s1.rrd` (this run) in the output of shard 1/2 |\n"), "{md}");
     assert!(
-        md.contains("- scenarios/baselines/circle8-astar-s1.plan.json: the baseline has no plan beside it"),
+        md.contains(&format!(
+            "- {}: the baseline has no plan beside it",
+            empty_baselines.join("circle8-astar-s1.plan.json").display()
+        )),
         "{md}"
     );
     assert!(!md.contains("circle8-astar-s1.baseline.rrd"), "{md}");
-    std::fs::remove_dir_all(dir.path().join("scenarios")).unwrap();
     let o = merge("2026-12-17", "bbb222", &["--plot", plots.to_str().unwrap()]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     let text = std::fs::read_to_string(&history).unwrap();
@@ -480,10 +485,33 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
     let svg = std::fs::read_to_string(plots.join("circle8-astar-s1.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("2026-12-16") && svg.contains("2026-12-17"), "dated nights");
     assert!(svg.contains("contact episodes per kind") && svg.contains("minimum clearance per kind"), "both panels");
-    let o =
-        coati_in(dir.path(), &["trend", history.to_str().unwrap(), "--plot", dir.path().join("t2").to_str().unwrap()]);
+    let (t2, baselines) = (dir.path().join("t2"), dir.path().join("baselines"));
+    let o = coati_in(
+        dir.path(),
+        &[
+            "trend",
+            history.to_str().unwrap(),
+            "--plot",
+            t2.to_str().unwrap(),
+            "--baseline",
+            baselines.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    assert!(stdout(&o).contains("trend: 5 runs over 2 nights drawn in"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains(&format!(
+            "trend: 5 runs over 2 nights drawn in {}, 5 with the gate of their baseline in {}",
+            t2.display(),
+            baselines.display()
+        )),
+        "{}",
+        stdout(&o)
+    );
+    // With its baseline, a figure draws the gate: dashes, and the title says so.
+    let gated = std::fs::read_to_string(t2.join("circle8-astar-s1.svg")).unwrap();
+    assert!(gated.contains("dashed: the gate of the committed baseline") && !svg.contains("dashed"), "{gated}");
+    let paths = |s: &str| s.matches("<polyline").count();
+    assert!(paths(&gated) > paths(&svg) + 10, "{} dashes and lines, {} without the gate", paths(&gated), paths(&svg));
 
     // The same inputs give the same bytes: the summary, the history (the last night merged
     // again with its commit), the figures.
@@ -507,14 +535,20 @@ fn merge_appends_the_night_to_the_history_and_draws_each_run() {
     assert_eq!(code(&again), 1);
     assert_eq!(std::fs::read(dir.path().join("s2.md")).unwrap(), md_before, "the summary");
     let t3 = dir.path().join("t3");
-    let o = coati_in(dir.path(), &["trend", history.to_str().unwrap(), "--plot", t3.to_str().unwrap()]);
+    let o = coati_in(
+        dir.path(),
+        &[
+            "trend",
+            history.to_str().unwrap(),
+            "--plot",
+            t3.to_str().unwrap(),
+            "--baseline",
+            baselines.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     for svg in names(&t3) {
-        assert_eq!(
-            std::fs::read(t3.join(&svg)).unwrap(),
-            std::fs::read(dir.path().join("t2").join(&svg)).unwrap(),
-            "{svg}"
-        );
+        assert_eq!(std::fs::read(t3.join(&svg)).unwrap(), std::fs::read(t2.join(&svg)).unwrap(), "{svg}");
     }
 
     // An empty history has nothing to draw: an error, no figure.

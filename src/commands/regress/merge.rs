@@ -5,8 +5,9 @@ use super::text::{self, Commands};
 use crate::cli::{MergeArgs, TrendArgs};
 use crate::commands::{Outcome, Written};
 use crate::files;
-use crate::trend_plot;
+use crate::trend_plot::{self, Gate};
 use anyhow::{Result, anyhow};
+use coati_validate::Report;
 use coati_validate::history::{History, Night};
 use coati_validate::regress::{self, Results};
 use coati_validate::report::digest;
@@ -50,9 +51,9 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome> {
             .collect();
         let suite_runs = suite_runs(&merged);
         let runs: BTreeMap<String, &SuiteRun> = suite_runs.iter().map(|r| (r.id.clone(), r)).collect();
-        let baselines = Path::new("scenarios/baselines");
-        let commands = Commands::new(Path::new(&merged.suite), baselines, regress::DEFAULT_CLEARANCE_TOLERANCE, false);
-        let extras = text::merged_extras(&merged, &shards, &runs, &commands, baselines);
+        let commands =
+            Commands::new(Path::new(&merged.suite), &args.baseline, regress::DEFAULT_CLEARANCE_TOLERANCE, false);
+        let extras = text::merged_extras(&merged, &shards, &runs, &commands, &args.baseline);
         let md = coati_validate::summary::markdown("coati merge", &merged, &extras);
         files::write_atomic(path, md.as_bytes())?;
         written.add(path);
@@ -73,7 +74,7 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome> {
             history.nights().len()
         );
         if let Some(dir) = &args.plot {
-            plot(&history, dir, &mut written)?;
+            plot(&history, dir, &args.baseline, &mut written)?;
         }
     }
     Ok(if merged.failed() { Outcome::Violation } else { Outcome::Clean })
@@ -89,7 +90,7 @@ pub fn trend(args: &TrendArgs) -> Result<Outcome> {
         );
     }
     let mut written = Written::default();
-    plot(&history, &args.plot, &mut written)?;
+    plot(&history, &args.plot, &args.baseline, &mut written)?;
     Ok(Outcome::Clean)
 }
 
@@ -101,18 +102,41 @@ fn read_history(path: &Path, may_be_new: bool) -> Result<History> {
     History::parse(&files::read_text(path)?, &path.display().to_string()).map_err(|e| anyhow!("{e}"))
 }
 
-/// One SVG per run in `dir`.
-fn plot(history: &History, dir: &Path, written: &mut Written) -> Result<()> {
+/// One SVG per run in `dir`, with its gate from the baseline in `baselines` when there is
+/// one.
+fn plot(history: &History, dir: &Path, baselines: &Path, written: &mut Written) -> Result<()> {
+    let gates = gates(history, baselines)?;
+    let figures = trend_plot::figures(history, &gates)?;
     files::ensure_dir(dir)?;
-    let figures = trend_plot::figures(history)?;
     for (name, svg) in &figures {
         written.check("drawing the trend")?;
         let path: PathBuf = dir.join(name);
         files::write_atomic(&path, svg.as_bytes())?;
         written.add(&path);
     }
-    println!("trend: {} runs over {} nights drawn in {}", figures.len(), history.nights().len(), dir.display());
+    let with = if gates.is_empty() {
+        format!(" (no gates: no baseline of theirs in {})", baselines.display())
+    } else {
+        format!(", {} with the gate of their baseline in {}", gates.len(), baselines.display())
+    };
+    println!("trend: {} runs over {} nights drawn in {}{with}", figures.len(), history.nights().len(), dir.display());
     Ok(())
+}
+
+/// Each run's gate: its committed baseline, when `baselines` holds one. A baseline that is
+/// there but cannot be read is bad input.
+fn gates(history: &History, baselines: &Path) -> Result<BTreeMap<String, Gate>> {
+    let mut out = BTreeMap::new();
+    for s in history.series() {
+        let path = baselines.join(format!("{}.report.json", s.run));
+        if !path.is_file() {
+            continue;
+        }
+        let report =
+            Report::parse(&files::read_text(&path)?, &path.display().to_string()).map_err(|e| anyhow!("{e}"))?;
+        out.insert(s.run.to_string(), Gate::of(&report, regress::DEFAULT_CLEARANCE_TOLERANCE));
+    }
+    Ok(out)
 }
 
 /// The suite's runs, when the suite file the results name is here and is the one they ran
