@@ -102,7 +102,7 @@ jobs:
         if: always()
         run: |
           cat nightly/summary.md >> "$GITHUB_STEP_SUMMARY" 2>/dev/null || true
-          echo "Trend of every run over the nights: branch \`nightly-history\`, folder \`trend/\`." >> "$GITHUB_STEP_SUMMARY"
+          echo "The recordings of shard K/3 are the artifact \`recordings-shard-K\` of this run; the trend of every run over the nights is on the branch \`nightly-history\`, folder \`trend/\`." >> "$GITHUB_STEP_SUMMARY"
       - name: Keep the history
         if: always() && github.ref == format('refs/heads/{0}', github.event.repository.default_branch) && (steps.merge.outputs.code == '0' || steps.merge.outputs.code == '1')
         run: |
