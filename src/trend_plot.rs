@@ -40,11 +40,19 @@ impl Gate {
 /// its gate drawn.
 pub fn figures(history: &History, gates: &BTreeMap<String, Gate>) -> Result<Vec<(String, String)>> {
     let nights = history.nights();
-    history
-        .series()
-        .iter()
-        .map(|s| Ok((format!("{}.svg", file_stem(s.run)), figure(s, &nights, gates.get(s.run))?)))
-        .collect()
+    let mut names: BTreeMap<String, &str> = BTreeMap::new();
+    let mut out = Vec::new();
+    for s in history.series() {
+        let name = format!("{}.svg", file_stem(s.run));
+        if let Some(other) = names.insert(name.clone(), s.run) {
+            return Err(anyhow!(
+                "runs {other:?} and {:?} of the history would both be drawn as {name}; give one of them another name in the suite",
+                s.run
+            ));
+        }
+        out.push((name, figure(&s, &nights, gates.get(s.run))?));
+    }
+    Ok(out)
 }
 
 /// A run id as a file name: anything but letters, digits, `.`, `-` and `_` becomes `_`.
@@ -215,4 +223,38 @@ fn legend<'b>(chart: &mut Chart<'b, 'b>) -> Result<()> {
         .border_style(BLACK)
         .draw()
         .map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(date: &str, run: &str, robot_contacts: u32) -> String {
+        format!(
+            r#"{{"format":"coati-history/1","date":"{date}","commit":"c","run":"{run}","status":"pass","verdict":{{"collision_free":false,"margins_ok":true,"all_arrived":true}},"contacts":{{"robot_robot":{robot_contacts},"robot_static":0,"robot_dynamic":0,"robot_wall":0}},"min_clearance":{{"robot_robot":-0.1,"robot_static":null,"robot_dynamic":0.5}}}}"#
+        )
+    }
+
+    #[test]
+    fn a_figure_per_run_named_by_its_id_and_two_ids_of_one_name_are_an_error() {
+        let text = [
+            line("2026-12-16", "b-astar-s1", 3),
+            line("2026-12-16", "a b-coa-s1", 0),
+            line("2026-12-17", "b-astar-s1", 4),
+        ]
+        .join("\n");
+        let history = History::parse(&text, "h").unwrap();
+        let drawn = figures(&history, &BTreeMap::new()).unwrap();
+        let names: Vec<&str> = drawn.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["b-astar-s1.svg", "a_b-coa-s1.svg"]);
+        assert!(drawn[0].1.contains("b-astar-s1: 2 nights, last 2026-12-17 (c)"), "{}", drawn[0].1);
+        assert!(drawn[1].1.contains("a b-coa-s1: 1 nights, last 2026-12-16 (c)"), "{}", drawn[1].1);
+
+        let text = [line("2026-12-16", "a b-coa-s1", 0), line("2026-12-16", "a_b-coa-s1", 0)].join("\n");
+        let e = figures(&History::parse(&text, "h").unwrap(), &BTreeMap::new()).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            r#"runs "a b-coa-s1" and "a_b-coa-s1" of the history would both be drawn as a_b-coa-s1.svg; give one of them another name in the suite"#
+        );
+    }
 }
