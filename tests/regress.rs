@@ -307,6 +307,13 @@ fn a_regressed_run_is_recorded_beside_its_baseline_and_the_summary_names_both() 
             assert!(rec.chunks.contains_key(&format!("{root}/{entity}")), "{root}/{entity}");
         }
         assert!(rec.blueprints >= 1 && rec.activations >= 1, "{root}: the comparison layout comes with each file");
+        // Its two maps: each shows its side's trails and contact markers up to the cursor.
+        for side in ["baseline", "current"] {
+            for path in ["world/trails", "world/contacts"] {
+                let key = format!("/ViewContents/overrides/{side}/{path}/visualizers");
+                assert!(rec.blueprint.keys().any(|p| p.ends_with(&key)), "{root}: the map of {side} draws {path}");
+            }
+        }
         // As many contact markers as the run's episodes: the baseline's plan is the same as
         // this run's here, and so is its run.
         let markers: Vec<(i64, Vec<rerun::components::Position2D>)> =
