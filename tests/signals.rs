@@ -117,7 +117,7 @@ fn sigterm_during_regress_writes_no_results_and_no_baselines() {
     assert_eq!(code, 143, "{err}");
     assert!(
         err.contains("coati: interrupted by SIGTERM after ")
-            && err.contains("of 4 runs; no results, JUnit file or baseline was written"),
+            && err.contains("of 4 runs; no results, JUnit file, summary or baseline was written"),
         "{err}"
     );
     assert_eq!(names(&base), Vec::<String>::new());
