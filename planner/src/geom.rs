@@ -205,6 +205,24 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
     p.dist(a.lerp(b, s))
 }
 
+/// Distance between the segments `a`-`b` and `c`-`d`: 0 where they cross, else the
+/// smallest distance from an end of one to the other.
+pub fn segment_distance(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f64 {
+    let (ab, cd) = (b - a, d - c);
+    let denom = ab.cross(cd);
+    if denom != 0.0 {
+        let s = (c - a).cross(cd) / denom;
+        let t = (c - a).cross(ab) / denom;
+        if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
+            return 0.0;
+        }
+    }
+    point_segment_distance(a, c, d)
+        .min(point_segment_distance(b, c, d))
+        .min(point_segment_distance(c, a, b))
+        .min(point_segment_distance(d, a, b))
+}
+
 /// Parameters in [0, 1] where segment `a`-`b` enters and leaves the box, if it meets it.
 fn clip_segment(bx: &Aabb, a: Vec2, b: Vec2) -> Option<(f64, f64)> {
     let d = b - a;
@@ -316,6 +334,19 @@ pub fn polyline_length(points: &[Vec2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn segment_distance_of_crossing_parallel_and_apart_segments() {
+        let v = |x, y| Vec2::new(x, y);
+        assert_eq!(segment_distance(v(0.0, 0.0), v(2.0, 2.0), v(0.0, 2.0), v(2.0, 0.0)), 0.0);
+        assert_eq!(segment_distance(v(0.0, 0.0), v(4.0, 0.0), v(1.0, 3.0), v(3.0, 3.0)), 3.0);
+        // Collinear and apart: end to end.
+        assert_eq!(segment_distance(v(0.0, 0.0), v(1.0, 0.0), v(4.0, 0.0), v(6.0, 0.0)), 3.0);
+        // A T: the end of one is 0.5 from the middle of the other.
+        assert_eq!(segment_distance(v(0.0, 0.0), v(4.0, 0.0), v(2.0, 0.5), v(2.0, 3.0)), 0.5);
+        // Points (waits) are segments too.
+        assert_eq!(segment_distance(v(1.0, 1.0), v(1.0, 1.0), v(4.0, 5.0), v(4.0, 5.0)), 5.0);
+    }
 
     fn dense_min(shape: &Shape, a: Vec2, b: Vec2) -> f64 {
         (0..=20000).map(|i| shape.sdf(a.lerp(b, i as f64 / 20000.0))).fold(f64::INFINITY, f64::min)

@@ -258,6 +258,13 @@ impl Trajectory {
         &self.knot_times
     }
 
+    /// The times at which the motion changes: each piece's start, then the end time.
+    /// Between two consecutive ones the robot moves along one straight line with a
+    /// constant acceleration (its speed never changes sign), or waits.
+    pub fn breaks(&self) -> impl Iterator<Item = f64> + '_ {
+        self.pieces.iter().map(|p| p.t0).chain(std::iter::once(self.end_time))
+    }
+
     /// Reference position and velocity at time `t`.
     pub fn state(&self, t: f64) -> (Vec2, Vec2) {
         if t >= self.end_time {
@@ -413,6 +420,21 @@ mod tests {
             t.sample_range(0.5, first, &mut bx, &mut by);
             assert_eq!((&bx[..], &by[..]), (&xs[first..first + 16], &ys[first..first + 16]), "from {first}");
         }
+    }
+
+    #[test]
+    fn breaks_bound_straight_stretches() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0), Vec2::new(20.0, 20.0)];
+        let t = Trajectory::profiled(&path, &P);
+        let b: Vec<f64> = t.breaks().collect();
+        assert!(b.windows(2).all(|w| w[1] > w[0]), "{b:?}");
+        assert_eq!((b[0], *b.last().unwrap()), (0.0, t.end_time()));
+        // Accelerate, cruise, brake into the corner, the same after it.
+        assert_eq!(b.len(), 7, "{b:?}");
+        let corner = t.knot_times()[1];
+        assert!(b.iter().any(|&x| (x - corner).abs() < 1e-12), "{b:?}");
+        let timed = Trajectory::timed(&path, &[3.0, 30.0, 50.0]);
+        assert_eq!(timed.breaks().collect::<Vec<_>>(), [0.0, 3.0, 30.0, 50.0]);
     }
 
     #[test]
