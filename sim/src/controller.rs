@@ -30,6 +30,27 @@ impl Controller {
         velocity: Vec2,
         target: Target,
     ) -> Vec2 {
+        (self.commanded(params, position, target) - velocity).clamp_norm(params.max_accel * dt)
+    }
+
+    /// The same with an actuator that does not do exactly what it is asked: the velocity it
+    /// is commanded is off by `error` (map units per step); the robot still keeps to
+    /// `max_speed` and `max_accel`.
+    pub fn perturbed_velocity_change(
+        &self,
+        params: &RobotParams,
+        dt: f64,
+        position: Vec2,
+        velocity: Vec2,
+        target: Target,
+        error: Vec2,
+    ) -> Vec2 {
+        let actual = (self.commanded(params, position, target) + error).clamp_norm(params.max_speed);
+        (actual - velocity).clamp_norm(params.max_accel * dt)
+    }
+
+    /// The velocity the controller commands, capped at `max_speed`.
+    fn commanded(&self, params: &RobotParams, position: Vec2, target: Target) -> Vec2 {
         let wanted = match target {
             Target::Track { position: p_ref, velocity: v_ref } => v_ref + (p_ref - position) * self.gain,
             Target::Hold { goal } => {
@@ -39,8 +60,7 @@ impl Controller {
                 (error * self.gain).clamp_norm(brake)
             }
         };
-        let wanted = wanted.clamp_norm(params.max_speed);
-        (wanted - velocity).clamp_norm(params.max_accel * dt)
+        wanted.clamp_norm(params.max_speed)
     }
 }
 
@@ -82,6 +102,21 @@ mod tests {
         assert!((dv.norm() - 0.05).abs() < 1e-12, "{dv:?}");
         let dv = c.velocity_change(&P, 0.1, Vec2::ZERO, Vec2::new(0.99, 0.0), t);
         assert!((dv.x - 0.01).abs() < 1e-12, "{dv:?}");
+    }
+
+    #[test]
+    fn a_perturbed_command_keeps_the_limits() {
+        let c = Controller::default();
+        let t = Target::Track { position: Vec2::new(3.0, 0.0), velocity: Vec2::new(0.8, 0.0) };
+        let (p, v) = (Vec2::new(3.0, 0.0), Vec2::new(0.8, 0.0));
+        // No error: the plain change.
+        assert_eq!(c.perturbed_velocity_change(&P, 0.1, p, v, t, Vec2::ZERO), c.velocity_change(&P, 0.1, p, v, t));
+        // 0.3 sideways is asked, 0.05 per physics step (max_accel · dt) is done.
+        let dv = c.perturbed_velocity_change(&P, 0.1, p, v, t, Vec2::new(0.0, 0.3));
+        assert!((dv.norm() - 0.05).abs() < 1e-12 && dv.y > 0.0, "{dv:?}");
+        // An error along the motion cannot push the robot beyond max_speed.
+        let dv = c.perturbed_velocity_change(&P, 10.0, p, v, t, Vec2::new(0.9, 0.0));
+        assert!(((v + dv).norm() - 1.0).abs() < 1e-12, "{dv:?}");
     }
 
     #[test]

@@ -16,13 +16,23 @@
 //! Nothing depends on wall-clock time or on hash-map order, and rapier runs with
 //! `enhanced-determinism`, so the same inputs give the same trace, and the same digest,
 //! on every machine.
+//!
+//! Robust trials execute one plan many times: an [`Execution`] holds what every trial
+//! shares (the checked inputs, the reference trajectories, the Action Dependency Graph of
+//! the `adg` [`Policy`]), and [`Execution::run`] runs one [`Trial`] with the noise of
+//! [`NoiseOptions`] drawn for it (`noise.rs`); the reference clocks (`clock.rs`) carry
+//! delays and the graph's waits. Without noise and with the `time` policy a run is the
+//! ideal run, whose trace digests the baselines pin.
 
+pub mod adg;
+mod clock;
 mod contacts;
 mod controller;
 mod digest;
 mod event;
 pub mod kind;
 mod measure;
+pub mod noise;
 mod run;
 pub mod trace;
 mod world;
@@ -35,21 +45,55 @@ mod robustness;
 mod tests;
 #[cfg(test)]
 mod testutil;
+#[cfg(test)]
+mod trials;
 
+pub use adg::{Adg, Places};
 pub use controller::{Controller, Target};
 pub use event::Event;
 pub use kind::{Kind, PerKind};
+pub use noise::{Delay, Jitter, NoiseOptions, Trial};
 pub use trace::{
     Clearance, ContactCounts, ContactEpisode, Demand, DemandKind, MarginEpisode, Observer, ObserverError, RobotState,
     RobotSummary, StepRecord, Summary, Trace, TraceCollector,
 };
 
-use coati_planner::{Control, InputError, OptionError, OptionNames, Plan, Scenario, Stop, Trajectory};
+use coati_planner::options::DEFAULT_SOUND_MARGIN;
+use coati_planner::{Control, InputError, OptionError, OptionNames, Plan, Scenario, Stop, Trajectory, timing};
 use run::Run;
 use serde::{Deserialize, Serialize};
 
+/// How robots keep to a plan.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Policy {
+    /// Track the plan's clock: every robot is where the plan has it at each step, unless a
+    /// delay holds it back.
+    #[default]
+    Time,
+    /// The plan's Action Dependency Graph: a robot starts a stretch of its path only when
+    /// every robot the plan sends through the same place earlier has left it.
+    Adg,
+}
+
+impl Policy {
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Time => "time",
+            Policy::Adg => "adg",
+        }
+    }
+}
+
+impl std::fmt::Display for Policy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How a plan is executed: the simulator's options, defined once (as
-/// [`coati_planner::PlanOptions`] is for the planners). The first three are options of the
+/// [`coati_planner::PlanOptions`] is for the planners). The first six are options of the
 /// command line and of suite files; the others are fixed settings of the simulator.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
@@ -64,6 +108,18 @@ pub struct SimOptions {
     /// A robot has arrived when its centre is this close to its goal (map units).
     #[cfg_attr(feature = "cli", arg(long, default_value_t = SimOptions::default().arrival_tolerance))]
     pub arrival_tolerance: f64,
+    /// How robots keep to the plan: `time` tracks the plan's clock, `adg` its Action
+    /// Dependency Graph (robots wait for whoever the plan sends through a shared place first).
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t = SimOptions::default().policy))]
+    pub policy: Policy,
+    /// adg: two robots' stretches of path share a place when they come within D_min plus
+    /// this (map units): room for the controller's tracking error.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SimOptions::default().place_margin))]
+    pub place_margin: f64,
+    /// adg for grid plans: places are the cells of a grid of this size (map units) from the
+    /// world's min corner, instead of swept disks.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "SIZE"))]
+    pub place_cell: Option<f64>,
     /// The controller's position gain, 1/step (see [`Controller::gain`]).
     #[serde(skip)]
     #[cfg_attr(feature = "cli", arg(skip = SimOptions::default().gain))]
@@ -86,6 +142,9 @@ impl Default for SimOptions {
             substeps: 10,
             max_steps: None,
             arrival_tolerance: 0.5,
+            policy: Policy::Time,
+            place_margin: DEFAULT_SOUND_MARGIN,
+            place_cell: None,
             gain: Controller::default().gain,
             density: 1.0,
             rest_speed: 0.01,
@@ -103,11 +162,6 @@ pub const MIN_MAX_STEPS: u64 = 50;
 pub fn default_max_steps<'a>(trajectories: impl IntoIterator<Item = &'a Trajectory>, dynamic_end: f64) -> u64 {
     let longest = trajectories.into_iter().map(Trajectory::end_time).fold(0.0, f64::max);
     (longest.ceil() as u64).saturating_mul(3).max(MIN_MAX_STEPS).max(dynamic_end.ceil() as u64 + 1)
-}
-
-/// When the last dynamic obstacle reaches its goal and stops.
-pub(crate) fn dynamic_end(scenario: &Scenario) -> f64 {
-    scenario.dynamic_obstacles.iter().map(|d| d.arrival_time()).fold(0.0, f64::max)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -144,6 +198,17 @@ impl SimOptions {
         }
         if self.max_steps == Some(0) {
             return Err(OptionError::new("max_steps", "must be at least 1, got 0; leave it unset for the default"));
+        }
+        if !(self.place_margin.is_finite() && self.place_margin >= 0.0) {
+            return Err(OptionError::new(
+                "place_margin",
+                format!("must be a non-negative number, got {}", self.place_margin),
+            ));
+        }
+        if let Some(c) = self.place_cell
+            && !(c.is_finite() && c > 0.0)
+        {
+            return Err(OptionError::new("place_cell", format!("must be a positive number of map units, got {c}")));
         }
         for (key, x) in [
             ("arrival_tolerance", self.arrival_tolerance),
@@ -196,7 +261,7 @@ fn check_scenario(scenario: &Scenario) -> Result<(), SimError> {
 /// Executes `plan` in `scenario`, pushing every step (step 0, the initial state, first)
 /// and then the summary to each observer. Contacts and margin violations are recorded,
 /// never fatal: the run goes on to the end, unless `control` stops it (checked before
-/// every step).
+/// every step). This is the ideal run: no noise (under `opts.policy`).
 pub fn simulate(
     scenario: &Scenario,
     plan: &Plan,
@@ -204,24 +269,127 @@ pub fn simulate(
     observers: &mut [&mut dyn Observer],
     control: &Control,
 ) -> Result<Summary, SimError> {
-    opts.validate()?;
-    check_scenario(scenario)?;
-    plan.check(scenario, "plan")?;
-    let mut run = Run::new(scenario, plan, opts);
+    Execution::new(scenario, plan, opts, &NoiseOptions::default())?.run(Trial::default(), observers, control)
+}
 
-    let (first, mut finished) = run.first_step();
-    run.publish(first, observers).map_err(SimError::Observer)?;
-    let mut step = 0;
-    while step < run.max_steps && !finished {
-        control.check().map_err(|stop| SimError::Stopped { step, stop })?;
-        step += 1;
-        let (record, done) = run.step(step);
-        finished = done;
-        run.publish(record, observers).map_err(SimError::Observer)?;
+/// What one robot's every run shares besides its reference trajectory: when its last leg
+/// begins and what the plan's times ask of it.
+pub(crate) struct Reference {
+    /// The reference is on its last leg from this plan time on: arrival only counts then,
+    /// so a path that passes near its goal earlier is still driven to the end.
+    pub(crate) last_leg: f64,
+    pub(crate) demands: Vec<Demand>,
+}
+
+/// A plan ready to be executed any number of times: the inputs checked once, the reference
+/// trajectories and (under the `adg` policy) the Action Dependency Graph built once, shared
+/// by every trial (and by threads: runs borrow it).
+pub struct Execution<'a> {
+    pub(crate) scenario: &'a Scenario,
+    pub(crate) opts: SimOptions,
+    pub(crate) noise: NoiseOptions,
+    pub(crate) references: Vec<Reference>,
+    pub(crate) trajectories: Vec<Trajectory>,
+    pub(crate) adg: Option<Adg>,
+}
+
+impl<'a> Execution<'a> {
+    /// Checks the options, the noise, the scenario and the plan, and builds what every run
+    /// of it shares.
+    pub fn new(
+        scenario: &'a Scenario,
+        plan: &Plan,
+        opts: &SimOptions,
+        noise: &NoiseOptions,
+    ) -> Result<Execution<'a>, SimError> {
+        opts.validate()?;
+        noise.validate()?;
+        check_scenario(scenario)?;
+        plan.check(scenario, "plan")?;
+        let ordered = plan.ordered(scenario);
+        let mut references = Vec::with_capacity(scenario.robots.len());
+        let mut trajectories = Vec::with_capacity(scenario.robots.len());
+        for (r, rp) in scenario.robots.iter().zip(&ordered) {
+            let trajectory = Trajectory::for_plan(rp, &r.params);
+            let knots = trajectory.knot_times();
+            let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
+            let demands = match &rp.times {
+                Some(times) => timing::demands(&rp.waypoints, times, &r.params),
+                None => Vec::new(),
+            };
+            references.push(Reference { last_leg, demands });
+            trajectories.push(trajectory);
+        }
+        let adg = (opts.policy == Policy::Adg).then(|| {
+            let places = match opts.place_cell {
+                Some(size) => Places::Cells { size },
+                None => Places::Swept { margin: opts.place_margin },
+            };
+            Adg::build(scenario, &trajectories, places)
+        });
+        Ok(Execution { scenario, opts: *opts, noise: *noise, references, trajectories, adg })
     }
-    let summary = run.finish(step, finished);
-    for o in observers.iter_mut() {
-        o.finish(&summary).map_err(SimError::Observer)?;
+
+    /// Runs `trial`: its noise drawn from `trial.seed` and `trial.index` (see `noise.rs`),
+    /// every step pushed to the observers as [`simulate`] does.
+    pub fn run(
+        &self,
+        trial: Trial,
+        observers: &mut [&mut dyn Observer],
+        control: &Control,
+    ) -> Result<Summary, SimError> {
+        self.execute(&self.noise, trial, observers, control)
     }
-    Ok(summary)
+
+    /// The run without noise under the same policy: what every trial departs from.
+    pub fn run_ideal(&self, observers: &mut [&mut dyn Observer], control: &Control) -> Result<Summary, SimError> {
+        self.execute(&NoiseOptions::default(), Trial::default(), observers, control)
+    }
+
+    fn execute(
+        &self,
+        noise: &NoiseOptions,
+        trial: Trial,
+        observers: &mut [&mut dyn Observer],
+        control: &Control,
+    ) -> Result<Summary, SimError> {
+        let mut run = Run::new(self, noise, trial);
+        let (first, mut finished) = run.first_step();
+        run.publish(first, observers).map_err(SimError::Observer)?;
+        let mut step = 0;
+        while step < run.max_steps && !finished {
+            control.check().map_err(|stop| SimError::Stopped { step, stop })?;
+            step += 1;
+            let (record, done) = run.step(step);
+            finished = done;
+            run.publish(record, observers).map_err(SimError::Observer)?;
+        }
+        let summary = run.finish(step, finished);
+        for o in observers.iter_mut() {
+            o.finish(&summary).map_err(SimError::Observer)?;
+        }
+        Ok(summary)
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        self.scenario
+    }
+
+    pub fn options(&self) -> &SimOptions {
+        &self.opts
+    }
+
+    pub fn noise(&self) -> &NoiseOptions {
+        &self.noise
+    }
+
+    /// The robots' reference trajectories, in scenario order.
+    pub fn trajectories(&self) -> &[Trajectory] {
+        &self.trajectories
+    }
+
+    /// The Action Dependency Graph, under the `adg` policy.
+    pub fn adg(&self) -> Option<&Adg> {
+        self.adg.as_ref()
+    }
 }

@@ -89,7 +89,8 @@ proptest! {
     fn robot_clearance_is_the_same_from_both_robots(sc in two_robots()) {
         let opts = SimOptions { max_steps: Some(80), ..SimOptions::default() };
         let plan = straight(&sc);
-        let mut run = Run::new(&sc, &plan, &opts);
+        let exec = Execution::new(&sc, &plan, &opts, &NoiseOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let mut run = Run::new(&exec, &NoiseOptions::default(), Trial::default());
         let (r1, r2) = (sc.robots[0].params.radius, sc.robots[1].params.radius);
         let (mut rec, mut finished) = run.first_step();
         let mut step = 0;
@@ -133,7 +134,8 @@ proptest! {
         if let Err(e) = plan.check(&sc, "plan") {
             return Err(TestCaseError::fail(e.to_string()));
         }
-        let mut run = Run::new(&sc, &plan, &opts);
+        let exec = Execution::new(&sc, &plan, &opts, &NoiseOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let mut run = Run::new(&exec, &NoiseOptions::default(), Trial::default());
         let (mut record, mut finished) = run.first_step();
         let mut step = 0;
         loop {

@@ -1,34 +1,48 @@
 //! One run, step by step: the controller drives every robot through the physics steps of a
 //! step, contacts become episodes after each physics step, and at the end of each step the
 //! clearances within each of its physics steps are measured (`measure.rs`), arrivals and
-//! margins noted and the [`StepRecord`] built.
+//! margins noted and the [`StepRecord`] built. A trial's noise enters here: its starts and
+//! obstacle schedules when the world is built, its delays (through the reference clocks,
+//! `clock.rs`) and actuation errors at the start of every step.
 
+use crate::clock::Clocks;
 use crate::contacts::{Contacts, Margins};
 use crate::controller::{Controller, Target};
 use crate::digest::TraceDigest;
 use crate::event::Event;
 use crate::kind::{Kind, PerKind};
 use crate::measure::{self, StepMotion};
-use crate::trace::{Clearance, Demand, Observer, ObserverError, RobotState, RobotSummary, StepRecord, Summary};
+use crate::noise::{NoiseOptions, Trial, TrialNoise};
+use crate::trace::{Clearance, Observer, ObserverError, RobotState, RobotSummary, StepRecord, Summary};
 use crate::world::{self, Body, Collisions, World};
-use crate::{SimOptions, default_max_steps, dynamic_end};
-use coati_planner::{Plan, Scenario, Trajectory, Vec2, timing};
+use crate::{Execution, SimOptions, default_max_steps};
+use coati_planner::{Scenario, Vec2};
 
 struct RobotRun {
-    trajectory: Trajectory,
-    /// The reference is on its last leg from this time on: arrival only counts then, so a
-    /// path that passes near its goal earlier is still driven to the end.
-    last_leg: f64,
     mass: f64,
     arrival_step: Option<u64>,
     travelled: f64,
     min_clearance: Clearance,
-    demands: Vec<Demand>,
+    /// Steps during which a clearance to a robot, static or dynamic obstacle was below
+    /// `d_safe` (MRPB's time in the danger zone).
+    steps_below_d_safe: u64,
+    /// The largest distance from the reference at the end of a step.
+    max_tracking_error: f64,
 }
 
 pub(crate) struct Run<'a> {
+    exec: &'a Execution<'a>,
     scenario: &'a Scenario,
     opts: SimOptions,
+    noise: TrialNoise,
+    clocks: Clocks,
+    /// The references of the current physics step, and the stops and actuation errors
+    /// drawn for the current step.
+    references: Vec<(Vec2, Vec2)>,
+    stops: Vec<Option<u32>>,
+    errors: Vec<Vec2>,
+    /// When the last dynamic obstacle has stopped.
+    dynamic_end: f64,
     controller: Controller,
     pub(crate) world: World,
     collisions: Collisions,
@@ -47,36 +61,38 @@ pub(crate) struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    pub(crate) fn new(scenario: &'a Scenario, plan: &Plan, opts: &SimOptions) -> Run<'a> {
+    pub(crate) fn new(exec: &'a Execution<'a>, noise: &NoiseOptions, trial: Trial) -> Run<'a> {
+        let (scenario, opts) = (exec.scenario, &exec.opts);
         let dt = 1.0 / opts.substeps as f64;
-        let world = World::new(scenario, dt, opts.density);
-        let ordered = plan.ordered(scenario);
-        let mut robots = Vec::with_capacity(scenario.robots.len());
-        for ((r, rp), body) in scenario.robots.iter().zip(&ordered).zip(&world.robots) {
-            let trajectory = Trajectory::for_plan(rp, &r.params);
-            let knots = trajectory.knot_times();
-            let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
-            let demands = match &rp.times {
-                Some(times) => timing::demands(&rp.waypoints, times, &r.params),
-                None => Vec::new(),
-            };
-            robots.push(RobotRun {
-                trajectory,
-                last_leg,
+        let noise = TrialNoise::draw(scenario, noise, trial);
+        let world =
+            World::new(scenario, dt, opts.density, &noise.starts, noise.dynamics.iter().map(|m| m.position_at(0.0)));
+        let robots: Vec<RobotRun> = world
+            .robots
+            .iter()
+            .map(|body| RobotRun {
                 mass: world.physics.bodies[body.body].mass() as f64,
                 arrival_step: None,
                 travelled: 0.0,
                 min_clearance: Clearance::NONE,
-                demands,
-            });
-        }
-        let max_steps = opts
-            .max_steps
-            .unwrap_or_else(|| default_max_steps(robots.iter().map(|r| &r.trajectory), dynamic_end(scenario)));
+                steps_below_d_safe: 0,
+                max_tracking_error: 0.0,
+            })
+            .collect();
+        let dynamic_end = noise.dynamics.iter().map(|m| m.arrival_time()).fold(0.0, f64::max);
+        let max_steps = opts.max_steps.unwrap_or_else(|| default_max_steps(&exec.trajectories, dynamic_end));
         let n = scenario.robots.len();
+        let warped = noise.delay().is_some() || exec.adg.is_some();
         Run {
+            exec,
             scenario,
             opts: *opts,
+            noise,
+            clocks: Clocks::new(n, warped),
+            references: vec![(Vec2::ZERO, Vec2::ZERO); n],
+            stops: vec![None; n],
+            errors: vec![Vec2::ZERO; n],
+            dynamic_end,
             controller: Controller { gain: opts.gain },
             world,
             collisions: Collisions::default(),
@@ -128,8 +144,8 @@ impl<'a> Run<'a> {
         for i in 0..self.robots.len() {
             self.motion.set_robot(i, k, self.world.robot_position(i));
         }
-        for (d, o) in self.scenario.dynamic_obstacles.iter().enumerate() {
-            self.motion.set_dynamic(d, k, o.position_at(t));
+        for (d, m) in self.noise.dynamics.iter().enumerate() {
+            self.motion.set_dynamic(d, k, m.position_at(t));
         }
     }
 
@@ -140,12 +156,35 @@ impl<'a> Run<'a> {
         let dt = 1.0 / n as f64;
         let mut events = Vec::new();
         self.record_motion(0, (step - 1) as f64);
+        if self.noise.delay().is_some() {
+            self.noise.delays(&mut self.stops);
+            let robots = &self.robots;
+            self.clocks.start_step((step - 1) as f64, &self.stops, self.opts.substeps, &self.exec.trajectories, |i| {
+                robots[i].arrival_step.is_some()
+            });
+        }
+        let actuated = self.noise.actuated();
+        if actuated {
+            self.noise.actuation(&mut self.errors);
+        }
         for j in 0..n {
             let t0 = (step - 1) as f64 + j as f64 * dt;
             let t1 = (step - 1) as f64 + (j + 1) as f64 * dt;
-            for (d, &h) in self.scenario.dynamic_obstacles.iter().zip(&self.world.dynamics) {
-                self.world.physics.bodies[h].set_next_kinematic_translation(world::vector(d.position_at(t1)));
+            for (m, &h) in self.noise.dynamics.iter().zip(&self.world.dynamics) {
+                self.world.physics.bodies[h].set_next_kinematic_translation(world::vector(m.position_at(t1)));
             }
+            // The reference at the start of the physics step: the impulse sets the velocity
+            // for the whole step, so p + v·dt lands where the reference will be at its end,
+            // without a step of lag.
+            let exec = self.exec;
+            self.clocks.physics_step(
+                self.scenario,
+                &exec.trajectories,
+                exec.adg.as_ref(),
+                t0,
+                dt,
+                &mut self.references,
+            );
             self.before.clear();
             for (i, r) in self.robots.iter().enumerate() {
                 let robot = &self.scenario.robots[i];
@@ -154,13 +193,15 @@ impl<'a> Run<'a> {
                 let target = if r.arrival_step.is_some() {
                     Target::Hold { goal: robot.goal }
                 } else {
-                    // The reference at the start of the physics step: the impulse sets the
-                    // velocity for the whole step, so p + v·dt lands where the reference
-                    // will be at its end, without a step of lag.
-                    let (position, velocity) = r.trajectory.state(t0);
+                    let (position, velocity) = self.references[i];
                     Target::Track { position, velocity }
                 };
-                let dv = self.controller.velocity_change(&robot.params, dt, p, v, target);
+                let dv = if actuated && r.arrival_step.is_none() {
+                    let error = self.errors[i] * robot.params.max_speed;
+                    self.controller.perturbed_velocity_change(&robot.params, dt, p, v, target, error)
+                } else {
+                    self.controller.velocity_change(&robot.params, dt, p, v, target)
+                };
                 let impulse = world::vector(dv * r.mass);
                 self.world.physics.bodies[self.world.robots[i].body].apply_impulse(impulse, true);
             }
@@ -190,8 +231,13 @@ impl<'a> Run<'a> {
             let robot = &self.scenario.robots[i];
             let position = self.world.robot_position(i);
             let velocity = self.world.robot_velocity(i);
+            let tau = self.clocks.at(i, t);
             let r = &mut self.robots[i];
-            if r.arrival_step.is_none() && t >= r.last_leg && position.dist(robot.goal) <= self.opts.arrival_tolerance {
+            if r.arrival_step.is_none()
+                && tau >= self.exec.references[i].last_leg
+                && position.dist(robot.goal) <= self.opts.arrival_tolerance
+                && self.clocks.may_arrive(i, self.exec.adg.as_ref())
+            {
                 r.arrival_step = Some(step);
                 arrivals.push(Event::Arrived { step, robot: robot.id.clone(), point: position });
             }
@@ -200,19 +246,18 @@ impl<'a> Run<'a> {
             // A step's clearance is its smallest within the step, not its value at the end.
             let clearance = m.map(|_, m| m.0);
             r.min_clearance = r.min_clearance.min(&clearance);
-            states.push(RobotState {
-                position,
-                velocity,
-                reference: r.trajectory.position(t),
-                arrived: r.arrival_step.is_some(),
-                clearance,
-            });
+            if step > 0 && Kind::MARGIN.iter().any(|&k| clearance[k] < d_safe) {
+                r.steps_below_d_safe += 1;
+            }
+            let reference = self.exec.trajectories[i].position(tau);
+            r.max_tracking_error = r.max_tracking_error.max(position.dist(reference));
+            states.push(RobotState { position, velocity, reference, arrived: r.arrival_step.is_some(), clearance });
             step_minima.push(m);
         }
 
         // Everything has come to rest: the robots, and the scripted obstacles, which could
         // still hit a robot parked at its goal.
-        let finished = step as f64 >= dynamic_end(self.scenario)
+        let finished = step as f64 >= self.dynamic_end
             && self
                 .robots
                 .iter()
@@ -247,7 +292,7 @@ impl<'a> Run<'a> {
             }
         }
 
-        let dynamic = self.scenario.dynamic_obstacles.iter().map(|d| d.position_at(t)).collect();
+        let dynamic = self.noise.dynamics.iter().map(|m| m.position_at(t)).collect();
         (StepRecord { step, robots: states, dynamic, events }, finished)
     }
 
@@ -258,14 +303,17 @@ impl<'a> Run<'a> {
             .iter()
             .zip(self.robots)
             .zip(self.contacts.counts)
-            .map(|((robot, r), contacts)| RobotSummary {
+            .zip(&self.exec.references)
+            .map(|(((robot, r), contacts), reference)| RobotSummary {
                 id: robot.id.clone(),
                 arrived: r.arrival_step.is_some(),
                 arrival_step: r.arrival_step,
                 travelled: r.travelled,
                 min_clearance: r.min_clearance,
                 contacts,
-                demands: r.demands,
+                demands: reference.demands.clone(),
+                steps_below_d_safe: r.steps_below_d_safe,
+                max_tracking_error: r.max_tracking_error,
             })
             .collect();
         Summary {

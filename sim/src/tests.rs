@@ -425,7 +425,8 @@ fn a_pair_that_touches_again_within_one_step_is_one_episode() {
     let sc = scenario(&body);
     let p = straight(&sc);
     let opts = SimOptions::default(); // 10 physics steps per step
-    let mut run = Run::new(&sc, &p, &opts);
+    let exec = Execution::new(&sc, &p, &opts, &NoiseOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut run = Run::new(&exec, &NoiseOptions::default(), Trial::default());
     let _ = run.first_step();
     let pair = (Body::Robot(0), Body::Robot(1));
     let touch = |started: bool| Touch { started, pair, point: Some(Vec2::new(1.0, 2.0)) };

@@ -110,6 +110,14 @@ pub struct RobotSummary {
     pub contacts: ContactCounts,
     /// Empty unless the plan's `times` ask more than `max_speed` or `max_accel`.
     pub demands: Vec<Demand>,
+    /// Steps (after step 0) in which the robot's clearance to a robot, a static or a dynamic
+    /// obstacle went below `d_safe`: MRPB's time in the danger zone.
+    #[serde(default)]
+    pub steps_below_d_safe: u64,
+    /// The largest distance between the robot and its reference at the end of a step
+    /// (map units): how far the controller fell behind or was pushed off.
+    #[serde(default)]
+    pub max_tracking_error: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -172,15 +172,22 @@ pub(crate) struct World {
 
 impl World {
     /// Builds the world of `scenario` with a physics step of `dt` (in steps) and robot
-    /// bodies of the given density (mass per unit area).
-    pub(crate) fn new(scenario: &Scenario, dt: f64, density: f64) -> World {
+    /// bodies of the given density (mass per unit area), the robots at `starts` and the
+    /// dynamic obstacles at `dynamic_starts` (the scenario's starts in the ideal run).
+    pub(crate) fn new(
+        scenario: &Scenario,
+        dt: f64,
+        density: f64,
+        starts: &[Vec2],
+        dynamic_starts: impl Iterator<Item = Vec2>,
+    ) -> World {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::ZERO;
         physics.integration_parameters.dt = dt as f32;
 
         let mut robots = Vec::with_capacity(scenario.robots.len());
-        for (i, r) in scenario.robots.iter().enumerate() {
-            let body = RigidBodyBuilder::dynamic().translation(vector(r.start)).lock_rotations().can_sleep(false);
+        for (i, (r, &start)) in scenario.robots.iter().zip(starts).enumerate() {
+            let body = RigidBodyBuilder::dynamic().translation(vector(start)).lock_rotations().can_sleep(false);
             // Min combine: a frictionless robot stays frictionless against any surface.
             let collider = ColliderBuilder::ball(r.params.radius as f32)
                 .density(density as f32)
@@ -229,8 +236,8 @@ impl World {
 
         let mut dynamics = Vec::with_capacity(scenario.dynamic_obstacles.len());
         let mut dynamic_colliders = Vec::with_capacity(scenario.dynamic_obstacles.len());
-        for (i, d) in scenario.dynamic_obstacles.iter().enumerate() {
-            let body = RigidBodyBuilder::kinematic_position_based().translation(vector(d.start)).can_sleep(false);
+        for (i, (d, start)) in scenario.dynamic_obstacles.iter().zip(dynamic_starts).enumerate() {
+            let body = RigidBodyBuilder::kinematic_position_based().translation(vector(start)).can_sleep(false);
             let collider = ColliderBuilder::ball(d.radius as f32)
                 .friction(0.0)
                 .restitution(0.0)
