@@ -43,6 +43,10 @@ pub fn report_markdown(r: &Report) -> String {
         r.makespan.map(|m| m.to_string()).unwrap_or_else(|| "– (not all arrived)".into()),
         r.steps_simulated
     ));
+    s.push_str(&format!(
+        "**Danger zone and tracking:** {} robot-steps below d_safe; largest tracking error {:.3}\n\n",
+        r.totals.steps_below_d_safe, r.max_tracking_error
+    ));
     s.push_str(
         "| robot | arrival | planned | travelled | contacts | min to robots | min to static | min to dynamic |\n",
     );

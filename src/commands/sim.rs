@@ -127,12 +127,12 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     Ok(if report.verdict.clean() { Outcome::Clean } else { Outcome::Violation })
 }
 
-/// Per robot: arrival, lengths, contacts, minimum clearances; then the totals, the
-/// verdict and any flags on the plan's timing.
+/// Per robot: arrival, lengths, contacts, minimum clearances, steps below `d_safe` and the
+/// largest tracking error; then the totals, the verdict and any flags on the plan's timing.
 pub fn robot_table(r: &Report) -> String {
     let opt = |x: Option<f64>| x.map(|v| fixed(v, 3)).unwrap_or_else(|| "-".into());
     let mut out = format!(
-        "{} · {} (seed {}): {} steps simulated\n{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+        "{} · {} (seed {}): {} steps simulated\n{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
         r.scenario,
         r.planner,
         r.seed.map(|s| s.to_string()).unwrap_or_else(|| "-".into()),
@@ -147,11 +147,13 @@ pub fn robot_table(r: &Report) -> String {
         "c:wall",
         "min:rob",
         "min:stat",
-        "min:dyn"
+        "min:dyn",
+        "<d_safe",
+        "track"
     );
     for rr in &r.robots {
         out.push_str(&format!(
-            "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+            "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
             rr.id,
             rr.arrival_step.map(|s| s.to_string()).unwrap_or_else(|| "never".into()),
             fixed(rr.planned_length, 3),
@@ -163,11 +165,13 @@ pub fn robot_table(r: &Report) -> String {
             opt(rr.min_clearance[Kind::Robot]),
             opt(rr.min_clearance[Kind::Static]),
             opt(rr.min_clearance[Kind::Dynamic]),
+            rr.steps_below_d_safe,
+            fixed(rr.max_tracking_error, 3),
         ));
     }
     let c = r.contacts;
     out.push_str(&format!(
-        "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+        "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
         "total",
         r.totals.arrival_steps,
         fixed(r.totals.planned_length, 3),
@@ -179,6 +183,8 @@ pub fn robot_table(r: &Report) -> String {
         opt(r.min_clearance[Kind::Robot]),
         opt(r.min_clearance[Kind::Static]),
         opt(r.min_clearance[Kind::Dynamic]),
+        r.totals.steps_below_d_safe,
+        fixed(r.max_tracking_error, 3),
     ));
     out.push_str(&format!("verdict: {}\n", verdict_text(&r.verdict)));
     if !r.verdict.all_arrived {

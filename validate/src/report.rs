@@ -8,7 +8,7 @@ use coati_planner::input::{InputError, JsonFormat, Problem, read_json, repeated_
 use coati_planner::plan::nominal_steps;
 use coati_planner::{Plan, Scenario, Vec2};
 use coati_sim::kind::margin_kinds;
-use coati_sim::{Kind, PerKind, Summary};
+use coati_sim::{Kind, NoiseOptions, PerKind, SimOptions, Summary, Trial};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -47,6 +47,10 @@ pub struct Totals {
     pub travelled_length: f64,
     /// Sum of the arrival steps; a robot that never arrived counts every simulated step.
     pub arrival_steps: u64,
+    /// Sum over the robots of the steps each spent below `d_safe` from a robot, a static or
+    /// a dynamic obstacle (MRPB's time in the danger zone; 0 in reports written before it).
+    #[serde(default)]
+    pub steps_below_d_safe: u64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,6 +69,13 @@ pub struct RobotReport {
     /// What the plan's `times` ask beyond the robot's limits, if anything.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub flags: Vec<String>,
+    /// Steps during which the robot was closer than `d_safe` to a robot, a static or a
+    /// dynamic obstacle (MRPB's time in the danger zone).
+    #[serde(default)]
+    pub steps_below_d_safe: u64,
+    /// The largest distance from its reference at the end of a step, map units.
+    #[serde(default)]
+    pub max_tracking_error: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -106,6 +117,18 @@ pub struct ReportEpisode {
     pub point: Vec2,
 }
 
+/// How a run other than the ideal one was executed: the simulator's options (the policy
+/// among them), and for a trial of a robust batch, which one and its noise.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExecutionInfo {
+    pub options: SimOptions,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trial: Option<Trial>,
+    #[serde(default)]
+    pub noise: NoiseOptions,
+}
+
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimingMs {
@@ -132,6 +155,13 @@ pub struct Report {
     pub makespan: Option<u64>,
     pub steps_simulated: u64,
     pub totals: Totals,
+    /// The largest distance of any robot from its reference at the end of a step, map
+    /// units (MRPB's tracking error; 0 in reports written before it).
+    #[serde(default)]
+    pub max_tracking_error: f64,
+    /// Absent for the ideal run (`time` policy, no noise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub execution: Option<ExecutionInfo>,
     pub robots: Vec<RobotReport>,
     /// Every contact episode, in the order they started (absent from reports written
     /// before contacts had a depth).
@@ -175,6 +205,7 @@ impl Report {
             totals.planned_length += planned;
             totals.travelled_length += rs.travelled;
             totals.arrival_steps += rs.arrival_step.unwrap_or(summary.steps_simulated);
+            totals.steps_below_d_safe += rs.steps_below_d_safe;
             contacts = contacts.zip_with(&rs.contacts, |a, b| a + b);
             let flags = rs
                 .demands
@@ -197,6 +228,8 @@ impl Report {
                 contacts: rs.contacts,
                 min_clearance: margin_minima(&mc),
                 flags,
+                steps_below_d_safe: rs.steps_below_d_safe,
+                max_tracking_error: r6(rs.max_tracking_error),
             });
         }
         // Robot-robot episodes are counted once per pair in the totals, not once per robot.
@@ -245,6 +278,8 @@ impl Report {
             makespan,
             steps_simulated: summary.steps_simulated,
             totals,
+            max_tracking_error: r6(summary.robots.iter().map(|r| r.max_tracking_error).fold(0.0, f64::max)),
+            execution: None,
             robots,
             contact_episodes,
             events,
@@ -276,6 +311,14 @@ impl Report {
             .collect();
         InputError::check(source, problems)?;
         Ok(report)
+    }
+
+    /// The same report, saying how the run was executed when it is not the ideal run
+    /// (another policy, or a trial with noise).
+    pub fn executed(self, options: &SimOptions, trial: Option<Trial>, noise: &NoiseOptions) -> Report {
+        let ideal = options.policy == coati_sim::Policy::Time && !noise.any();
+        let execution = (!ideal).then(|| ExecutionInfo { options: *options, trial, noise: *noise });
+        Report { execution, ..self }
     }
 
     /// The same report with `timing_ms` zeroed: what two runs of the same inputs share.
