@@ -2,7 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use coati_planner::{PlanOptions, PlannerKind};
-use coati_sim::SimOptions;
+use coati_sim::{NoiseOptions, SimOptions};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -26,8 +26,12 @@ pub enum Command {
     Run(RunArgs),
     /// Run the regression suite and compare each report with its baseline (exit 1 on a regression).
     Regress(RegressArgs),
-    /// Combine the results of `regress --shard` runs into one results file and JUnit file.
+    /// Combine the results of `regress --shard` runs into one results file and JUnit file,
+    /// or the shard files of `robust --shard` into the report of the whole batch.
     Merge(MergeArgs),
+    /// Execute a plan many times in physics under delays and noise: how likely is a contact?
+    /// (exit 1 when the share of trials with a contact exceeds --max-risk).
+    Robust(RobustArgs),
     /// Many runs of many planners on many scenarios, executed and summarised.
     Compare(CompareArgs),
     /// Write a random valid scenario.
@@ -90,6 +94,15 @@ pub struct SimArgs {
     pub plan: PathBuf,
     #[command(flatten)]
     pub sim: SimOptions,
+    /// Run trial K of `coati robust` (its noise drawn from --seed and K): the same trace
+    /// digest as that trial. With noise options but without --trial, trial 0.
+    #[arg(long, value_name = "K")]
+    pub trial: Option<u64>,
+    /// The seed of the trial's noise (as `coati robust --seed`).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub noise: NoiseOptions,
     /// Write the validation report (coati-report/1) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -101,6 +114,43 @@ pub struct SimArgs {
     // without a planner, no `-s<seed>` for one without a seed).
     #[command(flatten)]
     pub record: RecordOpts,
+}
+
+#[derive(Args, Debug)]
+pub struct RobustArgs {
+    /// Scenario file (format v1, TOML).
+    pub scenario: PathBuf,
+    /// Plan file (coati-plan/1, JSON), from any planner.
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Trials: executions of the plan, each with its own noise.
+    #[arg(long, default_value_t = 1000)]
+    pub trials: u64,
+    /// The seed of the noise: trial K draws from (seed, K), so `coati sim --trial K --seed S`
+    /// repeats it alone.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub sim: SimOptions,
+    #[command(flatten)]
+    pub noise: NoiseOptions,
+    /// Exit 1 when the share of trials with a contact of any kind is above this (0 to 1).
+    #[arg(long, default_value_t = 0.0)]
+    pub max_risk: f64,
+    /// Write the report (coati-robust/1, JSON) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write the Rerun recording of the worst trial (lowest clearance) here: the only
+    /// recording written.
+    #[arg(long, value_name = "PATH")]
+    pub rrd_worst: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices of the trials (trial k belongs to shard
+    /// k mod N + 1) and write them to --results, for `coati merge`.
+    #[arg(long, requires = "results")]
+    pub shard: Option<String>,
+    /// The shard's results file (coati-robust-shard/1).
+    #[arg(long, requires = "shard")]
+    pub results: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -165,7 +215,8 @@ pub struct MergeArgs {
     /// The results files of the shards.
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
-    /// Where to write the merged results.
+    /// Where to write the merged results (for shards of `coati robust`: the report of the
+    /// whole batch, byte for byte what one machine writes with --report).
     #[arg(long)]
     pub results: PathBuf,
     /// Also write the merged JUnit XML here.

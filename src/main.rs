@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         cli::Command::Run(a) => commands::run::run(a),
         cli::Command::Regress(a) => commands::regress::run(a),
         cli::Command::Merge(a) => commands::regress::merge(a),
+        cli::Command::Robust(a) => commands::robust::run(a),
         cli::Command::Compare(a) => commands::compare::run(a),
         cli::Command::Gen(a) => commands::generate::run(a),
     };

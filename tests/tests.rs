@@ -9,3 +9,4 @@ mod faults;
 mod physics_reports;
 mod record;
 mod regress;
+mod robust;

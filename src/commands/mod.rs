@@ -6,6 +6,7 @@ pub mod compare;
 pub mod generate;
 pub mod plan;
 pub mod regress;
+pub mod robust;
 pub mod run;
 pub mod sim;
 

@@ -214,6 +214,11 @@ fn status_name(s: Status) -> &'static str {
 
 /// `coati merge`: shard results into one results file and one JUnit file.
 pub fn merge(args: &MergeArgs) -> Result<Outcome> {
+    if let Some(first) = args.inputs.first()
+        && coati_validate::robust::RobustShard::is_shard(&files::read_text(first)?)
+    {
+        return super::robust::merge(args);
+    }
     let mut parts = Vec::new();
     for path in &args.inputs {
         let source = path.display().to_string();

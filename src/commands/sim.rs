@@ -10,7 +10,7 @@ use anyhow::{Result, anyhow};
 use coati_planner::plan::run_id;
 use coati_planner::{Control, Plan, Scenario};
 use coati_record::{Destination, Recorder};
-use coati_sim::{Kind, Observer, SimError, SimOptions, Summary, TraceCollector};
+use coati_sim::{Execution, Kind, NoiseOptions, Observer, SimError, SimOptions, Summary, TraceCollector, Trial};
 use coati_validate::Report;
 use coati_validate::report::TimingMs;
 use std::path::{Path, PathBuf};
@@ -82,6 +82,31 @@ pub fn execute(
     Ok((summary, report))
 }
 
+/// Executes trial `trial` of `plan` under `noise` (the ideal run under `opts.policy` for
+/// `None`) and builds its report, which says how the run was executed.
+#[allow(clippy::too_many_arguments)]
+pub fn execute_trial(
+    scenario: &Scenario,
+    plan: &Plan,
+    plan_bytes: &[u8],
+    opts: &SimOptions,
+    noise: &NoiseOptions,
+    trial: Option<Trial>,
+    observers: &mut [&mut dyn Observer],
+    control: &Control,
+) -> Result<(Summary, Report), SimError> {
+    let started = Instant::now();
+    let exec = Execution::new(scenario, plan, opts, noise)?;
+    let summary = match trial {
+        Some(t) => exec.run(t, observers, control)?,
+        None => exec.run_ideal(observers, control)?,
+    };
+    let sim_ms = started.elapsed().as_secs_f64() * 1e3;
+    let report = Report::build(scenario, plan, plan_bytes, &summary, TimingMs { plan: 0.0, sim: sim_ms })
+        .executed(opts, trial, noise);
+    Ok((summary, report))
+}
+
 pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
     let plan = files::load_plan(&args.plan, &scenario)?;
@@ -103,8 +128,11 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     let mut written = Written::default();
     eprintln!("sim: executing {} ({} robots)", args.plan.display(), scenario.robots.len());
     let doing = format!("executing {}", args.plan.display());
-    let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0, &interrupt::control())
-        .map_err(|e| written.sim_error(e, &doing))?;
+    let trial =
+        (args.trial.is_some() || args.noise.any()).then(|| Trial { seed: args.seed, index: args.trial.unwrap_or(0) });
+    let (_, report) =
+        execute_trial(&scenario, &plan, &bytes, &opts, &args.noise, trial, &mut observers, &interrupt::control())
+            .map_err(|e| written.sim_error(e, &doing))?;
     print!("{}", robot_table(&report));
     if let Some(path) = &args.report {
         files::write_atomic(path, report.to_json().as_bytes())?;

@@ -6,12 +6,14 @@
 //! - [`suite`] reads the suite file and shards it; [`regress`] compares reports with
 //!   baselines, merges shard results and writes JUnit XML.
 //! - [`stats`] summarises many runs of one planner (`coati compare`).
+//! - [`robust`] summarises many noisy trials of one plan (`coati robust`, `coati-robust/1`).
 //!
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
 //! rapier: it reads what the simulator produced. It knows nothing of files on disk.
 
 pub mod regress;
 pub mod report;
+pub mod robust;
 pub mod stats;
 pub mod suite;
 
