@@ -5,6 +5,7 @@
 //! checked before the first run, so a bad suite fails in a second with exit 2. Baselines
 //! are only ever written by `--bless`, each atomically.
 
+use super::robust::suite_batch;
 use super::sim::execute;
 use super::{Interrupted, Outcome};
 use crate::cli::{MergeArgs, RegressArgs};
@@ -17,6 +18,7 @@ use coati_sim::{Kind, SimOptions};
 use coati_validate::Report;
 use coati_validate::regress::{self, Results, RunResult, Status, Strictness};
 use coati_validate::report::digest;
+use coati_validate::robust::RobustReport;
 use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -31,6 +33,9 @@ struct Prepared {
     sim: SimOptions,
     baseline: Option<Report>,
     baseline_path: PathBuf,
+    /// The robust baseline of an entry with `trials`.
+    robust_baseline: Option<RobustReport>,
+    robust_path: PathBuf,
 }
 
 pub fn run(args: &RegressArgs) -> Result<Outcome> {
@@ -72,7 +77,31 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
                 run.id
             );
         };
-        prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path });
+        let robust_path = args.baseline.join(format!("{}.robust.json", run.id));
+        let robust_baseline = if run.trials.is_none() || (args.bless && !robust_path.exists()) {
+            None
+        } else if robust_path.exists() {
+            let text = files::read_text(&robust_path)?;
+            Some(RobustReport::parse(&text, &robust_path.display().to_string()).map_err(|e| anyhow!("{e}"))?)
+        } else {
+            bail!(
+                "{}: no robust baseline for run {} ({}, trials = {}); create it with coati regress --bless",
+                robust_path.display(),
+                run.index,
+                run.id,
+                run.trials.unwrap_or(0)
+            );
+        };
+        prepared.push(Prepared {
+            run,
+            scenario: idx,
+            request,
+            sim,
+            baseline,
+            baseline_path,
+            robust_baseline,
+            robust_path,
+        });
     }
     files::ensure_dir(&args.out)?;
 
@@ -120,6 +149,9 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         let r = results.runs.iter().find(|r| r.index == p.run.index);
         if let Some(r) = r {
             files::write_atomic(&args.out.join(format!("{}.report.json", r.id)), r.report.to_json().as_bytes())?;
+            if let Some(robust) = &r.robust {
+                files::write_atomic(&args.out.join(format!("{}.robust.json", r.id)), robust.to_json().as_bytes())?;
+            }
         }
     }
     let results_path = args.results.clone().unwrap_or_else(|| args.out.join("results.json"));
@@ -137,6 +169,9 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         let mut staged = Vec::with_capacity(prepared.len());
         for (p, r) in prepared.iter().zip(&results.runs) {
             staged.push(files::stage(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?);
+            if let Some(robust) = &r.robust {
+                staged.push(files::stage(&p.robust_path, robust.to_json().as_bytes())?);
+            }
         }
         if interrupt::requested() {
             return Err(anyhow::Error::new(Interrupted(format!(
@@ -167,11 +202,31 @@ fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<
     files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
     let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms, &interrupt::control())
         .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
-    let findings = match &p.baseline {
+    let mut findings = match &p.baseline {
         Some(b) => regress::compare(b, &report, Strictness { tolerance: args.tolerance, exact: args.exact }),
         None => Vec::new(),
     };
-    Ok(RunResult { index: p.run.index, id: p.run.id.clone(), status: regress::status(&findings), findings, report })
+    let robust = match p.run.trials {
+        Some(trials) => {
+            let o = &p.run.options;
+            let r = suite_batch(scenario, &plan, json.as_bytes(), &p.sim, &o.noise, p.run.seed, trials)
+                .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
+            if let Some(b) = &p.robust_baseline {
+                findings.extend(coati_validate::robust::compare(b, &r));
+                findings.sort_by_key(|f| f.kind);
+            }
+            Some(r)
+        }
+        None => None,
+    };
+    Ok(RunResult {
+        index: p.run.index,
+        id: p.run.id.clone(),
+        status: regress::status(&findings),
+        findings,
+        report,
+        robust,
+    })
 }
 
 /// One line per run, then the findings of every run that has any.
@@ -190,6 +245,19 @@ fn summary_text(results: &Results) -> String {
             c[Kind::Wall],
             if r.report.verdict.clean() { "clean" } else { "violation" }
         ));
+        if let Some(b) = &r.robust {
+            let c = b.contact;
+            out.push_str(&format!(
+                "{:<10} {:<36} robust: contact in {:.1}% [{:.1}%, {:.1}%] of {} trials (policy {})\n",
+                "",
+                "",
+                c.share * 100.0,
+                c.low * 100.0,
+                c.high * 100.0,
+                b.header.trials,
+                b.header.options.policy
+            ));
+        }
         for f in &r.findings {
             out.push_str(&format!("    {} {}\n", f.kind.label(), f.message));
         }

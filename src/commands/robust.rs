@@ -12,8 +12,9 @@ use crate::files;
 use crate::interrupt;
 use crate::table::fixed;
 use anyhow::{Result, anyhow, bail};
+use coati_planner::{Plan, Scenario};
 use coati_record::{Destination, Recorder};
-use coati_sim::{Execution, Kind, Trial};
+use coati_sim::{Execution, Kind, NoiseOptions, SimError, SimOptions, Trial};
 use coati_validate::report::digest;
 use coati_validate::robust::{
     IdealRun, Quantiles, RobustHeader, RobustReport, RobustShard, SHARD_FORMAT, Share, TrialOutcome,
@@ -39,14 +40,8 @@ pub fn run(args: &RobustArgs) -> Result<Outcome> {
     if !args.noise.any() {
         eprintln!("robust: no noise option is on, so every trial is the ideal run (see --delay, --actuation-noise)");
     }
-    let ideal = exec.run_ideal(&mut [], &interrupt::control()).map_err(|e| written.sim_error(e, &doing))?;
-    let mut header = RobustHeader::new(&scenario, &plan, digest(&bytes), &args.sim);
-    header.noise = args.noise;
-    header.seed = args.seed;
-    header.trials = args.trials;
-    header.max_risk = args.max_risk;
-    header.ideal = IdealRun::new(&ideal);
-
+    let header = header(&exec, &plan, &bytes, args.seed, args.trials, args.max_risk)
+        .map_err(|e| written.sim_error(e, &doing))?;
     let indices: Vec<u64> = (0..args.trials).filter(|&k| shard.is_none_or(|s| s.contains(k as usize))).collect();
     eprintln!(
         "robust: {} trials of {} ({} robots, policy {}) on {} threads",
@@ -56,17 +51,7 @@ pub fn run(args: &RobustArgs) -> Result<Outcome> {
         args.sim.policy,
         rayon::current_num_threads()
     );
-    let results: Vec<Result<TrialOutcome, coati_sim::SimError>> = indices
-        .par_iter()
-        .map(|&k| {
-            let s = exec.run(Trial { seed: args.seed, index: k }, &mut [], &interrupt::control())?;
-            Ok(TrialOutcome::new(k, &s))
-        })
-        .collect();
-    let mut outcomes = Vec::with_capacity(results.len());
-    for r in results {
-        outcomes.push(r.map_err(|e| written.sim_error(e, &doing))?);
-    }
+    let outcomes = run_trials(&exec, args.seed, &indices).map_err(|e| written.sim_error(e, &doing))?;
 
     if let Some(shard) = shard {
         let path = args.results.as_ref().expect("clap: --shard requires --results");
@@ -108,6 +93,54 @@ pub fn run(args: &RobustArgs) -> Result<Outcome> {
         println!("recording of the worst trial ({}) written to {}", worst.index, path.display());
     }
     Ok(if report.passed { Outcome::Clean } else { Outcome::Violation })
+}
+
+/// The header of a batch of `exec`: the inputs, the options, the noise and the ideal run.
+pub fn header(
+    exec: &Execution,
+    plan: &Plan,
+    plan_bytes: &[u8],
+    seed: u64,
+    trials: u64,
+    max_risk: f64,
+) -> Result<RobustHeader, SimError> {
+    let ideal = exec.run_ideal(&mut [], &interrupt::control())?;
+    let mut header = RobustHeader::new(exec.scenario(), plan, digest(plan_bytes), exec.options());
+    header.noise = *exec.noise();
+    header.seed = seed;
+    header.trials = trials;
+    header.max_risk = max_risk;
+    header.ideal = IdealRun::new(&ideal);
+    Ok(header)
+}
+
+/// Trials `indices` of `exec` with the noise of `seed`, in parallel, their outcomes in the
+/// order of `indices` whatever the threads.
+pub fn run_trials(exec: &Execution, seed: u64, indices: &[u64]) -> Result<Vec<TrialOutcome>, SimError> {
+    indices
+        .par_iter()
+        .map(|&k| {
+            let s = exec.run(Trial { seed, index: k }, &mut [], &interrupt::control())?;
+            Ok(TrialOutcome::new(k, &s))
+        })
+        .collect()
+}
+
+/// The robust report of a suite entry with `trials`: every trial, the noise seeded by the
+/// run's seed, any share of contacts allowed (the regression compares shares).
+pub fn suite_batch(
+    scenario: &Scenario,
+    plan: &Plan,
+    plan_bytes: &[u8],
+    opts: &SimOptions,
+    noise: &NoiseOptions,
+    seed: u64,
+    trials: u64,
+) -> Result<RobustReport, SimError> {
+    let exec = Execution::new(scenario, plan, opts, noise)?;
+    let header = header(&exec, plan, plan_bytes, seed, trials, 1.0)?;
+    let indices: Vec<u64> = (0..trials).collect();
+    Ok(RobustReport::summarise(header, &run_trials(&exec, seed, &indices)?))
 }
 
 /// `coati merge` of `coati robust --shard` files: the report of the whole batch.

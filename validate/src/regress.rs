@@ -170,6 +170,9 @@ pub struct RunResult {
     pub status: Status,
     pub findings: Vec<Finding>,
     pub report: Report,
+    /// The robust trials of an entry that asks for them (`trials`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustReport>,
 }
 
 /// A suite run, or a shard of one.
@@ -402,6 +405,7 @@ mod tests {
                 status: Status::Pass,
                 findings: vec![],
                 report: report(Contacts::default(), 2.0, true),
+                robust: None,
             })
             .collect();
         Results {

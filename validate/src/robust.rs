@@ -7,6 +7,7 @@
 //! inputs give the same bytes. Shares come with their 95% Wilson interval, so a share
 //! measured on few trials says how little it knows.
 
+use crate::regress::{Finding, FindingKind};
 use coati_planner::input::{InputError, JsonFormat, Problem, read_json, write_json};
 use coati_planner::{Plan, Scenario};
 use coati_sim::{Kind, NoiseOptions, PerKind, SimOptions, Summary};
@@ -96,7 +97,8 @@ pub struct RobustHeader {
     pub plan_seed: Option<u64>,
     /// SHA-256 of the plan file's bytes.
     pub plan_digest: String,
-    pub robots: Vec<String>,
+    /// The robots, in scenario order (the report's `robots` gives each one's risk).
+    pub robot_ids: Vec<String>,
     pub options: SimOptions,
     pub noise: NoiseOptions,
     /// The seed of the noise: trial k draws from (seed, k).
@@ -116,7 +118,7 @@ impl RobustHeader {
             planner: plan.planner.clone().unwrap_or_else(|| "external".into()),
             plan_seed: plan.seed,
             plan_digest,
-            robots: scenario.robots.iter().map(|r| r.id.clone()).collect(),
+            robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
             options: *options,
             noise: NoiseOptions::default(),
             seed: 0,
@@ -249,9 +251,9 @@ pub struct WorstTrial {
     pub digest: String,
 }
 
-/// `coati-robust/1`: the verdict of many trials.
+/// `coati-robust/1`: the verdict of many trials. (The header is flattened into it, which
+/// serde cannot combine with `deny_unknown_fields`.)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RobustReport {
     pub format: String,
     #[serde(flatten)]
@@ -287,7 +289,7 @@ impl RobustReport {
         let contact_by_kind = PerKind::from_fn(|k| Share::new(count(&|o| o.contacts[k] > 0), n));
         let all_arrived = Share::new(count(&|o| o.makespan.is_some()), n);
         let robots = header
-            .robots
+            .robot_ids
             .iter()
             .enumerate()
             .map(|(i, id)| RobotRisk {
@@ -427,6 +429,42 @@ pub fn merge(shards: &[(String, RobustShard)]) -> Result<RobustReport, InputErro
     Ok(RobustReport::summarise(first.header.clone(), &outcomes))
 }
 
+/// Every difference that matters between a robust baseline and a new batch: a share of
+/// trials with a contact (any, or of one kind) or of trials with every robot arrived that
+/// moved so far that the two 95% intervals do not overlap. Shares that move within their
+/// intervals are noise, not findings: the nightly job does not flap. A batch of other
+/// trials, noise, policy or seed than the baseline's is a change, reported.
+pub fn compare(baseline: &RobustReport, current: &RobustReport) -> Vec<Finding> {
+    let mut found = Vec::new();
+    let show = |s: &Share| format!("{:.2}% [{:.2}%, {:.2}%]", s.share * 100.0, s.low * 100.0, s.high * 100.0);
+    let mut shares = vec![("trials with a contact".to_string(), baseline.contact, current.contact, true)];
+    for k in Kind::ALL {
+        shares.push((
+            format!("trials with a {k} contact"),
+            baseline.contact_by_kind[k],
+            current.contact_by_kind[k],
+            true,
+        ));
+    }
+    shares.push(("trials with every robot arrived".to_string(), baseline.all_arrived, current.all_arrived, false));
+    for (what, b, c, higher_is_worse) in shares {
+        let (rose, fell) = (b.exceeded_by(&c), c.exceeded_by(&b));
+        if rose || fell {
+            let kind = if rose == higher_is_worse { FindingKind::Regression } else { FindingKind::Improvement };
+            found.push(Finding { kind, message: format!("robust: {what}: {} -> {}", show(&b), show(&c)) });
+        }
+    }
+    let (bh, ch) = (&baseline.header, &current.header);
+    if (bh.trials, bh.seed, bh.noise, bh.options) != (ch.trials, ch.seed, ch.noise, ch.options) {
+        found.push(Finding {
+            kind: FindingKind::Change,
+            message: "robust: the trials, seed, noise or options differ from the baseline's".into(),
+        });
+    }
+    found.sort_by_key(|f| f.kind);
+    found
+}
+
 fn problem(entry: &str, message: String) -> Problem {
     Problem::new(entry, message)
 }
@@ -454,6 +492,48 @@ mod tests {
         let base = Share::new(2, 100);
         assert!(!base.exceeded_by(&Share::new(5, 100)));
         assert!(base.exceeded_by(&Share::new(30, 100)));
+    }
+
+    #[test]
+    fn a_report_reads_back_and_compares_by_its_intervals() {
+        let header = RobustHeader {
+            scenario: "s".into(),
+            planner: "astar".into(),
+            plan_seed: Some(1),
+            plan_digest: "d".into(),
+            robot_ids: vec!["R1".into()],
+            options: SimOptions::default(),
+            noise: NoiseOptions::default(),
+            seed: 1,
+            trials: 100,
+            max_risk: 0.0,
+            ideal: IdealRun::default(),
+        };
+        let outcome = |index: u64, contact: bool| TrialOutcome {
+            index,
+            contacts: PerKind([u32::from(contact), 0, 0, 0]),
+            robots_in_contact: if contact { vec![0] } else { vec![] },
+            pairs: vec![],
+            min_clearance: Some(if contact { -0.01 } else { 0.5 }),
+            makespan: Some(20 + index % 3),
+            steps_below_d_safe: index % 4,
+            max_tracking_error: 0.1,
+            digest: format!("{index}"),
+        };
+        let batch = |hits: u64| {
+            let o: Vec<TrialOutcome> = (0..100).map(|k| outcome(k, k < hits)).collect();
+            RobustReport::summarise(header.clone(), &o)
+        };
+        let base = batch(5);
+        assert_eq!(RobustReport::parse(&base.to_json(), "b.json").unwrap(), base);
+        assert_eq!((base.contact.count, base.worst_trial.as_ref().map(|w| w.index)), (5, Some(0)));
+        // 8 of 100 lies within 5 of 100's interval; 30 of 100 does not.
+        assert!(compare(&base, &batch(8)).is_empty());
+        let worse = compare(&base, &batch(30));
+        assert_eq!(worse.len(), 2, "{worse:?}");
+        assert!(worse.iter().all(|f| f.is_regression()));
+        assert_eq!(worse[0].message, "robust: trials with a contact: 5.00% [2.15%, 11.18%] -> 30.00% [21.89%, 39.58%]");
+        assert!(compare(&batch(30), &base).iter().all(|f| f.kind == FindingKind::Improvement));
     }
 
     #[test]

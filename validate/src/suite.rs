@@ -10,13 +10,19 @@
 //! Each entry expands to one run per seed, in file order; a run's id is
 //! `<name or scenario file stem>-<planner>-s<seed>` and its baseline is
 //! `<baseline dir>/<id>.report.json`. An entry's `options` are [`RunOptions`]: the keys of
-//! the planners' and the simulator's option structs, read by serde from those structs.
+//! the planners', the simulator's and the noise's option structs, read by serde from those
+//! structs.
+//!
+//! An entry with `trials = N` is also executed N times under its noise options (`delay`,
+//! `actuation_noise`, `obstacle_jitter`, `start_noise`) and its `policy`, the noise seeded
+//! by the run's seed, as `coati robust` does; its robust baseline is
+//! `<baseline dir>/<id>.robust.json`.
 
 use coati_planner::input::{InputError, Problem, line_col};
 use coati_planner::options::keys_of;
 use coati_planner::plan::run_id;
 use coati_planner::{OptionError, PlanOptions, PlannerKind};
-use coati_sim::SimOptions;
+use coati_sim::{NoiseOptions, SimOptions};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
@@ -39,17 +45,22 @@ struct RawEntry {
     seeds: Vec<u64>,
     #[serde(default)]
     options: toml::Table,
+    /// Robust trials of each run (none: only the ideal run).
+    #[serde(default)]
+    trials: Option<u64>,
 }
 
 fn default_seeds() -> Vec<u64> {
     vec![1]
 }
 
-/// The options of one run: the planners' and the simulator's.
+/// The options of one run: the planners', the simulator's and (for robust trials) the
+/// noise's.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunOptions {
     pub plan: PlanOptions,
     pub sim: SimOptions,
+    pub noise: NoiseOptions,
 }
 
 impl RunOptions {
@@ -57,23 +68,27 @@ impl RunOptions {
     /// `compare --planner NAME:key=value,...` spec): each key is an option of the planners
     /// or of the simulator, named as in their structs.
     pub fn from_table(table: &toml::Table) -> Result<RunOptions, OptionError> {
-        let (plan_keys, sim_keys) = (keys_of::<PlanOptions>(), keys_of::<SimOptions>());
-        let (mut plan, mut sim) = (toml::Table::new(), toml::Table::new());
+        let (plan_keys, sim_keys, noise_keys) =
+            (keys_of::<PlanOptions>(), keys_of::<SimOptions>(), keys_of::<NoiseOptions>());
+        let (mut plan, mut sim, mut noise) = (toml::Table::new(), toml::Table::new(), toml::Table::new());
         for (k, v) in table {
             let side = if plan_keys.contains(k) {
                 &mut plan
             } else if sim_keys.contains(k) {
                 &mut sim
+            } else if noise_keys.contains(k) {
+                &mut noise
             } else {
-                let mut all = [plan_keys.as_slice(), sim_keys.as_slice()].concat();
+                let mut all = [plan_keys.as_slice(), sim_keys.as_slice(), noise_keys.as_slice()].concat();
                 all.sort();
                 return Err(OptionError::new(k, format!("unknown option; the options are {}", all.join(", "))));
             };
             side.insert(k.clone(), v.clone());
         }
-        let options = RunOptions { plan: read_options(plan)?, sim: read_options(sim)? };
+        let options = RunOptions { plan: read_options(plan)?, sim: read_options(sim)?, noise: read_options(noise)? };
         options.plan.validate()?;
         options.sim.validate()?;
+        options.noise.validate()?;
         Ok(options)
     }
 
@@ -115,6 +130,8 @@ pub struct SuiteRun {
     pub planner: PlannerKind,
     pub seed: u64,
     pub options: RunOptions,
+    /// Robust trials (with `options.noise`, seeded by `seed`), if the entry asks for them.
+    pub trials: Option<u64>,
 }
 
 /// Reads a suite and expands it into runs. `source` names the file in messages.
@@ -143,6 +160,13 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
                 continue;
             }
         };
+        if e.trials == Some(0) {
+            problems.push(Problem::new(format!("{entry}.trials"), "must be at least 1; leave it out for no trials"));
+        }
+        if e.trials.is_none() && options.noise.any() {
+            let message = "noise options need robust trials: add `trials = N` to the entry, or remove the noise";
+            problems.push(Problem::new(format!("{entry}.options"), message));
+        }
         if e.seeds.is_empty() {
             problems.push(Problem::new(format!("{entry}.seeds"), "is empty; give at least one seed"));
         }
@@ -163,6 +187,7 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
                 planner,
                 seed,
                 options: options.clone(),
+                trials: e.trials,
             });
         }
     }
@@ -205,6 +230,22 @@ impl std::fmt::Display for Shard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn robust_entries_carry_trials_policy_and_noise() {
+        let text = "[[run]]\nscenario = \"a.toml\"\nplanner = \"prioritized\"\ntrials = 50\noptions = { delay = \"0.02:1-5\", policy = \"adg\", actuation_noise = 0.1 }\n";
+        let runs = parse(text, "s.toml").unwrap();
+        assert_eq!(runs[0].trials, Some(50));
+        assert_eq!(runs[0].options.sim.policy, coati_sim::Policy::Adg);
+        assert_eq!(runs[0].options.noise.delay, Some("0.02:1-5".parse().unwrap()));
+        assert_eq!(runs[0].options.noise.actuation_noise, 0.1);
+        let e = parse(&text.replace("trials = 50\n", ""), "s.toml").unwrap_err().to_string();
+        assert!(e.contains("run[0].options: noise options need robust trials: add `trials = N`"), "{e}");
+        let e = parse(&text.replace("0.02:1-5", "0.02:5"), "s.toml").unwrap_err().to_string();
+        assert!(e.contains("run[0].options.delay: \"0.02:5\" has no MIN-MAX range"), "{e}");
+        let e = parse(&text.replace("trials = 50", "trials = 0"), "s.toml").unwrap_err().to_string();
+        assert!(e.contains("run[0].trials: must be at least 1"), "{e}");
+    }
 
     #[test]
     fn expands_entries_per_seed_in_order() {
@@ -257,7 +298,7 @@ mod tests {
         let e = pairs(&[("gain", "2")]).unwrap_err();
         assert!(
             e.to_string().starts_with(
-                "gain: unknown option; the options are arrival_tolerance, distance_weight, grid_resolution"
+                "gain: unknown option; the options are actuation_noise, arrival_tolerance, delay, distance_weight"
             ),
             "{e}"
         );
