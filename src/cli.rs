@@ -144,6 +144,10 @@ pub struct RobustArgs {
     /// recording written.
     #[arg(long, value_name = "PATH")]
     pub rrd_worst: Option<PathBuf>,
+    /// Also draw the share of trials with a contact against the delay probability (0 to
+    /// P of --delay in five steps, both policies, the same trials each) as SVG here.
+    #[arg(long, value_name = "DIR", requires = "delay", conflicts_with = "shard")]
+    pub plot: Option<PathBuf>,
     /// Run only the K-th of N disjoint slices of the trials (trial k belongs to shard
     /// k mod N + 1) and write them to --results, for `coati merge`.
     #[arg(long, requires = "results")]

@@ -1,10 +1,12 @@
 //! SVG figures for `coati compare --plot`: the paper's Figure 3 (each planner's paths over
 //! the map, with the dynamic obstacles' tracks), its Figure 4 (travel distance per robot by
-//! planner, grouped bars) and the convergence of COA's best objective per iteration.
+//! planner, grouped bars) and the convergence of COA's best objective per iteration; and
+//! for `coati robust --plot`, the share of trials with a contact against the delay.
 //! Drawn with `plotters`' SVG backend, which needs no system library.
 
 use anyhow::{Result, anyhow};
 use coati_planner::{Scenario, Shape, Vec2};
+use coati_validate::robust::Share;
 use coati_validate::stats::RunOutcome;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -212,6 +214,53 @@ fn distance(sc: &Scenario, per: &[(&str, &[RunOutcome])]) -> Result<String> {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}
+
+/// `coati robust --plot`: the share of trials with a contact against the delay
+/// probability, one line per policy, each point with its 95% Wilson interval.
+pub fn risk_vs_delay(title: &str, series: &[(&str, Vec<(f64, Share)>)]) -> Result<String> {
+    let x_max = series.iter().flat_map(|(_, v)| v.iter().map(|(p, _)| *p)).fold(0.0, f64::max).max(1e-3) * 1.05;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (640, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..x_max, 0.0..1.05)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("delay probability per step (P of --delay P:MIN-MAX)")
+            .y_desc("share of trials with a contact")
+            .draw()
+            .map_err(err)?;
+        for (k, (label, points)) in series.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|(p, s)| (*p, s.share)), color.stroke_width(2)))
+                .map_err(err)?
+                .label(label.to_string())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+            chart
+                .draw_series(points.iter().map(|(p, s)| PathElement::new(vec![(*p, s.low), (*p, s.high)], color)))
+                .map_err(err)?;
+            chart
+                .draw_series(points.iter().map(|(p, s)| Circle::new((*p, s.share), 3, color.filled())))
+                .map_err(err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()

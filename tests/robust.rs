@@ -189,3 +189,19 @@ fn bad_noise_options_are_named_with_their_fix() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("--start-noise: must be a non-negative number of map units, got -1"), "{}", stderr(&o));
 }
+
+#[test]
+fn plot_draws_the_share_with_a_contact_against_the_delay_for_both_policies() {
+    let dir = tempdir();
+    let sc = scenario("akay2023-s1").display().to_string();
+    let p = plan(dir.path(), &sc, "astar", "a");
+    let figures = dir.path().join("fig").display().to_string();
+    let o = robust(&[&sc, "--plan", &p, "--trials", "3", "--max-risk", "1", "--plot", &figures]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("--delay <P:MIN-MAX>"), "{}", stderr(&o));
+    let o = robust(&[&sc, "--plan", &p, "--trials", "3", "--delay", "0.04:1-5", "--max-risk", "1", "--plot", &figures]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let svg = std::fs::read_to_string(Path::new(&figures).join("akay2023-s1-astar-risk-vs-delay.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains(">\ntime\n<") && svg.contains(">\nadg\n<"), "{svg}");
+    assert!(svg.contains("contact in 3 trials, stops of 1-5 steps"), "{svg}");
+}

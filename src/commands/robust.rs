@@ -14,7 +14,7 @@ use crate::table::fixed;
 use anyhow::{Result, anyhow, bail};
 use coati_planner::{Plan, Scenario};
 use coati_record::{Destination, Recorder};
-use coati_sim::{Execution, Kind, NoiseOptions, SimError, SimOptions, Trial};
+use coati_sim::{Delay, Execution, Kind, NoiseOptions, Policy, SimError, SimOptions, Trial};
 use coati_validate::report::digest;
 use coati_validate::robust::{
     IdealRun, Quantiles, RobustHeader, RobustReport, RobustShard, SHARD_FORMAT, Share, TrialOutcome,
@@ -92,7 +92,55 @@ pub fn run(args: &RobustArgs) -> Result<Outcome> {
         recorder.close(&trial_report)?;
         println!("recording of the worst trial ({}) written to {}", worst.index, path.display());
     }
+    if let Some(dir) = &args.plot {
+        written.check("drawing the figure")?;
+        let path = plot(args, &scenario, &plan, &bytes, &report, dir).map_err(|e| match e.downcast::<SimError>() {
+            Ok(e) => written.sim_error(e, "running the trials of the figure"),
+            Err(e) => e,
+        })?;
+        println!("figure written to {}", path.display());
+    }
     Ok(if report.passed { Outcome::Clean } else { Outcome::Violation })
+}
+
+/// The figure of `--plot`: the batch again at delay probabilities 0, P/4, P/2, 3P/4 and P,
+/// under both policies (the batch already run is reused).
+fn plot(
+    args: &RobustArgs,
+    scenario: &Scenario,
+    plan: &Plan,
+    bytes: &[u8],
+    report: &RobustReport,
+    dir: &std::path::Path,
+) -> Result<std::path::PathBuf> {
+    let delay = args.noise.delay.expect("clap: --plot requires --delay");
+    let indices: Vec<u64> = (0..args.trials).collect();
+    let mut series = Vec::new();
+    for policy in [Policy::Time, Policy::Adg] {
+        let opts = SimOptions { policy, ..args.sim };
+        let mut points = Vec::new();
+        for step in 0..=4 {
+            let p = delay.probability * step as f64 / 4.0;
+            if step == 4 && policy == args.sim.policy {
+                points.push((p, report.contact));
+                continue;
+            }
+            let noise = NoiseOptions { delay: Some(Delay { probability: p, ..delay }), ..args.noise };
+            let exec = Execution::new(scenario, plan, &opts, &noise)?;
+            let h = header(&exec, plan, bytes, args.seed, args.trials, args.max_risk)?;
+            points.push((p, RobustReport::summarise(h, &run_trials(&exec, args.seed, &indices)?).contact));
+        }
+        series.push((policy.name(), points));
+    }
+    let title = format!(
+        "{} · {}: contact in {} trials, stops of {}-{} steps",
+        report.header.scenario, report.header.planner, args.trials, delay.min, delay.max
+    );
+    let svg = crate::plot::risk_vs_delay(&title, &series)?;
+    files::ensure_dir(dir)?;
+    let path = dir.join(format!("{}-{}-risk-vs-delay.svg", report.header.scenario, report.header.planner));
+    files::write_atomic(&path, svg.as_bytes())?;
+    Ok(path)
 }
 
 /// The header of a batch of `exec`: the inputs, the options, the noise and the ideal run.
