@@ -185,6 +185,13 @@ fn bad_noise_options_are_named_with_their_fix() {
         "{}",
         stderr(&o)
     );
+    let o = coati(&["compare", &sc, "--planner", "astar:delay=0.1:1-5", "--runs", "1"]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("compare executes the ideal run; noise options belong to coati robust"),
+        "{}",
+        stderr(&o)
+    );
     let o = coati(&["sim", &sc, "--plan", &p, "--no-rrd", "--start-noise=-1", "--trial", "3"]);
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("--start-noise: must be a non-negative number of map units, got -1"), "{}", stderr(&o));

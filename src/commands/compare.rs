@@ -49,6 +49,9 @@ impl Spec {
 
     fn request(&self, seed: u64) -> Result<(PlanRequest, SimOptions)> {
         let o = RunOptions::from_pairs(&self.pairs).map_err(|e| anyhow!("--planner {:?}: {e}", self.label))?;
+        if o.noise.any() {
+            bail!("--planner {:?}: compare executes the ideal run; noise options belong to coati robust", self.label);
+        }
         Ok((PlanRequest { planner: self.kind, seed, options: o.plan }, o.sim))
     }
 }

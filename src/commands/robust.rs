@@ -210,7 +210,8 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome> {
 }
 
 fn share(s: &Share) -> String {
-    format!("{:>6.2}%  [{:.2}%, {:.2}%]  ({} trials)", s.share * 100.0, s.low * 100.0, s.high * 100.0, s.count)
+    let trials = if s.count == 1 { "trial" } else { "trials" };
+    format!("{:>6.2}%  [{:.2}%, {:.2}%]  ({} {trials})", s.share * 100.0, s.low * 100.0, s.high * 100.0, s.count)
 }
 
 fn quantiles(q: &Quantiles, d: usize) -> String {

@@ -317,7 +317,7 @@ impl Report {
     /// (another policy, or a trial with noise).
     pub fn executed(self, options: &SimOptions, trial: Option<Trial>, noise: &NoiseOptions) -> Report {
         let ideal = options.policy == coati_sim::Policy::Time && !noise.any();
-        let execution = (!ideal).then(|| ExecutionInfo { options: *options, trial, noise: *noise });
+        let execution = (!ideal).then_some(ExecutionInfo { options: *options, trial, noise: *noise });
         Report { execution, ..self }
     }
 

@@ -305,7 +305,7 @@ impl RobustReport {
         }
         let mut pairs: Vec<(&(String, String), u64)> = pair_counts.into_iter().collect();
         // Most trials first; ties by ids (the map's order, kept by a stable sort).
-        pairs.sort_by(|a, b| b.1.cmp(&a.1));
+        pairs.sort_by_key(|p| std::cmp::Reverse(p.1));
         let worst_pairs = pairs
             .into_iter()
             .take(WORST_PAIRS)
