@@ -1,6 +1,7 @@
 //! `coati robust`: a trial repeats alone with `coati sim --trial`, shards merge into the
 //! bytes of one machine whatever the threads, the `adg` policy keeps collision-free plans
-//! collision-free under delays, and bad noise options name themselves and their fix.
+//! collision-free under delays, bad noise options name themselves and their fix, `--plot`
+//! draws both policies, and a suite entry with trials regresses only beyond its interval.
 
 use crate::common::*;
 use std::path::Path;
@@ -211,4 +212,54 @@ fn plot_draws_the_share_with_a_contact_against_the_delay_for_both_policies() {
     let svg = std::fs::read_to_string(Path::new(&figures).join("akay2023-s1-astar-risk-vs-delay.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains(">\ntime\n<") && svg.contains(">\nadg\n<"), "{svg}");
     assert!(svg.contains("contact in 3 trials, stops of 1-5 steps"), "{svg}");
+}
+
+#[test]
+fn a_suite_entry_with_trials_regresses_only_beyond_its_interval() {
+    let dir = tempdir();
+    let d = dir.path();
+    let text = format!(
+        "[[run]]\nscenario = \"{}\"\nplanner = \"thetastar\"\ntrials = 20\noptions = {{ delay = \"0.05:1-5\", policy = \"adg\" }}\n",
+        scenario("akay2023-s1").display()
+    );
+    let suite = write(d, "suite.toml", &text);
+    let baselines = d.join("baselines").display().to_string();
+    let out = d.join("out").display().to_string();
+    let regress = |extra: &[&str]| {
+        coati(
+            &[&["regress", "--suite", &suite, "--baseline", &baselines, "--out", &out, "--no-timings"], extra].concat(),
+        )
+    };
+    // No robust baseline yet: exit 2 naming the file and the fix.
+    let o = regress(&[]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("create the baselines with coati regress --bless"), "{}", stderr(&o));
+    let o = regress(&["--bless"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let path = Path::new(&baselines).join("akay2023-s1-thetastar-s1.robust.json");
+    let blessed = json(&path);
+    assert_eq!(blessed["format"], "coati-robust/1");
+    assert_eq!(blessed["trials"], 20);
+    assert_eq!(blessed["options"]["policy"], "adg");
+    let (count, high) = (blessed["contact"]["count"].as_u64().unwrap(), blessed["contact"]["high"].as_f64().unwrap());
+    assert!(count > 0, "the theta* plan under delays should touch: {blessed}");
+    // The same run compares equal; a run's robust report is in the results.
+    let o = regress(&[]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+    let results = json(&Path::new(&out).join("results.json"));
+    assert_eq!(results["runs"][0]["robust"]["contact"]["count"], count);
+    // A baseline whose share and interval lie below the new one's: a regression, named.
+    let mut lower = blessed.clone();
+    lower["contact"] = serde_json::json!({ "count": 0, "share": 0.0, "low": 0.0, "high": 0.0 });
+    std::fs::write(&path, serde_json::to_string_pretty(&lower).unwrap()).unwrap();
+    let o = regress(&[]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    assert!(stdout(&o).contains("worse: robust: trials with a contact: 0.00% [0.00%, 0.00%] -> "), "{}", stdout(&o));
+    // One whose interval overlaps the new one's: noise, not a regression.
+    let mut overlapping = blessed.clone();
+    overlapping["contact"]["low"] = serde_json::json!(high * 0.99);
+    overlapping["contact"]["high"] = serde_json::json!(1.0);
+    std::fs::write(&path, serde_json::to_string_pretty(&overlapping).unwrap()).unwrap();
+    let o = regress(&[]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
