@@ -263,3 +263,20 @@ fn a_suite_entry_with_trials_regresses_only_beyond_its_interval() {
     let o = regress(&[]);
     assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
+
+#[test]
+fn a_signal_stops_the_trials_and_writes_nothing() {
+    let dir = tempdir();
+    let sc = scenario("seed12").display().to_string();
+    let p = plan(dir.path(), &sc, "prioritized", "p");
+    let report = dir.path().join("robust.json").display().to_string();
+    let args = ["robust", &sc, "--plan", &p, "--trials", "100000", "--delay", "0.05:1-5", "--report", &report];
+    let mut running = Running::start(&root(), &args);
+    running.wait_for("100000 trials of");
+    running.signal("INT");
+    let (code, _, err) = running.finish();
+    assert_eq!(code, 130, "{err}");
+    assert!(err.contains("interrupted by SIGINT while executing"), "{err}");
+    assert!(err.contains("nothing was written"), "{err}");
+    assert!(!Path::new(&report).exists());
+}
