@@ -30,6 +30,7 @@ fn main() -> ExitCode {
         cli::Command::Regress(a) => commands::regress::run(a),
         cli::Command::Merge(a) => commands::regress::merge(a),
         cli::Command::Trend(a) => commands::regress::trend(a),
+        cli::Command::Robust(a) => commands::robust::run(a),
         cli::Command::Compare(a) => commands::compare::run(a),
         cli::Command::Gen(a) => commands::generate::run(a),
         cli::Command::Import(cli::ImportCommand::Movingai(a)) => commands::import::movingai(a),

@@ -10,4 +10,5 @@ mod mapf;
 mod physics_reports;
 mod record;
 mod regress;
+mod robust;
 mod signals;

@@ -139,11 +139,18 @@ impl Steps {
             let rows = std::mem::take(&mut self.markers.rows);
             let lengths: Vec<usize> = rows.iter().map(|(_, points, _)| points.len()).collect();
             let s: Vec<i64> = rows.iter().map(|(s, _, _)| *s).collect();
-            // Past a few dozen markers their labels would bury the map: they are then shown
-            // on hover only.
-            let shown = Points2D::update_fields()
-                .with_many_show_labels(lengths.iter().map(|&n| n <= MARKER_LABELS_SHOWN))
-                .columns_of_unit_batches()?;
+            // Past a few dozen markers in the run their labels would bury the map: later
+            // markers show theirs on hover only.
+            let mut seen = self.markers.sent;
+            let show: Vec<bool> = lengths
+                .iter()
+                .map(|&n| {
+                    seen += n;
+                    seen <= MARKER_LABELS_SHOWN
+                })
+                .collect();
+            self.markers.sent = seen;
+            let shown = Points2D::update_fields().with_many_show_labels(show).columns_of_unit_batches()?;
             let (points, labels): (Vec<_>, Vec<_>) = rows.into_iter().map(|(_, p, l)| (p, l)).unzip();
             let cols = Points2D::update_fields()
                 .with_positions(points.into_iter().flatten())
@@ -156,7 +163,7 @@ impl Steps {
     }
 }
 
-/// The most contact markers whose labels are drawn; beyond, a marker's label shows on hover.
+/// The contact markers of a run whose labels are drawn; a later marker's label shows on hover.
 const MARKER_LABELS_SHOWN: usize = 24;
 
 /// How many robots have arrived: a row where the count changes (and at step 0), drawn as

@@ -55,6 +55,8 @@ impl Trails {
 #[derive(Default)]
 pub(crate) struct Markers {
     pub rows: Vec<(i64, Vec<[f32; 2]>, Vec<String>)>,
+    /// Markers sent in earlier blocks.
+    pub sent: usize,
 }
 
 impl Markers {

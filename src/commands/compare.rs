@@ -49,6 +49,9 @@ impl Spec {
 
     fn request(&self, seed: u64) -> Result<(PlanRequest, SimOptions)> {
         let o = RunOptions::from_pairs(&self.pairs).map_err(|e| anyhow!("--planner {:?}: {e}", self.label))?;
+        if o.noise.any() {
+            bail!("--planner {:?}: compare executes the ideal run; noise options belong to coati robust", self.label);
+        }
         Ok((PlanRequest { planner: self.kind, seed, options: o.plan }, o.sim))
     }
 }
@@ -57,13 +60,19 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
     if args.runs == 0 {
         bail!("--runs must be at least 1");
     }
+    let scenarios = args.scenarios.iter().map(|p| files::load_scenario(p)).collect::<Result<Vec<_>>>()?;
+    // By default every planner that plans every scenario given (PIBT only grid ones).
     let names: Vec<String> = if args.planners.is_empty() {
-        PlannerKind::ALL.iter().map(|p| p.name().to_string()).collect()
+        let all_grids = scenarios.iter().all(|s| s.grid.is_some());
+        PlannerKind::ALL
+            .iter()
+            .filter(|&&p| p != PlannerKind::Pibt || all_grids)
+            .map(|p| p.name().to_string())
+            .collect()
     } else {
         args.planners.clone()
     };
     let specs = names.iter().map(|s| Spec::parse(s)).collect::<Result<Vec<_>>>()?;
-    let scenarios = args.scenarios.iter().map(|p| files::load_scenario(p)).collect::<Result<Vec<_>>>()?;
     // Every option checked before the first run.
     let mut tasks = Vec::new();
     for (si, _) in scenarios.iter().enumerate() {

@@ -7,6 +7,7 @@ pub mod generate;
 pub mod import;
 pub mod plan;
 pub mod regress;
+pub mod robust;
 pub mod run;
 pub mod sim;
 

@@ -11,7 +11,7 @@ use coati_planner::mapf::Motion;
 use coati_planner::plan::run_id;
 use coati_planner::{Control, Plan, Scenario};
 use coati_record::{Destination, Recorder};
-use coati_sim::{Kind, Observer, SimError, SimOptions, Summary, TraceCollector};
+use coati_sim::{Execution, Kind, NoiseOptions, Observer, SimError, SimOptions, Summary, TraceCollector, Trial};
 use coati_validate::Report;
 use coati_validate::mapf::MapfFacts;
 use coati_validate::report::TimingMs;
@@ -84,9 +84,34 @@ pub fn execute(
     Ok((summary, report))
 }
 
+/// Executes trial `trial` of `plan` under `noise` (the ideal run under `opts.policy` for
+/// `None`) and builds its report, which says how the run was executed.
+#[allow(clippy::too_many_arguments)]
+pub fn execute_trial(
+    scenario: &Scenario,
+    plan: &Plan,
+    plan_bytes: &[u8],
+    opts: &SimOptions,
+    noise: &NoiseOptions,
+    trial: Option<Trial>,
+    observers: &mut [&mut dyn Observer],
+    control: &Control,
+) -> Result<(Summary, Report), SimError> {
+    let started = Instant::now();
+    let exec = Execution::new(scenario, plan, opts, noise)?;
+    let summary = match trial {
+        Some(t) => exec.run(t, observers, control)?,
+        None => exec.run_ideal(observers, control)?,
+    };
+    let sim_ms = started.elapsed().as_secs_f64() * 1e3;
+    let report = Report::build(scenario, plan, plan_bytes, &summary, TimingMs { plan: 0.0, sim: sim_ms })
+        .executed(opts, trial, noise);
+    Ok((summary, report))
+}
+
 pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
-    let (plan, bytes) = files::load_plan(&args.plan, &scenario, args.plan_format, args.step_time)?;
+    let (plan, bytes) = files::load_plan(&args.input.plan, &scenario, args.input.plan_format, args.input.step_time)?;
     let opts = args.sim;
     let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
     let mut recorder = match destination(&args.record, default_rrd)? {
@@ -102,10 +127,13 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
         observers.push(r);
     }
     let mut written = Written::default();
-    eprintln!("sim: executing {} ({} robots)", args.plan.display(), scenario.robots.len());
-    let doing = format!("executing {}", args.plan.display());
-    let (_, report) = execute(&scenario, &plan, &bytes, &opts, &mut observers, 0.0, &interrupt::control())
-        .map_err(|e| written.sim_error(e, &doing))?;
+    eprintln!("sim: executing {} ({} robots)", args.input.plan.display(), scenario.robots.len());
+    let doing = format!("executing {}", args.input.plan.display());
+    let trial =
+        (args.trial.is_some() || args.noise.any()).then(|| Trial { seed: args.seed, index: args.trial.unwrap_or(0) });
+    let (_, report) =
+        execute_trial(&scenario, &plan, &bytes, &opts, &args.noise, trial, &mut observers, &interrupt::control())
+            .map_err(|e| written.sim_error(e, &doing))?;
     print!("{}", robot_table(&report));
     if let Some(m) = &report.mapf {
         print!("{}", mapf_text(m, &report));
@@ -131,12 +159,12 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     Ok(if report.verdict.clean() { Outcome::Clean } else { Outcome::Violation })
 }
 
-/// Per robot: arrival, lengths, contacts, minimum clearances; then the totals, the
-/// verdict and any flags on the plan's timing.
+/// Per robot: arrival, lengths, contacts, minimum clearances, steps below `d_safe` and the
+/// largest tracking error; then the totals, the verdict and any flags on the plan's timing.
 pub fn robot_table(r: &Report) -> String {
     let opt = |x: Option<f64>| x.map(|v| fixed(v, 3)).unwrap_or_else(|| "-".into());
     let mut out = format!(
-        "{} · {} (seed {}): {} steps simulated\n{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+        "{} · {} (seed {}): {} steps simulated\n{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
         r.scenario,
         r.planner,
         r.seed.map(|s| s.to_string()).unwrap_or_else(|| "-".into()),
@@ -151,11 +179,13 @@ pub fn robot_table(r: &Report) -> String {
         "c:wall",
         "min:rob",
         "min:stat",
-        "min:dyn"
+        "min:dyn",
+        "<d_safe",
+        "track"
     );
     for rr in &r.robots {
         out.push_str(&format!(
-            "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+            "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
             rr.id,
             rr.arrival_step.map(|s| s.to_string()).unwrap_or_else(|| "never".into()),
             fixed(rr.planned_length, 3),
@@ -167,11 +197,13 @@ pub fn robot_table(r: &Report) -> String {
             opt(rr.min_clearance[Kind::Robot]),
             opt(rr.min_clearance[Kind::Static]),
             opt(rr.min_clearance[Kind::Dynamic]),
+            rr.steps_below_d_safe,
+            fixed(rr.max_tracking_error, 3),
         ));
     }
     let c = r.contacts;
     out.push_str(&format!(
-        "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8}\n",
+        "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
         "total",
         r.totals.arrival_steps,
         fixed(r.totals.planned_length, 3),
@@ -183,6 +215,8 @@ pub fn robot_table(r: &Report) -> String {
         opt(r.min_clearance[Kind::Robot]),
         opt(r.min_clearance[Kind::Static]),
         opt(r.min_clearance[Kind::Dynamic]),
+        r.totals.steps_below_d_safe,
+        fixed(r.max_tracking_error, 3),
     ));
     out.push_str(&format!("verdict: {}\n", verdict_text(&r.verdict)));
     if !r.verdict.all_arrived {

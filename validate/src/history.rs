@@ -241,6 +241,7 @@ mod tests {
                 status: Status::Pass,
                 findings: vec![],
                 report: report.clone(),
+                robust: None,
             })
             .collect();
         Results {

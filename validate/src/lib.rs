@@ -8,6 +8,7 @@
 //! - [`summary`] writes a run's Markdown summary; [`history`] keeps the nightly trend
 //!   (`coati-history/1`): one line per night and run, read back as each run's series.
 //! - [`stats`] summarises many runs of one planner (`coati compare`).
+//! - [`robust`] summarises many noisy trials of one plan (`coati robust`, `coati-robust/1`).
 //!
 //! Data flows one way: `(&Scenario, &Plan, &Summary) -> Report`. This crate never calls
 //! rapier: it reads what the simulator produced. It knows nothing of files on disk, and never reads a clock.
@@ -16,6 +17,7 @@ pub mod history;
 pub mod mapf;
 pub mod regress;
 pub mod report;
+pub mod robust;
 pub mod stats;
 pub mod suite;
 pub mod summary;

@@ -193,6 +193,9 @@ pub struct RunResult {
     pub status: Status,
     pub findings: Vec<Finding>,
     pub report: Report,
+    /// The robust trials of an entry that asks for them (`trials`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustReport>,
 }
 
 /// A suite run, or a shard of one.
@@ -350,7 +353,9 @@ mod tests {
             min_clearance: PerKind([Some(min_rr), Some(2.0), None, None]),
             makespan: arrived.then_some(40),
             steps_simulated: 50,
-            totals: Totals { planned_length: 10.0, travelled_length: 10.1, arrival_steps: 40 },
+            totals: Totals { planned_length: 10.0, travelled_length: 10.1, arrival_steps: 40, steps_below_d_safe: 0 },
+            max_tracking_error: 0.0,
+            execution: None,
             robots: vec![RobotReport {
                 id: "R1".into(),
                 arrived,
@@ -361,6 +366,8 @@ mod tests {
                 contacts,
                 min_clearance: MinClearance::default(),
                 flags: vec![],
+                steps_below_d_safe: 0,
+                max_tracking_error: 0.0,
             }],
             contact_episodes: vec![],
             mapf: None,
@@ -439,6 +446,7 @@ mod tests {
                 status: Status::Pass,
                 findings: vec![],
                 report: report(Contacts::default(), 2.0, true),
+                robust: None,
             })
             .collect();
         Results {

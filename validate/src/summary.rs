@@ -145,6 +145,7 @@ mod tests {
             status,
             findings: findings.iter().map(|(kind, m)| Finding { kind: *kind, message: m.to_string() }).collect(),
             report: Report::parse(BASELINE, "b").unwrap(),
+            robust: None,
         }
     }
 

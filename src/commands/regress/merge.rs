@@ -18,6 +18,12 @@ use std::path::{Path, PathBuf};
 /// `coati merge`: shard results into one results file and one JUnit file; with
 /// `--summary`, the suite's Markdown summary; with `--history`, the night appended.
 pub fn merge(args: &MergeArgs) -> Result<Outcome> {
+    // Shards of `coati robust` merge into a robust report.
+    if let Some(first) = args.inputs.first()
+        && coati_validate::robust::RobustShard::is_shard(&files::read_text(first)?)
+    {
+        return super::super::robust::merge(args);
+    }
     // Every input first: the night, the history so far, the shards.
     let night = match (&args.history, &args.date, &args.commit) {
         (Some(_), Some(d), Some(c)) => Some(Night::new(d, c).map_err(|e| anyhow!(e))?),

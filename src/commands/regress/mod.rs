@@ -10,8 +10,11 @@ mod merge;
 mod record;
 mod text;
 
+pub(crate) use text::sh;
+
 pub use merge::{merge, trend};
 
+use super::robust::suite_batch;
 use super::sim::execute;
 use super::{Interrupted, Outcome};
 use crate::cli::RegressArgs;
@@ -24,6 +27,7 @@ use coati_sim::SimOptions;
 use coati_validate::Report;
 use coati_validate::regress::{self, Results, RunResult};
 use coati_validate::report::digest;
+use coati_validate::robust::RobustReport;
 use coati_validate::suite::{self, Shard, SuiteRun};
 use rayon::prelude::*;
 use record::Recordings;
@@ -43,6 +47,9 @@ struct Prepared {
     plan_path: PathBuf,
     /// The baseline's plan and its bytes, when one is beside the baseline.
     baseline_plan: Option<(Plan, Vec<u8>)>,
+    /// The robust baseline of an entry with `trials`.
+    robust_baseline: Option<RobustReport>,
+    robust_path: PathBuf,
 }
 
 /// One finished run: its result, its plan as written, its recordings.
@@ -109,7 +116,33 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
             (true, false) => Some(load()?),
             (true, true) => load().ok(),
         };
-        prepared.push(Prepared { run, scenario: idx, request, sim, baseline, baseline_path, plan_path, baseline_plan });
+        let robust_path = args.baseline.join(format!("{}.robust.json", run.id));
+        let robust_baseline = if run.trials.is_none() || (args.bless && !robust_path.exists()) {
+            None
+        } else if robust_path.exists() {
+            let text = files::read_text(&robust_path)?;
+            Some(RobustReport::parse(&text, &robust_path.display().to_string()).map_err(|e| anyhow!("{e}"))?)
+        } else {
+            bail!(
+                "{}: no robust baseline for run {} ({}, trials = {}); create it with coati regress --bless",
+                robust_path.display(),
+                run.index,
+                run.id,
+                run.trials.unwrap_or(0)
+            );
+        };
+        prepared.push(Prepared {
+            run,
+            scenario: idx,
+            request,
+            sim,
+            baseline,
+            baseline_path,
+            plan_path,
+            baseline_plan,
+            robust_baseline,
+            robust_path,
+        });
     }
     files::ensure_dir(&args.out)?;
     // Outputs written after the runs are checked before them: a directory that is not
@@ -175,6 +208,9 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
     };
     for r in &results.runs {
         files::write_atomic(&args.out.join(format!("{}.report.json", r.id)), r.report.to_json().as_bytes())?;
+        if let Some(robust) = &r.robust {
+            files::write_atomic(&args.out.join(format!("{}.robust.json", r.id)), robust.to_json().as_bytes())?;
+        }
     }
     let results_path = args.results.clone().unwrap_or_else(|| args.out.join("results.json"));
     files::write_atomic(&results_path, results.to_json().as_bytes())?;
@@ -203,6 +239,9 @@ pub fn run(args: &RegressArgs) -> Result<Outcome> {
         for ((p, r), plan) in prepared.iter().zip(&results.runs).zip(&plans) {
             staged.push(files::stage(&p.baseline_path, r.report.without_timing().to_json().as_bytes())?);
             staged.push(files::stage(&p.plan_path, plan.as_bytes())?);
+            if let Some(robust) = &r.robust {
+                staged.push(files::stage(&p.robust_path, robust.to_json().as_bytes())?);
+            }
         }
         if interrupt::requested() {
             return Err(anyhow::Error::new(Interrupted(format!(
@@ -233,12 +272,25 @@ fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<
     files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
     let (_, report) = execute(scenario, &plan, json.as_bytes(), &p.sim, &mut [], plan_ms, &interrupt::control())
         .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
-    let findings = match &p.baseline {
+    let mut findings = match &p.baseline {
         Some(b) => regress::compare(b, &report, regress::Strictness { tolerance: args.tolerance, exact: args.exact }),
         None => Vec::new(),
     };
+    let robust = match p.run.trials {
+        Some(trials) => {
+            let o = &p.run.options;
+            let r = suite_batch(scenario, &plan, json.as_bytes(), &p.sim, &o.noise, p.run.seed, trials)
+                .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
+            if let Some(b) = &p.robust_baseline {
+                findings.extend(coati_validate::robust::compare(b, &r));
+                findings.sort_by_key(|f| f.kind);
+            }
+            Some(r)
+        }
+        None => None,
+    };
     let status = regress::status(&findings);
     let recordings = record::record(p, scenario, &plan, json.as_bytes(), &report, &findings, args)?;
-    let result = RunResult { index: p.run.index, id: p.run.id.clone(), status, findings, report };
+    let result = RunResult { index: p.run.index, id: p.run.id.clone(), status, findings, report, robust };
     Ok(Done { result, plan_json: json, recordings })
 }

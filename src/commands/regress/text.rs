@@ -34,6 +34,19 @@ pub(super) fn summary_text(results: &Results, recordings: &BTreeMap<String, Reco
             c[Kind::Wall],
             if r.report.verdict.clean() { "clean" } else { "violation" }
         ));
+        if let Some(b) = &r.robust {
+            let c = b.contact;
+            out.push_str(&format!(
+                "{:<10} {:<36} robust: contact in {:.1}% [{:.1}%, {:.1}%] of {} trials (policy {})\n",
+                "",
+                "",
+                c.share * 100.0,
+                c.low * 100.0,
+                c.high * 100.0,
+                b.header.trials,
+                b.header.options.policy
+            ));
+        }
         for f in &r.findings {
             out.push_str(&format!("    {} {}\n", f.kind.label(), f.message));
         }
@@ -185,7 +198,7 @@ pub(super) fn merged_extras(
 }
 
 /// `s` as one shell word: as it is when it is safe, else in single quotes.
-pub(super) fn sh(s: &str) -> String {
+pub(crate) fn sh(s: &str) -> String {
     let safe = |c: char| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c);
     if !s.is_empty() && s.chars().all(safe) { s.to_string() } else { format!("'{}'", s.replace('\'', r"'\''")) }
 }
