@@ -159,6 +159,9 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     Ok(if report.verdict.clean() { Outcome::Clean } else { Outcome::Violation })
 }
 
+/// The most robots `robot_table` lists all of.
+const ROBOT_ROWS: usize = 40;
+
 /// Per robot: arrival, lengths, contacts, minimum clearances, steps below `d_safe` and the
 /// largest tracking error; then the totals, the verdict and any flags on the plan's timing.
 pub fn robot_table(r: &Report) -> String {
@@ -183,7 +186,13 @@ pub fn robot_table(r: &Report) -> String {
         "<d_safe",
         "track"
     );
-    for rr in &r.robots {
+    // A large team lists only the robots with something to say: a contact, a step below
+    // d_safe, or no arrival.
+    let many = r.robots.len() > ROBOT_ROWS;
+    let noteworthy =
+        |rr: &&coati_validate::report::RobotReport| !rr.arrived || rr.contacts.total() > 0 || rr.steps_below_d_safe > 0;
+    let listed: Vec<_> = r.robots.iter().filter(|rr| !many || noteworthy(rr)).collect();
+    for rr in &listed {
         out.push_str(&format!(
             "{:<8} {:>8} {:>9} {:>10} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>8} {:>7} {:>6}\n",
             rr.id,
@@ -199,6 +208,13 @@ pub fn robot_table(r: &Report) -> String {
             opt(rr.min_clearance[Kind::Dynamic]),
             rr.steps_below_d_safe,
             fixed(rr.max_tracking_error, 3),
+        ));
+    }
+    if many {
+        out.push_str(&format!(
+            "({} of {} robots listed: those with a contact, a step below d_safe or no arrival; the report has every robot)\n",
+            listed.len(),
+            r.robots.len()
         ));
     }
     let c = r.contacts;
