@@ -110,20 +110,7 @@ fn other_planners(c: &mut Criterion) {
         ("akay2023-s2", "prioritized", PlanRequest::new(PlannerKind::Prioritized, 1)),
         ("seed12", "coa-sound-warm5", warm),
     ] {
-        let sc = load(name);
-        let expected = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json();
-        g.bench_function(format!("{name}/{label}"), |b| {
-            b.iter(|| {
-                let p = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
-                assert_eq!(p.robots.len(), sc.robots.len());
-                p
-            })
-        });
-        // The answer does not change between iterations either.
-        assert_eq!(
-            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json(),
-            expected
-        );
+        bench_plan(&mut g, &format!("{name}/{label}"), &load(name), &req);
     }
     let sc = load("akay2023-s2");
     g.bench_function("akay2023-s2/bounds", |b| {
@@ -136,6 +123,26 @@ fn other_planners(c: &mut Criterion) {
     g.finish();
 }
 
+/// Times one planner on one scenario, checking on every iteration that every robot has a
+/// path and, after, that the plan is the one planned before the timing (same bytes).
+fn bench_plan(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    sc: &Scenario,
+    req: &PlanRequest,
+) {
+    let plan = || coati_planner::plan(sc, req, &Control::NONE).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let expected = plan().to_json();
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            let p = plan();
+            assert_eq!(p.robots.len(), sc.robots.len());
+            p
+        })
+    });
+    assert_eq!(plan().to_json(), expected, "{name}: the answer changed between iterations");
+}
+
 /// Prioritized planning at scale: the bundled generated worlds of 50 and 200 robots, and 500
 /// robots on an 800 × 800 world generated here as `coati gen` makes it.
 fn prioritized_at_scale(c: &mut Criterion) {
@@ -146,21 +153,9 @@ fn prioritized_at_scale(c: &mut Criterion) {
         &Control::NONE,
     )
     .unwrap_or_else(|e| panic!("{e}"));
+    let req = PlanRequest::new(PlannerKind::Prioritized, 1);
     for (name, sc) in [("gen50", load("gen50")), ("gen200", load("gen200")), ("gen500", big)] {
-        let req = PlanRequest::new(PlannerKind::Prioritized, 1);
-        let expected =
-            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{name}: {e}")).to_json();
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                let p = coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
-                assert_eq!(p.robots.len(), sc.robots.len());
-                p
-            })
-        });
-        assert_eq!(
-            coati_planner::plan(&sc, &req, &Control::NONE).unwrap_or_else(|e| panic!("{e}")).to_json(),
-            expected
-        );
+        bench_plan(&mut g, name, &sc, &req);
     }
     g.finish();
 }
