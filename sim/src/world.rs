@@ -277,17 +277,7 @@ impl World {
     /// from its centre to the other shape's surface (negative inside) minus its radius.
     pub(crate) fn clearance(&self, i: usize, kind: Kind) -> Option<(f64, Body)> {
         let robot = self.robots[i];
-        let base = match kind {
-            Kind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(robot.body),
-            _ => QueryFilter::default(),
-        };
-        let broad = self.physics.query_pipeline_with_filter(base);
-        let query = match kind {
-            Kind::Robot => broad,
-            Kind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
-            Kind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
-            Kind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
-        };
+        let query = self.query(i, kind);
         if query.bvh.is_empty() {
             return None;
         }
@@ -317,22 +307,27 @@ impl World {
 }
 
 impl World {
-    /// Into `out`, the bodies of `kind` (other than robot `i`) whose boxes in the broad
-    /// phase meet the box `lo..hi`: every one that can come nearer than that box allows.
-    pub(crate) fn near(&self, i: usize, kind: Kind, lo: Vec2, hi: Vec2, out: &mut Vec<Body>) {
-        out.clear();
-        let robot = self.robots[i];
+    /// The query pipeline for things of `kind` seen from robot `i`: robots in the broad
+    /// phase's own BVH (robot `i` left out), every other kind in its own BVH.
+    fn query(&self, i: usize, kind: Kind) -> QueryPipeline<'_> {
         let base = match kind {
-            Kind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(robot.body),
+            Kind::Robot => QueryFilter::only_dynamic().exclude_rigid_body(self.robots[i].body),
             _ => QueryFilter::default(),
         };
         let broad = self.physics.query_pipeline_with_filter(base);
-        let query = match kind {
+        match kind {
             Kind::Robot => broad,
             Kind::Static => QueryPipeline { bvh: &self.static_bvh, ..broad },
             Kind::Dynamic => QueryPipeline { bvh: &self.dynamic_bvh, ..broad },
             Kind::Wall => QueryPipeline { bvh: &self.wall_bvh, ..broad },
-        };
+        }
+    }
+
+    /// Into `out`, the bodies of `kind` (other than robot `i`) whose boxes in the broad
+    /// phase meet the box `lo..hi`: every one that can come nearer than that box allows.
+    pub(crate) fn near(&self, i: usize, kind: Kind, lo: Vec2, hi: Vec2, out: &mut Vec<Body>) {
+        out.clear();
+        let query = self.query(i, kind);
         // Widened a little, so that rounding to f32 can only make the box larger.
         let slack = Vec2::new(1e-3, 1e-3);
         let aabb = Aabb::new(vector(lo - slack), vector(hi + slack));

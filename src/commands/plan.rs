@@ -1,16 +1,14 @@
 //! `coati plan`: one planner, the paper's per-robot table, the plan file.
 
-use super::{Outcome, Written, output_path, planning_control, request};
+use super::{Outcome, Written, output_path, plan_with_progress, request};
 use crate::cli::PlanArgs;
 use crate::files;
 use crate::interrupt;
-use crate::progress::Live;
 use crate::table::{PaperTable, fixed};
 use anyhow::Result;
 use coati_planner::plan::nominal_steps;
 use coati_planner::{Plan, Scenario};
 use std::path::Path;
-use std::time::Instant;
 
 pub fn run(args: &PlanArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
@@ -25,16 +23,7 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
         }
     };
     let written = Written::default();
-    let doing = format!("planning {} with {kind}", scenario.name);
-    eprintln!("plan: planning {} ({} robots) with {kind}", scenario.name, scenario.robots.len());
-    let started = Instant::now();
-    let live = Live::new();
-    let line = |s: &str| live.line(s);
-    let plan = coati_planner::plan(&scenario, &req, &planning_control(&req.options, &line))
-        .map_err(|e| written.plan_error(e, &doing))?;
-    live.finish();
-    let elapsed = started.elapsed();
-    written.check(&doing)?;
+    let (plan, elapsed) = plan_with_progress("plan", &scenario, &req, &written)?;
     files::write_atomic(&out, plan.to_json().as_bytes())?;
     let mut written = written;
     written.add(&out);

@@ -283,7 +283,7 @@ pub fn robust_table(r: &RobustReport) -> String {
 /// The `coati sim` command that executes trial `k` of this batch alone, with every option
 /// of the batch that is off its default.
 fn repeat_command(args: &RobustArgs, k: u64) -> String {
-    use super::regress::sh;
+    use super::regress::{flags, sh};
     let mut cmd = format!(
         "coati sim {} --plan {}",
         sh(&args.scenario.display().to_string()),
@@ -298,12 +298,8 @@ fn repeat_command(args: &RobustArgs, k: u64) -> String {
     if args.input.step_time != 1.0 {
         cmd.push_str(&format!(" --step-time {}", args.input.step_time));
     }
-    let changed = coati_validate::suite::changed_keys(&args.sim, &SimOptions::default())
-        .into_iter()
-        .chain(coati_validate::suite::changed_keys(&args.noise, &NoiseOptions::default()));
-    for (key, value) in changed {
-        cmd.push_str(&format!(" --{} {}", key.replace('_', "-"), sh(&value)));
-    }
+    cmd.push_str(&flags(&coati_validate::suite::changed_keys(&args.sim, &SimOptions::default())));
+    cmd.push_str(&flags(&coati_validate::suite::changed_keys(&args.noise, &NoiseOptions::default())));
     cmd.push_str(&format!(" --trial {k} --seed {}", args.seed));
     cmd
 }

@@ -4,11 +4,10 @@
 
 use super::plan::{plan_table, time_limit_note};
 use super::sim::{destination, execute, rrd_is_dir, verdict_text};
-use super::{Outcome, Written, output_path, planning_control, request};
+use super::{Outcome, Written, output_path, plan_with_progress, request};
 use crate::cli::RunArgs;
 use crate::files;
 use crate::interrupt;
-use crate::progress::Live;
 use crate::table::{PaperTable, fixed};
 use anyhow::{Result, anyhow, bail};
 use coati_planner::tangent::Bounds;
@@ -16,7 +15,6 @@ use coati_planner::{OptionNames, Plan, PlannerKind, Scenario};
 use coati_record::{Destination, Recorder};
 use coati_sim::Kind;
 use coati_validate::Report;
-use std::time::Instant;
 
 /// The paper's published totals (its Table 2), for its own layout, which it never
 /// published: printed beside ours on the reconstruction of that scenario.
@@ -44,19 +42,11 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let mut results: Vec<(Plan, Report)> = Vec::new();
     for &kind in &planners {
         let req = request(kind, &args.opts);
-        let doing = format!("planning {} with {kind}", scenario.name);
-        eprintln!("run: planning {} ({} robots) with {kind}", scenario.name, scenario.robots.len());
-        let started = Instant::now();
-        let live = Live::new();
-        let line = |s: &str| live.line(s);
-        let plan = coati_planner::plan(&scenario, &req, &planning_control(&req.options, &line))
-            .map_err(|e| written.plan_error(e, &doing))?;
-        live.finish();
-        let plan_ms = started.elapsed().as_secs_f64() * 1e3;
+        let (plan, elapsed) = plan_with_progress("run", &scenario, &req, &written)?;
+        let plan_ms = elapsed.as_secs_f64() * 1e3;
         if let Some(note) = time_limit_note(&plan, &req.options) {
             eprintln!("{kind}: {note}");
         }
-        written.check(&doing)?;
         let json = plan.to_json();
         let plan_path = output_path(&args.out, &scenario, kind, req.seed, "plan.json");
         files::write_atomic(&plan_path, json.as_bytes())?;

@@ -10,7 +10,7 @@ mod merge;
 mod record;
 mod text;
 
-pub(crate) use text::sh;
+pub(crate) use text::{flags, sh};
 
 pub use merge::{merge, trend};
 

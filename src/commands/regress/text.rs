@@ -117,9 +117,6 @@ impl Commands {
             let dir = self.suite.parent().unwrap_or(Path::new(""));
             let scenario = sh(&dir.join(&run.scenario).display().to_string());
             let (plan_options, sim_options) = run.options.changed();
-            let flags = |o: &[(String, String)]| -> String {
-                o.iter().map(|(k, v)| format!(" --{} {}", k.replace('_', "-"), sh(v))).collect()
-            };
             lines.push("# the run alone".into());
             lines.push(format!(
                 "cargo run --release -- plan {scenario} --planner {} --seed {}{} -o {id}.plan.json && cargo run --release -- sim {scenario} --plan {id}.plan.json{} --report {id}.report.json",
@@ -198,6 +195,12 @@ pub(super) fn merged_extras(
 }
 
 /// `s` as one shell word: as it is when it is safe, else in single quotes.
+/// Options as the command line takes them: ` --key value` for each `(key, value)`, with
+/// `_` in a key written `-`.
+pub(crate) fn flags(options: &[(String, String)]) -> String {
+    options.iter().map(|(k, v)| format!(" --{} {}", k.replace('_', "-"), sh(v))).collect()
+}
+
 pub(crate) fn sh(s: &str) -> String {
     let safe = |c: char| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c);
     if !s.is_empty() && s.chars().all(safe) { s.to_string() } else { format!("'{}'", s.replace('\'', r"'\''")) }
