@@ -17,7 +17,15 @@ use serde_json::json;
 /// grid: through cell centres, solver step `t` at time `t · step_time`. Runs of equal cells
 /// become one wait and straight runs one segment, so the plan is small and its motion the
 /// same.
+///
+/// Every path runs to the makespan: an agent whose path ends before the last one's holds
+/// its last cell until then. Solvers' files differ here (LaCAM's repeat the goal to the
+/// makespan, EECBS's end each path at its goal, LoRR's at the end of the run), and without
+/// the hold the same cell paths would execute differently: a robot counts as arrived only
+/// once its reference is on its last leg, and a path without the hold has its last move as
+/// that leg. So the same cell paths give the same timed plan from every format.
 pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], step_time: f64) -> Plan {
+    let steps = paths.iter().map(Vec::len).max().unwrap_or(0);
     let robots = scenario
         .robots
         .iter()
@@ -26,7 +34,8 @@ pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], s
             let (mut points, mut times): (Vec<Vec2>, Vec<f64>) = (Vec::new(), Vec::new());
             // The per-step move of the stretch that ends at the last point, if it can grow.
             let mut stretch: Option<Vec2> = None;
-            for (t, &cell) in path.iter().enumerate() {
+            let held = path.last().map(|&last| std::iter::repeat_n(last, steps - path.len()));
+            for (t, cell) in path.iter().copied().chain(held.into_iter().flatten()).enumerate() {
                 let (p, at) = (grid.center(cell), t as f64 * step_time);
                 let step = points.last().map(|&last| p - last);
                 match (stretch, step) {
@@ -177,6 +186,35 @@ mod tests {
         assert_eq!(plan.robots[1].times, Some(vec![0.0, 2.0, 4.0, 6.0]));
         assert_eq!((plan.planner.as_deref(), step_time_of(&plan)), (Some("planner"), 2.0));
         assert_eq!(cell_paths(&sc, &plan), Some(solver.paths.clone()));
+    }
+
+    /// The same cell paths as LaCAM writes them (every agent to the makespan) and as EECBS
+    /// does (each path ends at its goal): the same timed plan, robot for robot, so the same
+    /// motion; only the plan's record of its source differs.
+    #[test]
+    fn the_same_cell_paths_give_the_same_timed_plan_from_every_format() {
+        let sc = grid_scenario(TWO);
+        let lacam = "agents=2\nstarts=(0,0),(0,2),\ngoals=(3,0),(0,1),\nsolution=\n0:(0,0),(0,2),\n1:(1,0),(0,1),\n2:(2,0),(0,1),\n3:(3,0),(0,1),\n";
+        let eecbs = "Agent 0: (0,0)->(0,1)->(0,2)->(0,3)->\nAgent 1: (2,0)->(1,0)->\n";
+        let plans: Vec<Plan> = [(lacam, SolverFormat::Lacam), (eecbs, SolverFormat::Eecbs)]
+            .into_iter()
+            .map(|(text, format)| {
+                from_solver(&sc, &solvers::parse(text, "p.txt", format).unwrap(), 1.5, "p.txt").unwrap()
+            })
+            .collect();
+        assert_eq!(plans[0].robots, plans[1].robots);
+        // A1 arrives at step 1 and holds its goal to the makespan, 3 steps of 1.5.
+        assert_eq!(plans[1].robots[1].waypoints, vec![Vec2::new(0.5, 2.5), Vec2::new(0.5, 1.5), Vec2::new(0.5, 1.5)]);
+        assert_eq!(plans[1].robots[1].times, Some(vec![0.0, 1.5, 4.5]));
+        let source = |p: &Plan| (p.planner.clone(), p.options.get("format").cloned());
+        assert_eq!(source(&plans[0]), (Some("lacam".into()), Some(json!("lacam"))));
+        assert_eq!(source(&plans[1]), (Some("eecbs".into()), Some(json!("eecbs"))));
+        let (mut a, mut b) = (plans[0].clone(), plans[1].clone());
+        for p in [&mut a, &mut b] {
+            p.planner = None;
+            p.options.remove("format");
+        }
+        assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
     }
 
     #[test]
