@@ -44,7 +44,13 @@ fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
         order.swap(i, j.min(i));
     }
     let robots = (0..count)
-        .map(|k| Robot { id: format!("R{}", k + 1), start: cells[k], goal: cells[order[k]], params: PARAMS })
+        .map(|k| Robot {
+            id: format!("R{}", k + 1),
+            start: cells[k],
+            goal: cells[order[k]],
+            params: PARAMS,
+            drive: Default::default(),
+        })
         .collect();
     // Obstacles sit at the centres of grid cells, clear of every start and goal.
     let statics = (0..(count / 25).max(3))

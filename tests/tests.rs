@@ -7,6 +7,7 @@ mod common;
 mod degenerate;
 mod determinism;
 mod docs;
+mod drive;
 mod faults;
 mod mapf;
 mod physics_reports;

@@ -41,7 +41,9 @@ pub use options::{
 };
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
 pub use plan_file::{PlanFormat, read_plan};
-pub use scenario::{DynamicObstacle, GridSource, Parsed, Robot, RobotParams, Scenario, StaticObstacle};
+pub use scenario::{
+    DiffDrive, Drive, DynamicObstacle, GridSource, Parsed, Robot, RobotParams, Scenario, StaticObstacle,
+};
 pub use timing::Trajectory;
 pub use trace::{Event, Kind, Observer, ObserverError, PerKind, StepRecord, Summary};
 

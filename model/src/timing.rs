@@ -281,6 +281,20 @@ impl Trajectory {
         self.state(t).0
     }
 
+    /// The direction the reference faces at time `t`, a unit vector: the direction it moves
+    /// in; while it stands, the direction of its next move (a robot that faces a direction
+    /// turns in place while its position holds), after its last move that move's. `None`
+    /// for a reference that never moves.
+    pub fn direction(&self, t: f64) -> Option<Vec2> {
+        let moves = |p: &&Piece| p.dir != Vec2::ZERO;
+        let i = if t >= self.end_time { self.pieces.len() } else { self.pieces.partition_point(|p| p.t0 <= t) };
+        if let Some(p) = i.checked_sub(1).map(|k| &self.pieces[k]).filter(moves) {
+            return Some(p.dir);
+        }
+        let next = self.pieces[i..].iter().find(moves);
+        next.or_else(|| self.pieces[..i].iter().rev().find(moves)).map(|p| p.dir)
+    }
+
     /// Positions at times `first · dt`, `(first + 1) · dt`, … into `xs` and `ys`, each
     /// bit for bit [`Trajectory::position`] at its time, in one pass over the pieces: the
     /// hot loop of the sound objective.
@@ -446,6 +460,23 @@ mod tests {
         assert_eq!(t.position(7.0), Vec2::new(4.0, 0.0));
         assert_eq!(t.state(11.0).1, Vec2::new(0.0, 1.0));
         assert_eq!(t.end_time(), 13.0);
+    }
+
+    #[test]
+    fn the_direction_is_the_move_or_the_next_one_while_standing() {
+        // Waits before the first move, then east, a wait (a turn in place), north, the goal.
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(4.0, 4.0)];
+        let t = Trajectory::timed(&path, &[1.0, 5.0, 9.0, 13.0]);
+        let (east, north) = (Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0));
+        assert_eq!([t.direction(0.5), t.direction(1.0), t.direction(4.9)], [Some(east); 3]);
+        assert_eq!([t.direction(5.0), t.direction(8.9), t.direction(9.0)], [Some(north); 3]);
+        assert_eq!([t.direction(13.0), t.direction(100.0)], [Some(north); 2]);
+        let still = Trajectory::timed(&[path[0], path[0]], &[0.0, 3.0]);
+        assert_eq!([still.direction(0.0), still.direction(5.0)], [None, None]);
+        // A profiled path faces its first segment from the start.
+        let profiled = Trajectory::profiled(&[path[0], Vec2::new(3.0, 4.0)], &P);
+        let d = profiled.direction(0.0).unwrap();
+        assert!((d - Vec2::new(0.6, 0.8)).norm() < 1e-12, "{d:?}");
     }
 
     #[test]

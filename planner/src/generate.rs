@@ -101,8 +101,15 @@ pub fn generate(o: &GenOptions, control: &Control) -> Result<Scenario, GenError>
             list.push(p);
         }
     }
-    let robots =
-        (0..o.robots).map(|k| Robot { id: format!("R{}", k + 1), start: starts[k], goal: goals[k], params }).collect();
+    let robots = (0..o.robots)
+        .map(|k| Robot {
+            id: format!("R{}", k + 1),
+            start: starts[k],
+            goal: goals[k],
+            params,
+            drive: Default::default(),
+        })
+        .collect();
 
     // Dynamic obstacles: not starting on a robot's start, not parking on its goal.
     let mut dynamics = Vec::with_capacity(o.dynamics);

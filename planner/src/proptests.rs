@@ -179,7 +179,13 @@ fn scenario_of(params: Vec<RobotParams>, paths: &[Vec2], n: usize, d_safe: f64) 
     let robots = params
         .iter()
         .enumerate()
-        .map(|(i, &p)| Robot { id: format!("R{}", i + 1), start: paths[i * n], goal: paths[i * n + n - 1], params: p })
+        .map(|(i, &p)| Robot {
+            id: format!("R{}", i + 1),
+            start: paths[i * n],
+            goal: paths[i * n + n - 1],
+            params: p,
+            drive: Default::default(),
+        })
         .collect();
     Scenario {
         name: "prop".into(),

@@ -6,12 +6,12 @@ use crate::blueprint::{send_blueprint, send_comparison_blueprint};
 use crate::error::Fault;
 use crate::out::Out;
 use crate::paths::{
-    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, MIN_CLEARANCE, PLANS, RECTS, ROBOTS, STARTS,
-    STATIC_LABELS, TRAILS, WORLD,
+    self, ARRIVED, BOUNDS, CIRCLES, CONTACTS, D_SAFE, DYNAMIC, GOALS, HEADINGS, MIN_CLEARANCE, PLANS, RECTS, ROBOTS,
+    STARTS, STATIC_LABELS, TRAILS, WORLD,
 };
 use crate::side::Side;
 use crate::style::{
-    BOUNDS_GREY, CONTACT, DYNAMIC_GREY, STATIC_GREY, kind_color, rgb, robot_color, robot_color_alpha, xy,
+    BOUNDS_GREY, CONTACT, DYNAMIC_GREY, HEADING, STATIC_GREY, kind_color, rgb, robot_color, robot_color_alpha, xy,
 };
 use coati_model::Kind;
 use coati_model::{Plan, Scenario, Shape};
@@ -199,6 +199,20 @@ fn step_looks(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
             .with_labels(ids.iter().copied())
             .with_draw_order(50.0),
     )?;
+    let turning: Vec<usize> =
+        (0..scenario.robots.len()).filter(|&i| scenario.robots[i].drive.differential().is_some()).collect();
+    if !turning.is_empty() {
+        // Dark on the robot's own colour, so the line shows on its disk.
+        out.log_static(
+            HEADINGS,
+            &LineStrips2D::update_fields()
+                .with_colors([rgb(HEADING)])
+                .with_radii([Radius::new_ui_points(1.5)])
+                .with_labels(turning.iter().map(|&i| ids[i]))
+                .with_show_labels(false)
+                .with_draw_order(55.0),
+        )?;
+    }
     if !scenario.dynamic_obstacles.is_empty() {
         let [r, g, b, a] = DYNAMIC_GREY;
         out.log_static(

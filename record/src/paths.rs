@@ -15,6 +15,9 @@ pub(crate) const PLANS: &str = "world/plans";
 pub(crate) const ROBOTS: &str = "world/robots";
 pub(crate) const DYNAMIC: &str = "world/dynamic";
 pub(crate) const TRAILS: &str = "world/trails";
+/// A differential robot's heading: a line from its centre to its rim, one instance per
+/// differential robot (absent when every robot is omni).
+pub(crate) const HEADINGS: &str = "world/headings";
 pub(crate) const CONTACTS: &str = "world/contacts";
 pub(crate) const EVENTS: &str = "events";
 pub(crate) const CLEARANCE: &str = "metrics/clearance";

@@ -111,6 +111,9 @@ pub fn report_markdown(r: &Report) -> String {
         "**Danger zone and tracking:** {} robot-steps below d_safe; largest tracking error {:.3}\n\n",
         r.totals.steps_below_d_safe, r.max_tracking_error
     ));
+    if let Some(e) = r.max_heading_error {
+        s.push_str(&format!("**Heading:** largest heading error of a differential robot {e:.3} rad\n\n"));
+    }
     s.push_str(
         "| robot | arrival | planned | travelled | contacts | min to robots | min to static | min to dynamic |\n",
     );

@@ -6,7 +6,7 @@ use crate::TIMELINE;
 use crate::error::Fault;
 use crate::events::EventLog;
 use crate::out::Out;
-use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, MIN_CLEARANCE, ROBOTS, TRAILS};
+use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, HEADINGS, MIN_CLEARANCE, ROBOTS, TRAILS};
 use crate::style::xy;
 use crate::trails::{Markers, Strip, Trails};
 use coati_model::Scenario;
@@ -25,6 +25,10 @@ pub(crate) struct Steps {
     minima: Option<Vec<f64>>,
     steps: Vec<i64>,
     robot_positions: Vec<[f32; 2]>,
+    /// The radius of every differential robot, in scenario order, and the heading lines
+    /// of the steps since the last send (one per differential robot and step).
+    turning_radii: Vec<f64>,
+    headings: Vec<Strip>,
     dynamic_positions: Vec<[f32; 2]>,
     arrived: Arrivals,
     trails: Trails,
@@ -44,6 +48,13 @@ impl Steps {
             minima: minima.then(Vec::new),
             steps: Vec::new(),
             robot_positions: Vec::new(),
+            turning_radii: scenario
+                .robots
+                .iter()
+                .filter(|r| r.drive.differential().is_some())
+                .map(|r| r.params.radius)
+                .collect(),
+            headings: Vec::new(),
             dynamic_positions: Vec::new(),
             arrived: Arrivals::default(),
             trails: Trails::new(robots),
@@ -61,6 +72,11 @@ impl Steps {
         let step = r.step as i64;
         self.steps.push(step);
         self.robot_positions.extend(r.robots.iter().map(|s| xy(s.position)));
+        let turning = r.robots.iter().filter_map(|s| Some((s.position, s.heading?)));
+        self.headings.extend(turning.zip(&self.turning_radii).map(|((p, h), &radius)| {
+            let rim = p + coati_model::Vec2::new(h.cos(), h.sin()) * radius;
+            vec![xy(p), xy(rim)]
+        }));
         for (kind, values) in &mut self.clearances {
             // A kind is recorded only when the scenario has something of it, and the
             // simulator's queries are unbounded, so every value is finite; NaN (a gap in
@@ -101,6 +117,15 @@ impl Steps {
             index(),
             Points2D::update_fields().with_positions(robots).columns(per_row(self.robots))?,
         )?;
+        if !self.turning_radii.is_empty() {
+            let headings = std::mem::take(&mut self.headings);
+            let n = self.turning_radii.len();
+            out.send_columns(
+                HEADINGS,
+                index(),
+                LineStrips2D::update_fields().with_strips(headings).columns(per_row(n))?,
+            )?;
+        }
         let dynamic = std::mem::take(&mut self.dynamic_positions);
         if !dynamic.is_empty() {
             let n = dynamic.len() / rows;

@@ -25,6 +25,8 @@ pub(crate) const CONTACT: [u8; 3] = [255, 40, 40];
 pub(crate) const STATIC_GREY: [u8; 3] = [175, 175, 175];
 pub(crate) const BOUNDS_GREY: [u8; 3] = [110, 110, 110];
 pub(crate) const DYNAMIC_GREY: [u8; 4] = [220, 220, 235, 120];
+/// A differential robot's heading line, drawn over its disk.
+pub(crate) const HEADING: [u8; 3] = [25, 25, 25];
 
 /// The lines of a comparison's smallest clearances, by kind (robots, static, dynamic).
 const KIND_COLORS: [[u8; 3]; 3] = [[100, 160, 255], [255, 150, 40], [120, 210, 90]];

@@ -49,6 +49,13 @@ impl Controller {
         (actual - velocity).clamp_norm(params.max_accel * dt)
     }
 
+    /// The velocity the controller commands, off by an actuation `error` (map units per
+    /// step; zero for none), capped at `max_speed`: what a differential robot's drive law
+    /// (`drive.rs`) steers to.
+    pub(crate) fn wanted(&self, params: &RobotParams, position: Vec2, target: Target, error: Vec2) -> Vec2 {
+        (self.commanded(params, position, target) + error).clamp_norm(params.max_speed)
+    }
+
     /// The velocity the controller commands, capped at `max_speed`.
     fn commanded(&self, params: &RobotParams, position: Vec2, target: Target) -> Vec2 {
         let wanted = match target {

@@ -7,7 +7,9 @@
 //! started 3, margin ended 4), its robot, the other party, the contact kind and the margin
 //! kind (each its [`Kind::index`] + 1, or 0), its point, its value and its physics step.
 //! Version 2 (the tag `coati-trace/2`) measures clearances over whole steps and gives
-//! margin events their physics step and contact ends their depth.
+//! margin events their physics step and contact ends their depth. A differential robot's
+//! heading follows its clearances; an omni robot has none, so a run of omni robots has
+//! the digest it always had.
 
 use coati_model::Vec2;
 use coati_model::trace::Event;
@@ -64,6 +66,10 @@ impl TraceDigest {
             self.tag(s.arrived as u8);
             for k in Kind::ALL {
                 self.f64(s.clearance[k]);
+            }
+            // Only a differential robot has a heading: an omni robot's encoding is unchanged.
+            if let Some(h) = s.heading {
+                self.f64(h);
             }
         }
         self.u64(r.dynamic.len() as u64);

@@ -29,6 +29,7 @@ mod clock;
 mod contacts;
 mod controller;
 mod digest;
+pub mod drive;
 mod error;
 mod execution;
 mod measure;

@@ -60,7 +60,7 @@ fn scenario(robots: Vec<Robot>, dynamic_obstacles: Vec<DynamicObstacle>) -> Scen
 }
 
 fn robot(id: &str, start: Vec2, goal: Vec2, params: RobotParams) -> Robot {
-    Robot { id: id.into(), start, goal, params }
+    Robot { id: id.into(), start, goal, params, drive: Default::default() }
 }
 
 /// Two robots whose straight paths often meet (the second one's goal is near the first

@@ -9,6 +9,7 @@ use crate::clock::Clocks;
 use crate::contacts::{Contacts, Margins};
 use crate::controller::{Controller, Target};
 use crate::digest::TraceDigest;
+use crate::drive;
 use crate::error::SimError;
 use crate::execution::{Execution, default_max_steps};
 use crate::measure::{self, StepMotion};
@@ -17,7 +18,7 @@ use crate::world::{self, Body, Collisions, World};
 use coati_model::trace::{
     Clearance, Event, Kind, Observer, ObserverError, PerKind, RobotState, RobotSummary, StepRecord, Summary,
 };
-use coati_model::{Control, NoiseOptions, Scenario, SimOptions, Trial, Vec2};
+use coati_model::{Control, Drive, NoiseOptions, Scenario, SimOptions, Trial, Vec2};
 
 struct RobotRun {
     mass: f64,
@@ -29,6 +30,8 @@ struct RobotRun {
     steps_below_d_safe: u64,
     /// The largest distance from the reference at the end of a step.
     max_tracking_error: f64,
+    /// A differential robot's largest heading error (`drive.rs`); `None` for omni.
+    max_heading_error: Option<f64>,
 }
 
 pub(crate) struct Run<'a> {
@@ -71,13 +74,15 @@ impl<'a> Run<'a> {
         let robots: Vec<RobotRun> = world
             .robots
             .iter()
-            .map(|body| RobotRun {
+            .zip(&scenario.robots)
+            .map(|(body, robot)| RobotRun {
                 mass: world.physics.bodies[body.body].mass() as f64,
                 arrival_step: None,
                 travelled: 0.0,
                 min_clearance: Clearance::NONE,
                 steps_below_d_safe: 0,
                 max_tracking_error: 0.0,
+                max_heading_error: robot.drive.differential().map(|_| 0.0),
             })
             .collect();
         let dynamic_end = noise.dynamics.iter().map(|m| m.arrival_time()).fold(0.0, f64::max);
@@ -197,6 +202,14 @@ impl<'a> Run<'a> {
                     let (position, velocity) = self.references[i];
                     Target::Track { position, velocity }
                 };
+                if let Drive::Differential(d) = &robot.drive {
+                    let error = if actuated && r.arrival_step.is_none() { self.errors[i] } else { Vec2::ZERO };
+                    let wanted = self.controller.wanted(&robot.params, p, target, error * robot.params.max_speed);
+                    let facing = self.exec.trajectories[i].direction(self.clocks.at(i, t1));
+                    let parked = r.arrival_step.is_some();
+                    drive::push(&mut self.world, i, d, &robot.params, self.controller.gain, dt, wanted, facing, parked);
+                    continue;
+                }
                 let dv = if actuated && r.arrival_step.is_none() {
                     let error = self.errors[i] * robot.params.max_speed;
                     self.controller.perturbed_velocity_change(&robot.params, dt, p, v, target, error)
@@ -252,7 +265,14 @@ impl<'a> Run<'a> {
             }
             let reference = self.exec.trajectories[i].position(tau);
             r.max_tracking_error = r.max_tracking_error.max(position.dist(reference));
-            states.push(RobotState { position, velocity, reference, arrived: r.arrival_step.is_some(), clearance });
+            let heading = drive::heading(&self.world, i, &robot.drive);
+            if let Some(max) = &mut r.max_heading_error
+                && let Some(e) = drive::heading_error(&self.world, i, self.exec.trajectories[i].state(tau).1)
+            {
+                *max = max.max(e);
+            }
+            let arrived = r.arrival_step.is_some();
+            states.push(RobotState { position, velocity, reference, arrived, clearance, heading });
             step_minima.push(m);
         }
 
@@ -315,6 +335,7 @@ impl<'a> Run<'a> {
                 demands: reference.demands.clone(),
                 steps_below_d_safe: r.steps_below_d_safe,
                 max_tracking_error: r.max_tracking_error,
+                max_heading_error: r.max_heading_error,
             })
             .collect();
         Summary {

@@ -188,6 +188,7 @@ impl World {
         let mut robots = Vec::with_capacity(scenario.robots.len());
         for (i, (r, &start)) in scenario.robots.iter().zip(starts).enumerate() {
             let body = RigidBodyBuilder::dynamic().translation(vector(start)).lock_rotations().can_sleep(false);
+            let body = crate::drive::body(body, &r.drive);
             // Min combine: a frictionless robot stays frictionless against any surface.
             let collider = ColliderBuilder::ball(r.params.radius as f32)
                 .density(density as f32)

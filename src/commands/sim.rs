@@ -180,6 +180,7 @@ pub fn robot_table(r: &Report) -> String {
         t.steps_below_d_safe,
         r.max_tracking_error,
     ));
+    out.push_str(&heading_line(r));
     out.push_str(&format!("verdict: {}\n", verdict_text(&r.verdict)));
     if !r.verdict.all_arrived {
         let missing: Vec<&str> = r.robots.iter().filter(|x| !x.arrived).map(|x| x.id.as_str()).collect();
@@ -195,6 +196,22 @@ pub fn robot_table(r: &Report) -> String {
         }
     }
     out
+}
+
+/// The largest heading error of each differential robot (of a large team, the largest of
+/// all), or nothing when every robot is omni.
+fn heading_line(r: &Report) -> String {
+    let errors: Vec<(&str, f64)> =
+        r.robots.iter().filter_map(|rr| rr.max_heading_error.map(|e| (rr.id.as_str(), e))).collect();
+    if errors.is_empty() {
+        return String::new();
+    }
+    let listed = if let (true, Some(e)) = (errors.len() > ROBOT_ROWS, r.max_heading_error) {
+        format!("{e:.3} over {} differential robots (the report has each robot's)", errors.len())
+    } else {
+        errors.iter().map(|(id, e)| format!("{id} {e:.3}")).collect::<Vec<_>>().join(", ")
+    };
+    format!("largest heading error (rad): {listed}\n")
 }
 
 /// One line of [`robot_table`]: a robot's, or the totals.

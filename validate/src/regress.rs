@@ -299,6 +299,7 @@ mod tests {
             steps_simulated: 50,
             totals: Totals { planned_length: 10.0, travelled_length: 10.1, arrival_steps: 40, steps_below_d_safe: 0 },
             max_tracking_error: 0.0,
+            max_heading_error: None,
             execution: None,
             robots: vec![RobotReport {
                 id: "R1".into(),
@@ -312,6 +313,7 @@ mod tests {
                 flags: vec![],
                 steps_below_d_safe: 0,
                 max_tracking_error: 0.0,
+                max_heading_error: None,
             }],
             contact_episodes: vec![],
             mapf: None,

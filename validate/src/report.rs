@@ -77,6 +77,10 @@ pub struct RobotReport {
     /// The largest distance from its reference at the end of a step, map units.
     #[serde(default)]
     pub max_tracking_error: f64,
+    /// A differential robot's largest angle between its heading and the direction its
+    /// reference moves in, radians. Absent for an omni robot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_heading_error: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -165,6 +169,10 @@ pub struct Report {
     /// units (MRPB's tracking error; 0 in reports written before it).
     #[serde(default)]
     pub max_tracking_error: f64,
+    /// The largest heading error of any differential robot, radians; absent when every
+    /// robot is omni.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_heading_error: Option<f64>,
     /// Absent for the ideal run (`time` policy, no noise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub execution: Option<ExecutionInfo>,
@@ -243,6 +251,7 @@ impl Report {
                 flags,
                 steps_below_d_safe: rs.steps_below_d_safe,
                 max_tracking_error: r6(rs.max_tracking_error),
+                max_heading_error: rs.max_heading_error.map(r6),
             });
         }
         // Robot-robot episodes are counted once per pair in the totals, not once per robot.
@@ -297,6 +306,7 @@ impl Report {
             steps_simulated: summary.steps_simulated,
             totals,
             max_tracking_error: r6(summary.robots.iter().map(|r| r.max_tracking_error).fold(0.0, f64::max)),
+            max_heading_error: summary.robots.iter().filter_map(|r| r.max_heading_error).reduce(f64::max).map(r6),
             execution: None,
             robots,
             contact_episodes,

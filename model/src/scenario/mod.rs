@@ -10,6 +10,7 @@
 //! blocked cells become a few rectangles ([`GridMap::rectangles`]) after the file's own
 //! obstacles.
 
+mod drive;
 mod read;
 mod reader;
 mod write;
@@ -36,6 +37,51 @@ pub struct Robot {
     pub start: Vec2,
     pub goal: Vec2,
     pub params: RobotParams,
+    /// How the robot moves: [`Drive::Omni`] unless the scenario says otherwise.
+    pub drive: Drive,
+}
+
+/// How a robot moves. The planners plan the same paths for both; only the simulator's
+/// body and controller differ.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Drive {
+    /// A disk that pushes in any direction (it does not turn): the default.
+    #[default]
+    Omni,
+    /// A disk that faces a direction, turns within limits and pushes only along its
+    /// heading, so a robot that must move sideways turns first.
+    Differential(DiffDrive),
+}
+
+/// The turning limits and the initial heading of a differential robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiffDrive {
+    /// Radians per step.
+    pub max_turn_rate: f64,
+    /// Radians per step squared.
+    pub max_turn_accel: f64,
+    /// The heading at the start, radians counter-clockwise from +x (0 faces +x, π/2 faces
+    /// +y; on a grid map, whose y grows downwards, π/2 faces down the rows, LoRR's
+    /// orientation 1, so LoRR's orientation k is the heading k·π/2).
+    pub heading: f64,
+}
+
+impl Drive {
+    /// The turning limits and initial heading of a differential robot.
+    pub fn differential(&self) -> Option<&DiffDrive> {
+        match self {
+            Drive::Omni => None,
+            Drive::Differential(d) => Some(d),
+        }
+    }
+
+    /// The name the scenario file gives it (`drive = "..."`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Drive::Omni => "omni",
+            Drive::Differential(_) => "differential",
+        }
+    }
 }
 
 /// A scripted disk that moves in a straight line from `start` to `goal` at `speed`,
@@ -156,7 +202,13 @@ impl Scenario {
         let robots = pairs
             .iter()
             .enumerate()
-            .map(|(i, &(s, t))| Robot { id: format!("A{i}"), start: grid.center(s), goal: grid.center(t), params })
+            .map(|(i, &(s, t))| Robot {
+                id: format!("A{i}"),
+                start: grid.center(s),
+                goal: grid.center(t),
+                params,
+                drive: Drive::Omni,
+            })
             .collect();
         Scenario {
             name,

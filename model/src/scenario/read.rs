@@ -5,8 +5,9 @@
 //! of deriving `Deserialize`, so that every problem of a file, structural or semantic, is
 //! collected in one pass and each one names its line, its entry and what to change.
 
+use super::drive::{self, DriveKeys};
 use super::reader::{Reader, Table, entry_name, finish, round4};
-use super::{DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
+use super::{Drive, DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::input::InputError;
 use crate::mapf::GridMap;
@@ -41,11 +42,14 @@ struct RawRobot {
     radius: Option<f64>,
     max_speed: Option<f64>,
     max_accel: Option<f64>,
+    /// `None` when a drive key has a problem (reported).
+    drive: Option<Drive>,
 }
 
 impl RawRobot {
     fn complete(&self) -> bool {
-        self.id.is_some()
+        self.drive.is_some()
+            && self.id.is_some()
             && self.start.is_some()
             && self.goal.is_some()
             && self.radius.is_some()
@@ -61,6 +65,8 @@ struct Defaults {
     radius: Option<f64>,
     max_speed: Option<f64>,
     max_accel: Option<f64>,
+    /// The drive and its turning keys (`drive.rs`).
+    drive: DriveKeys,
 }
 
 /// What the tables hold, as far as they could be read.
@@ -208,10 +214,13 @@ fn read_defaults(r: &mut Reader, top: &Table) -> Defaults {
     if let Some(v) = Reader::get(top, "robot") {
         d.present = true;
         if let Some(t) = r.table(v, "robot") {
-            r.only_keys(t, "robot", &["radius", "max_speed", "max_accel"]);
+            let mut keys = vec!["radius", "max_speed", "max_accel"];
+            keys.extend(drive::KEYS);
+            r.only_keys(t, "robot", &keys);
             d.radius = Reader::get(t, "radius").and_then(|v| r.positive(v, "robot.radius"));
             d.max_speed = Reader::get(t, "max_speed").and_then(|v| r.positive(v, "robot.max_speed"));
             d.max_accel = Reader::get(t, "max_accel").and_then(|v| r.positive(v, "robot.max_accel"));
+            d.drive = DriveKeys::read(r, t, "robot");
         }
     }
     d
@@ -245,7 +254,9 @@ fn read_robots(r: &mut Reader, top: &Table, defaults: Defaults) -> Vec<RawRobot>
     for (i, (at, t)) in list.into_iter().enumerate() {
         let id = Reader::get(t, "id").and_then(|v| r.string(v, &format!("robots[{i}].id")));
         let entry = entry_name("robots", i, id.as_deref());
-        r.only_keys(t, &entry, &["id", "start", "goal", "radius", "max_speed", "max_accel"]);
+        let mut keys = vec!["id", "start", "goal", "radius", "max_speed", "max_accel"];
+        keys.extend(drive::KEYS);
+        r.only_keys(t, &entry, &keys);
         if Reader::get(t, "id").is_none() {
             r.problem(Some(at), format!("{entry}.id"), "missing; this key is required");
         }
@@ -271,6 +282,8 @@ fn read_robots(r: &mut Reader, top: &Table, defaults: Defaults) -> Vec<RawRobot>
         let radius = param("radius", defaults.radius, r);
         let max_speed = param("max_speed", defaults.max_speed, r);
         let max_accel = param("max_accel", defaults.max_accel, r);
+        let own = DriveKeys::read(r, t, &entry);
+        let drive = drive::resolve(r, &entry, at, &own, &defaults.drive);
         raw.push(RawRobot {
             at,
             entry,
@@ -282,8 +295,11 @@ fn read_robots(r: &mut Reader, top: &Table, defaults: Defaults) -> Vec<RawRobot>
             radius,
             max_speed,
             max_accel,
+            drive,
         });
     }
+    let differential = raw.iter().any(|rr| matches!(rr.drive, Some(Drive::Differential(_))));
+    drive::check_defaults(r, &defaults.drive, differential);
     raw
 }
 
@@ -447,7 +463,7 @@ fn assemble(name: String, description: String, world: Aabb, d_safe: f64, default
         .into_iter()
         .filter_map(|rr| {
             let params = RobotParams { radius: rr.radius?, max_speed: rr.max_speed?, max_accel: rr.max_accel? };
-            Some(Robot { id: rr.id?, start: rr.start?, goal: rr.goal?, params })
+            Some(Robot { id: rr.id?, start: rr.start?, goal: rr.goal?, params, drive: rr.drive? })
         })
         .collect();
     let first = &robots[0].params;

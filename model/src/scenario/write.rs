@@ -1,12 +1,15 @@
 //! Writing a scenario back as format v1 TOML (`coati gen`, and the round trip the fuzz
 //! target checks).
 
-use super::Scenario;
+use super::{DiffDrive, Drive, Robot, Scenario};
 use crate::geom::{Shape, Vec2};
 
 impl Scenario {
     /// Writes the scenario back as format v1 TOML, in a fixed layout (the same scenario
     /// always gives the same bytes). Per-robot values equal to the defaults are omitted.
+    /// The drive goes in `[robot]` when every robot is differential with the same limits,
+    /// in each differential robot's entry otherwise (omni, the default, is never written),
+    /// and a heading in its robot's entry unless it is 0.
     pub fn to_toml(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
@@ -29,6 +32,10 @@ impl Scenario {
             num(d.max_speed),
             num(d.max_accel)
         );
+        let common = common_limits(&self.robots);
+        if let Some(c) = common {
+            let _ = write!(s, "{}", limits(&c));
+        }
         let _ = writeln!(s, "\n[safety]\nd_safe = {}", num(self.d_safe));
         for r in &self.robots {
             let _ = writeln!(s, "\n[[robots]]\nid = {}\nstart = {}\ngoal = {}", quote(&r.id), v(r.start), v(r.goal));
@@ -39,6 +46,14 @@ impl Scenario {
             ] {
                 if val != def {
                     let _ = writeln!(s, "{key} = {}", num(val));
+                }
+            }
+            if let Drive::Differential(dd) = &r.drive {
+                if common.is_none() {
+                    let _ = write!(s, "{}", limits(dd));
+                }
+                if dd.heading != 0.0 {
+                    let _ = writeln!(s, "heading = {}", num(dd.heading));
                 }
             }
         }
@@ -70,6 +85,26 @@ impl Scenario {
         }
         s
     }
+}
+
+/// The turning limits every robot shares, when all are differential with the same ones.
+fn common_limits(robots: &[Robot]) -> Option<DiffDrive> {
+    let first = *robots.first()?.drive.differential()?;
+    let same = |r: &Robot| {
+        r.drive
+            .differential()
+            .is_some_and(|d| d.max_turn_rate == first.max_turn_rate && d.max_turn_accel == first.max_turn_accel)
+    };
+    robots.iter().all(same).then_some(first)
+}
+
+/// The lines of a differential drive and its limits (its heading is per robot).
+fn limits(d: &DiffDrive) -> String {
+    format!(
+        "drive = \"differential\"\nmax_turn_rate = {}\nmax_turn_accel = {}\n",
+        num(d.max_turn_rate),
+        num(d.max_turn_accel)
+    )
 }
 
 /// A float as TOML: always with a decimal point, shortest round-trip digits.

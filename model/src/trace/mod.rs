@@ -46,6 +46,10 @@ pub struct RobotState {
     pub arrived: bool,
     #[serde(with = "clearances")]
     pub clearance: Clearance,
+    /// A differential robot's heading, radians counter-clockwise from +x in (−π, π];
+    /// absent for an omni robot, which does not turn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
 }
 
 /// The world at the end of one step, and what happened during it.
@@ -124,6 +128,11 @@ pub struct RobotSummary {
     /// (map units): how far the controller fell behind or was pushed off.
     #[serde(default)]
     pub max_tracking_error: f64,
+    /// A differential robot's largest heading error, radians: the angle between its
+    /// heading and the direction its reference moves in, at the end of a step while the
+    /// reference moves. Absent for an omni robot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_heading_error: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
