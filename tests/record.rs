@@ -495,3 +495,33 @@ fn nothing_of_a_kind_logs_no_clearance_of_that_kind() {
     assert_eq!(rows.len(), 21, "steps 0 to 20");
     assert!(rows.iter().all(|(_, v)| v.len() == 3), "a value per robot");
 }
+
+#[test]
+fn a_differential_run_draws_each_heading_from_the_centre_to_the_rim() {
+    let dir = tempdir();
+    let root = crate::common::root();
+    let scenario = root.join("scenarios/differential.toml").display().to_string();
+    let plan = root.join("scenarios/baselines/differential-prioritized-s1.plan.json").display().to_string();
+    let out = coati_in(dir.path(), &["sim", &scenario, "--plan", &plan, "--rrd", "d.rrd", "--trace", "t.json"]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let trace: Trace = serde_json::from_str(&std::fs::read_to_string(dir.path().join("t.json")).unwrap()).unwrap();
+    let rec = Recording::read(&dir.path().join("d.rrd"));
+    assert!(rec.entities().contains(&"/world/headings"), "{:?}", rec.entities());
+    let rows: Vec<(i64, Vec<rerun::components::LineStrip2D>)> =
+        rec.temporal("/world/headings", rerun::LineStrips2D::descriptor_strips().component);
+    assert_eq!(rows.len(), trace.steps.len(), "a row per step");
+    for (step, strips) in &rows {
+        let states = &trace.steps[*step as usize].robots;
+        assert_eq!(strips.len(), 4, "a line per differential robot");
+        for (line, s) in strips.iter().zip(states) {
+            let h = s.heading.unwrap();
+            let (centre, rim) = (line.0[0], line.0[1]);
+            assert_eq!((centre.x(), centre.y()), (s.position.x as f32, s.position.y as f32));
+            let (dx, dy) = ((rim.x() - centre.x()) as f64, (rim.y() - centre.y()) as f64);
+            assert!(
+                (dx - 0.5 * h.cos()).abs() < 1e-4 && (dy - 0.5 * h.sin()).abs() < 1e-4,
+                "step {step}: {dx} {dy} {h}"
+            );
+        }
+    }
+}

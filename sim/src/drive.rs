@@ -40,7 +40,6 @@
 use crate::world::{self, World};
 use coati_model::geom::portable_atan2;
 use coati_model::{DiffDrive, Drive, RobotParams, Vec2};
-use rapier2d::prelude::{LockedAxes, RigidBodyBuilder};
 
 /// Below this share of `max_speed`, the wanted velocity gives no direction to turn to.
 pub const TURN_DEADBAND: f64 = 0.05;
@@ -115,15 +114,6 @@ fn rotated(v: Vec2, theta: f64) -> Vec2 {
 /// The signed angle from `from` to `to`, radians in (−π, π].
 pub fn angle_between(from: Vec2, to: Vec2) -> f64 {
     portable_atan2(from.cross(to), from.dot(to))
-}
-
-/// The rigid body of a robot of `drive`, from the builder of an omni robot's (whose
-/// rotation is locked): a differential robot's turns, from its initial heading.
-pub(crate) fn body(omni: RigidBodyBuilder, drive: &Drive) -> RigidBodyBuilder {
-    match drive {
-        Drive::Omni => omni,
-        Drive::Differential(d) => omni.locked_axes(LockedAxes::empty()).rotation(d.heading as f32),
-    }
 }
 
 /// Robot `i`'s heading as a unit vector (the body's rotation, its cosine and sine).

@@ -3,7 +3,7 @@
 //! the public types speak planner `Vec2` (`f64`).
 
 use coati_model::trace::kind::Kind;
-use coati_model::{Scenario, Shape, Vec2};
+use coati_model::{Drive, Scenario, Shape, Vec2};
 use rapier2d::parry::partitioning::{Bvh, BvhBuildStrategy};
 use rapier2d::prelude::*;
 use std::sync::Mutex;
@@ -188,7 +188,11 @@ impl World {
         let mut robots = Vec::with_capacity(scenario.robots.len());
         for (i, (r, &start)) in scenario.robots.iter().zip(starts).enumerate() {
             let body = RigidBodyBuilder::dynamic().translation(vector(start)).lock_rotations().can_sleep(false);
-            let body = crate::drive::body(body, &r.drive);
+            // A differential robot's body turns, from its initial heading (`drive.rs`).
+            let body = match &r.drive {
+                Drive::Omni => body,
+                Drive::Differential(d) => body.locked_axes(LockedAxes::empty()).rotation(d.heading as f32),
+            };
             // Min combine: a frictionless robot stays frictionless against any surface.
             let collider = ColliderBuilder::ball(r.params.radius as f32)
                 .density(density as f32)
