@@ -314,9 +314,11 @@ mod runs {
         let (s, trace) = run(&sc, &testutil::straight(&sc));
         assert!(s.robots.iter().all(|r| r.arrived), "{:?}", s.robots);
         // Its velocity never has a component across its heading worth the name (the grip
-        // takes away what turning the body leaves behind).
+        // takes it away along the heading the body will have after each physics step; what
+        // is left is rounding, about 1e-7, against 0.02 when it took it away along the
+        // heading before the turn).
         let lateral = lateral_speeds(&trace, 0).into_iter().fold(0.0, f64::max);
-        assert!(lateral < 0.005, "largest lateral speed {lateral}");
+        assert!(lateral < 1e-4, "largest lateral speed {lateral}");
         // It turns before it goes: while it faces more than 30° away from +y it has not
         // moved 0.05 from its start, and it never strays 0.25 sideways (in x).
         for st in &trace.steps {
