@@ -1,13 +1,14 @@
-//! Simulation cost: a 12-robot run, 500 robots for 300 steps, and bare rapier stepping of
-//! the same bodies (the 12-robot world for as many substeps as its run, the 500 disks for
-//! 3,000) as the reference for what control, measurement and events add.
+//! Simulation cost: a 12-robot run, 500 robots for 300 steps (omni, and as differential
+//! robots that turn), and bare rapier stepping of the same bodies (the 12-robot world for
+//! as many substeps as its run, the 500 disks for 3,000) as the reference for what control,
+//! measurement and events add.
 //!
 //! `cargo bench --bench sim`. Each benchmark checks its answer on every iteration, so a
 //! fast wrong result cannot pass.
 
 use coati_model::{
-    Aabb, Control, DynamicObstacle, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, SimOptions, StaticObstacle,
-    Vec2,
+    Aabb, Control, DiffDrive, Drive, DynamicObstacle, Plan, Robot, RobotParams, RobotPlan, Scenario, Shape, SimOptions,
+    StaticObstacle, Vec2,
 };
 use coati_sim::simulate;
 use criterion::{BatchSize, Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
@@ -194,6 +195,22 @@ fn bench_sim(c: &mut Criterion) {
         b.iter(|| {
             let s = simulate(black_box(&sc500), &plan500, &opts500, &mut [], &Control::NONE).expect("fits");
             assert_eq!(s.digest, expected500.digest);
+            s.steps_simulated
+        })
+    });
+
+    // The same 500 robots as differential ones (facing +x at the start, turning at most
+    // 0.3 rad per step): what turning bodies and the drive law add.
+    let mut diff500 = sc500.clone();
+    for r in &mut diff500.robots {
+        r.drive = Drive::Differential(DiffDrive { max_turn_rate: 0.3, max_turn_accel: 0.1, heading: 0.0 });
+    }
+    let expected_diff = simulate(&diff500, &plan500, &opts500, &mut [], &Control::NONE).expect("the plan fits");
+    assert_ne!(expected_diff.digest, expected500.digest, "differential robots drive otherwise");
+    group.bench_function("gen500_300_steps_differential", |b| {
+        b.iter(|| {
+            let s = simulate(black_box(&diff500), &plan500, &opts500, &mut [], &Control::NONE).expect("fits");
+            assert_eq!(s.digest, expected_diff.digest);
             s.steps_simulated
         })
     });
