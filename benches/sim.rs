@@ -85,6 +85,7 @@ fn generated(name: &str, count: usize, size: f64, seed: u64) -> Scenario {
         static_obstacles: statics,
         dynamic_obstacles: dynamics,
         grid: None,
+        lorr: None,
     }
 }
 

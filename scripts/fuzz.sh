@@ -4,7 +4,7 @@
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
 #
 # SECONDS_PER_TARGET defaults to 60; the targets default to all of them (scenario, plan,
-# report, suite, map, scen, lacam, eecbs), run one after another on one core. New interesting inputs go to
+# report, suite, map, scen, lacam, eecbs, lorr_output, lorr_problem), run one after another on one core. New interesting inputs go to
 # fuzz/target/corpus/<target> (not committed). To keep them, copy them into
 # fuzz/corpus/<target> and minimise that to the inputs that reach new edges:
 #   RUSTC_BOOTSTRAP=1 cargo fuzz cmin --sanitizer none --debug-assertions <target> \
@@ -27,7 +27,7 @@ if ! [[ "$secs" =~ ^[0-9]+$ ]] || [ "$secs" -eq 0 ]; then
     exit 2
 fi
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scenario plan report suite map scen lacam eecbs)
+[ ${#targets[@]} -eq 0 ] && targets=(scenario plan report suite map scen lacam eecbs lorr_output lorr_problem)
 
 if ! cargo fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked

@@ -78,6 +78,12 @@ pub fn check(cli: &Cli) -> Result<(), String> {
             }
             a.robots.validate().map_err(flags)
         }
+        Command::Import(ImportCommand::Lorr(a)) => {
+            if a.agents == Some(0) {
+                return Err("--agents: must be at least 1, got 0; leave it out for every agent".into());
+            }
+            a.robots.validate().map_err(flags)
+        }
         Command::Merge(_) | Command::Trend(_) => Ok(()),
     }
 }

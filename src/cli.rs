@@ -49,6 +49,33 @@ pub enum ImportCommand {
     /// A grid scenario from a MovingAI map and scenario file (.map, .scen): the first N
     /// agents, each a robot from its start cell's centre to its goal cell's.
     Movingai(ImportMovingaiArgs),
+    /// A grid scenario from a League of Robot Runners problem (its JSON file, which names
+    /// the map, agents and tasks files): each robot from its start to its first task's
+    /// first errand, or to where its path ends in an output of the problem.
+    Lorr(ImportLorrArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ImportLorrArgs {
+    /// The problem file (JSON, as the kit's examples).
+    pub problem: PathBuf,
+    /// Import the first N agents [default: all of them].
+    #[arg(long)]
+    pub agents: Option<usize>,
+    /// Where each robot's goal comes from: `first-task` (the first errand of its first task)
+    /// or `from-output OUTPUT.json` (where its actualPaths end in an output of this problem,
+    /// for executing that output).
+    #[arg(long, num_args = 1..=2, value_names = ["KIND", "OUTPUT"], default_values_t = ["first-task".to_string()])]
+    pub goals: Vec<String>,
+    #[command(flatten)]
+    pub robots: GridRobots,
+    /// The scenario's name [default: the problem file's name and the number of agents].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Write the scenario here (its map is named relative to this file's directory) instead
+    /// of standard output.
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -121,16 +148,20 @@ pub struct RecordOpts {
 /// A plan file of any format `coati sim` reads, and how to read it.
 #[derive(Args, Debug)]
 pub struct PlanFile {
-    /// Plan file, from any planner: coati-plan/1 (JSON), a LaCAM result file or an EECBS
-    /// paths file (told apart by their content).
+    /// Plan file, from any planner: coati-plan/1 (JSON), a LaCAM result file, an EECBS
+    /// paths file or a League of Robot Runners output (told apart by their content).
     #[arg(long)]
     pub plan: PathBuf,
     /// The plan file's format, instead of telling it from the content.
     #[arg(long, value_enum)]
     pub plan_format: Option<PlanFormat>,
-    /// Steps of the simulation per solver time step, for LaCAM and EECBS files.
+    /// Steps of the simulation per solver time step, for LaCAM and EECBS files (per tick
+    /// for a LoRR output).
     #[arg(long, default_value_t = 1.0)]
     pub step_time: f64,
+    /// The paths of a LoRR output to execute: `actual` (what the kit executed) or `planner`.
+    #[arg(long, value_enum, default_value_t)]
+    pub lorr_paths: coati_model::lorr::LorrPaths,
 }
 
 #[derive(Args, Debug)]

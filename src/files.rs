@@ -47,6 +47,22 @@ pub fn load_plan(
     Ok((plan, text.into_bytes()))
 }
 
+/// The plan of the command line's plan options ([`coati_model::read_plan_with`]), as
+/// [`load_plan`]; what a LoRR output contradicts is said once on standard error.
+pub fn load_plan_file(input: &crate::cli::PlanFile, scenario: &Scenario) -> Result<(Plan, Vec<u8>)> {
+    let text = read_text(&input.plan)?;
+    let source = input.plan.display().to_string();
+    let plan =
+        coati_model::read_plan_with(&text, &source, scenario, input.plan_format, input.step_time, input.lorr_paths)
+            .map_err(|e| anyhow!("{e}"))?;
+    if let Some(kit) = coati_model::lorr::KitVerdict::of(&plan) {
+        for note in &kit.notes {
+            eprintln!("note: {source}: {note}");
+        }
+    }
+    Ok((plan, text.into_bytes()))
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced,
 /// then renamed over the final name. On any failure the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {

@@ -44,6 +44,7 @@ fn main() -> ExitCode {
         cli::Command::Compare(a) => commands::compare::run(a),
         cli::Command::Gen(a) => commands::generate::run(a),
         cli::Command::Import(cli::ImportCommand::Movingai(a)) => commands::import::movingai(a),
+        cli::Command::Import(cli::ImportCommand::Lorr(a)) => commands::import::lorr(a),
     };
     match result {
         Ok(Outcome::Clean) => ExitCode::SUCCESS,

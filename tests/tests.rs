@@ -8,6 +8,7 @@ mod degenerate;
 mod determinism;
 mod docs;
 mod faults;
+mod lorr;
 mod mapf;
 mod physics_reports;
 mod record;

@@ -14,6 +14,8 @@
 //! - [`mapf`] holds the multi-agent path finding formats (MovingAI maps and scenario files,
 //!   LaCAM and EECBS plan files), the MAPF validity check and the cell paths of a grid plan;
 //!   [`read_plan`] reads a plan file of any format coati knows.
+//! - [`lorr`] holds the League of Robot Runners formats: its problems as grid scenarios,
+//!   its outputs as plans.
 //! - [`input`] is the one error of bad input ([`InputError`]: file, entry, message);
 //!   [`control`] carries cancellation, deadline and progress into every long loop.
 //!
@@ -24,6 +26,7 @@ pub mod bounds;
 pub mod control;
 pub mod geom;
 pub mod input;
+pub mod lorr;
 pub mod mapf;
 pub mod options;
 pub mod plan;
@@ -40,7 +43,7 @@ pub use options::{
     NoiseOptions, ObjectiveKind, OptionError, OptionNames, PlanOptions, PlannerKind, Policy, SimOptions, Trial,
 };
 pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
-pub use plan_file::{PlanFormat, read_plan};
+pub use plan_file::{PlanFormat, read_plan, read_plan_with};
 pub use scenario::{DynamicObstacle, GridSource, Parsed, Robot, RobotParams, Scenario, StaticObstacle};
 pub use timing::Trajectory;
 pub use trace::{Event, Kind, Observer, ObserverError, PerKind, StepRecord, Summary};

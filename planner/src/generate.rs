@@ -137,6 +137,7 @@ pub fn generate(o: &GenOptions, control: &Control) -> Result<Scenario, GenError>
         static_obstacles: statics,
         dynamic_obstacles: dynamics,
         grid: None,
+        lorr: None,
     })
 }
 

@@ -191,6 +191,7 @@ fn scenario_of(params: Vec<RobotParams>, paths: &[Vec2], n: usize, d_safe: f64) 
         static_obstacles: Vec::new(),
         dynamic_obstacles: Vec::new(),
         grid: None,
+        lorr: None,
     }
 }
 

@@ -56,6 +56,7 @@ fn scenario(robots: Vec<Robot>, dynamic_obstacles: Vec<DynamicObstacle>) -> Scen
         static_obstacles: Vec::new(),
         dynamic_obstacles,
         grid: None,
+        lorr: None,
     }
 }
 

@@ -1,9 +1,10 @@
 //! `coati import`: scenarios from other tools' files.
 
 use super::Outcome;
-use crate::cli::ImportMovingaiArgs;
+use crate::cli::{ImportLorrArgs, ImportMovingaiArgs};
 use crate::files;
 use anyhow::{Result, anyhow, bail};
+use coati_model::lorr::{self, Goals, ImportSources, LorrInfo, LorrProblem};
 use coati_model::mapf::{Cell, GridMap, check_agents, parse_scen};
 use coati_model::options::GridRobots;
 use coati_model::{GridSource, Scenario};
@@ -41,6 +42,63 @@ pub fn movingai(args: &ImportMovingaiArgs) -> Result<Outcome> {
     Ok(Outcome::Clean)
 }
 
+/// `coati import lorr PROBLEM.json`: a grid scenario of the problem's map with the first N
+/// robots of its agents file, each robot's goal from its first task or from where its path
+/// ends in an output of the problem; the scenario keeps the problem's timing and delays.
+pub fn lorr(args: &ImportLorrArgs) -> Result<Outcome> {
+    let goals = match args.goals.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+        ["first-task"] => None,
+        ["from-output", output] => Some(PathBuf::from(output)),
+        ["from-output"] => bail!("--goals from-output: name the output file (--goals from-output OUTPUT.json)"),
+        other => bail!("--goals {}: use `first-task` or `from-output OUTPUT.json`", other.join(" ")),
+    };
+    let problem_source = args.problem.display().to_string();
+    let problem = LorrProblem::parse(&files::read_text(&args.problem)?, &problem_source).map_err(|e| anyhow!("{e}"))?;
+    let dir = args.problem.parent().map(Path::to_path_buf).unwrap_or_default();
+    let map_path = dir.join(&problem.map_file);
+    let agents_path = dir.join(&problem.agent_file);
+    let map_text = files::read_text(&map_path)?;
+    let map = read_map(&map_path, &map_text)?;
+    let agents_text = files::read_text(&agents_path)?;
+    let (agents_source, map_name) = (agents_path.display().to_string(), file_name(&map_path));
+    let sources = ImportSources {
+        problem: &problem,
+        problem_name: &file_name(&args.problem),
+        map: &map,
+        map_name: &map_name,
+        agents_text: &agents_text,
+        agents_source: &agents_source,
+    };
+    let (text, source) = match &goals {
+        None => {
+            let tasks_path = dir.join(&problem.task_file);
+            (files::read_text(&tasks_path)?, tasks_path.display().to_string())
+        }
+        Some(output) => (files::read_text(output)?, output.display().to_string()),
+    };
+    let goals = match goals {
+        None => Goals::FirstTask { text: &text, source: &source },
+        Some(_) => Goals::FromOutput { text: &text, source: &source },
+    };
+    let imported = lorr::import(&sources, args.agents, goals).map_err(|e| anyhow!("{e}"))?;
+    for w in &imported.warnings {
+        eprintln!("warning: {w}");
+    }
+    let n = imported.pairs.len();
+    let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = args.name.clone().unwrap_or_else(|| format!("{stem}-a{n}"));
+    let grid = GridOpts { map: &map_path, map_text: &map_text, robots: args.robots };
+    write_scenario(
+        &grid,
+        map,
+        (name, imported.description),
+        &imported.pairs,
+        Some(imported.info),
+        args.output.as_deref(),
+    )?;
+    Ok(Outcome::Clean)
+}
+
 /// The grid of a scenario being written: its map file and how its robots are made.
 pub struct GridOpts<'a> {
     pub map: &'a Path,
@@ -59,10 +117,23 @@ pub fn write_grid_scenario(
     pairs: &[(Cell, Cell)],
     output: Option<&Path>,
 ) -> Result<()> {
+    write_scenario(g, map, (name, description), pairs, None, output)
+}
+
+/// [`write_grid_scenario`], with what the scenario keeps of a LoRR problem.
+fn write_scenario(
+    g: &GridOpts<'_>,
+    map: GridMap,
+    (name, description): (String, String),
+    pairs: &[(Cell, Cell)],
+    lorr: Option<LorrInfo>,
+    output: Option<&Path>,
+) -> Result<()> {
     let out_dir = output.and_then(Path::parent).map(Path::to_path_buf).unwrap_or_default();
     let map_path = relative_path(g.map, &out_dir)?;
     let grid = GridSource { path: map_path, cell: g.robots.cell, map, rects: 0 };
-    let scenario = Scenario::on_grid(name, description, grid, g.robots.params(), g.robots.d_safe, pairs);
+    let mut scenario = Scenario::on_grid(name, description, grid, g.robots.params(), g.robots.d_safe, pairs);
+    scenario.lorr = lorr;
     let text = scenario.to_toml();
     let map_source = g.map.display().to_string();
     let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), g.map_text.to_string())) };

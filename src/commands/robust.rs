@@ -23,7 +23,7 @@ use coati_validate::suite::Shard;
 pub fn run(args: &RobustArgs) -> Result<Outcome> {
     let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(|e| anyhow!(e))?;
     let scenario = files::load_scenario(&args.scenario)?;
-    let (plan, bytes) = files::load_plan(&args.input.plan, &scenario, args.input.plan_format, args.input.step_time)?;
+    let (plan, bytes) = files::load_plan_file(&args.input, &scenario)?;
     let written = Written::default();
     let doing = format!("executing {}", args.input.plan.display());
     let exec = Execution::new(&scenario, &plan, &args.sim, &args.noise).map_err(|e| written.sim_error(e, &doing))?;
@@ -214,6 +214,9 @@ fn repeat_command(args: &RobustArgs, k: u64) -> String {
     }
     if args.input.step_time != 1.0 {
         cmd.push_str(&format!(" --step-time {}", args.input.step_time));
+    }
+    if args.input.lorr_paths != coati_model::lorr::LorrPaths::Actual {
+        cmd.push_str(&format!(" --lorr-paths {}", args.input.lorr_paths.name()));
     }
     cmd.push_str(&flags(&coati_validate::suite::changed_keys(&args.sim, &SimOptions::default())));
     cmd.push_str(&flags(&coati_validate::suite::changed_keys(&args.noise, &NoiseOptions::default())));

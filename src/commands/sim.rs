@@ -67,7 +67,7 @@ fn default_recording(report: Option<&Path>, scenario: &Scenario, plan: &Plan) ->
 
 pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
-    let (plan, bytes) = files::load_plan(&args.input.plan, &scenario, args.input.plan_format, args.input.step_time)?;
+    let (plan, bytes) = files::load_plan_file(&args.input, &scenario)?;
     let opts = args.sim;
     let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
     let mut recorder = match destination(&args.record, default_rrd)? {
@@ -94,6 +94,9 @@ pub fn run(args: &SimArgs) -> Result<Outcome> {
     print!("{}", robot_table(&report));
     if let Some(m) = &report.mapf {
         print!("{}", mapf_text(m, &report));
+    }
+    if let Some(l) = &report.lorr {
+        print!("{}", lorr_text(l));
     }
     if let Some(path) = &args.report {
         files::write_atomic(path, report.to_json().as_bytes())?;
@@ -267,11 +270,55 @@ pub fn mapf_text(m: &MapfFacts, r: &Report) -> String {
 
 pub fn verdict_text(v: &coati_validate::Verdict) -> String {
     let yes = |b: bool| if b { "yes" } else { "NO" };
+    let arrivals = if v.arrivals_judged {
+        format!("all arrived {}", yes(v.all_arrived))
+    } else {
+        "arrivals not judged: a lifelong run".to_string()
+    };
     format!(
-        "{} (collision-free {}, margins kept {}, all arrived {})",
+        "{} (collision-free {}, margins kept {}, {arrivals})",
         if v.clean() { "clean" } else { "VIOLATION" },
         yes(v.collision_free),
         yes(v.margins_ok),
-        yes(v.all_arrived)
     )
+}
+
+/// The kit's verdict on a League of Robot Runners run beside physics': the file's counts,
+/// then the pairs of robots each found in conflict.
+pub fn lorr_text(l: &coati_validate::lorr::LorrFacts) -> String {
+    let k = &l.kit;
+    let opt = |x: Option<u64>| x.map_or("-".to_string(), |n| n.to_string());
+    let mut out = format!(
+        "LoRR run ({} paths, {} robots, {} ticks, {} ticks per action): the kit found {} errors ({} planner errors, {} schedule errors, {} entry timeouts, {} tasks finished)\n",
+        k.paths.name(),
+        k.robots,
+        k.ticks,
+        k.agent_max_counter,
+        k.error_count,
+        opt(k.num_planner_errors),
+        opt(k.num_schedule_errors),
+        opt(k.num_entry_timeouts),
+        opt(k.num_task_finished)
+    );
+    out.push_str(&format!(
+        "pairs of robots in conflict: kit {}, physics {}, both {}, kit only {}, physics only {}\n",
+        l.kit_pairs,
+        l.physics_pairs,
+        l.both,
+        l.kit_pairs - l.both,
+        l.physics_pairs - l.both
+    ));
+    for p in l.pairs.iter().take(10) {
+        let kit = match (p.kit, p.kit_tick) {
+            (true, Some(t)) => format!("kit at tick {t}"),
+            (true, None) => "kit".to_string(),
+            (false, _) => "not the kit".to_string(),
+        };
+        let physics = p.physics_step.map_or("no contact in physics".to_string(), |s| format!("contact from step {s}"));
+        out.push_str(&format!("  {} - {}: {kit}, {physics}\n", p.a, p.b));
+    }
+    if l.pairs.len() > 10 {
+        out.push_str(&format!("  … and {} more pairs (the report lists them all)\n", l.pairs.len() - 10));
+    }
+    out
 }

@@ -8,6 +8,7 @@
 //!   JUnit XML.
 //! - [`summary`] writes a run's Markdown summary; [`history`] keeps the nightly trend
 //!   (`coati-history/1`): one line per night and run, read back as each run's series.
+//! - [`lorr`] sets the verdict of a League of Robot Runners output beside physics'.
 //! - [`stats`] summarises many runs of one planner (`coati compare`).
 //! - [`robust`] summarises many noisy trials of one plan (`coati robust`, `coati-robust/1`).
 //!
@@ -16,6 +17,7 @@
 
 pub mod finding;
 pub mod history;
+pub mod lorr;
 pub mod mapf;
 pub mod regress;
 pub mod report;

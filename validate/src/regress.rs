@@ -292,7 +292,12 @@ mod tests {
             seed: Some(1),
             plan_digest: "p".into(),
             trace_digest: "t".into(),
-            verdict: Verdict { collision_free: clean, margins_ok: clean && min_rr >= 1.0, all_arrived: arrived },
+            verdict: Verdict {
+                collision_free: clean,
+                margins_ok: clean && min_rr >= 1.0,
+                all_arrived: arrived,
+                arrivals_judged: true,
+            },
             contacts,
             min_clearance: PerKind([Some(min_rr), Some(2.0), None, None]),
             makespan: arrived.then_some(40),
@@ -315,6 +320,7 @@ mod tests {
             }],
             contact_episodes: vec![],
             mapf: None,
+            lorr: None,
             events: vec![],
             timing_ms: TimingMs::default(),
         }

@@ -4,6 +4,7 @@
 //! [`Summary`]; only `timing_ms` depends on the machine. Numbers are rounded to six
 //! decimals so that reports read well and diff cleanly; digests keep the exact values.
 
+use crate::lorr::LorrFacts;
 use crate::mapf::{MapfFacts, MapfView};
 use coati_model::input::{InputError, JsonFormat, Problem, read_json, repeated_ids, write_json};
 use coati_model::plan::nominal_steps;
@@ -24,11 +25,23 @@ pub struct Verdict {
     /// No clearance to a robot, static or dynamic obstacle below `d_safe`.
     pub margins_ok: bool,
     pub all_arrived: bool,
+    /// Whether arrivals count: not for a lifelong run (a League of Robot Runners output),
+    /// whose robots have no single goal; its verdict is its contacts and clearances.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub arrivals_judged: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Verdict {
     pub fn clean(&self) -> bool {
-        self.collision_free && self.margins_ok && self.all_arrived
+        self.collision_free && self.margins_ok && (self.all_arrived || !self.arrivals_judged)
     }
 }
 
@@ -177,6 +190,10 @@ pub struct Report {
     /// steps (see [`crate::mapf`]). Absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mapf: Option<MapfFacts>,
+    /// For a League of Robot Runners output: the kit's verdict beside physics'. Absent
+    /// otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lorr: Option<LorrFacts>,
     pub events: Vec<ReportEvent>,
     pub timing_ms: TimingMs,
 }
@@ -264,6 +281,7 @@ impl Report {
             })
             .collect();
         let mapf = MapfView::of(scenario, plan);
+        let lorr = LorrFacts::of(scenario, plan, summary);
         let contact_episodes = summary
             .episodes
             .iter()
@@ -290,7 +308,12 @@ impl Report {
             seed: plan.seed,
             plan_digest: digest(plan_bytes),
             trace_digest: summary.digest.clone(),
-            verdict: Verdict { collision_free: summary.episodes.is_empty(), margins_ok, all_arrived },
+            verdict: Verdict {
+                collision_free: summary.episodes.is_empty(),
+                margins_ok,
+                all_arrived,
+                arrivals_judged: lorr.is_none(),
+            },
             contacts,
             min_clearance: margin_minima(&min),
             makespan,
@@ -301,6 +324,7 @@ impl Report {
             robots,
             contact_episodes,
             mapf: mapf.map(|m| m.facts),
+            lorr,
             events,
             timing_ms: TimingMs { plan: r3(timing.plan), sim: r3(timing.sim) },
         }

@@ -38,7 +38,11 @@ struct RawSuite {
 #[serde(deny_unknown_fields)]
 struct RawEntry {
     scenario: String,
-    planner: String,
+    #[serde(default)]
+    planner: Option<String>,
+    /// A plan file to execute instead of planning (any format `coati sim` reads).
+    #[serde(default)]
+    plan: Option<String>,
     #[serde(default)]
     name: Option<String>,
     #[serde(default = "default_seeds")]
@@ -153,7 +157,10 @@ pub struct SuiteRun {
     pub id: String,
     /// As written in the suite file (relative to it).
     pub scenario: String,
-    pub planner: PlannerKind,
+    /// The planner; `None` for a run that executes a plan file.
+    pub planner: Option<PlannerKind>,
+    /// The plan file a run executes instead of planning, as written (relative to the suite).
+    pub plan: Option<String>,
     pub seed: u64,
     pub options: RunOptions,
     /// Robust trials (with `options.noise`, seeded by `seed`), if the entry asks for them.
@@ -174,11 +181,32 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
     }
     for (i, e) in raw.run.iter().enumerate() {
         let entry = format!("run[{i}]");
-        let Some(planner) = PlannerKind::from_name(&e.planner) else {
-            let message = format!("unknown planner {:?}; use one of {}", e.planner, PlannerKind::names());
-            problems.push(Problem::new(format!("{entry}.planner"), message));
-            continue;
+        let planner = match (&e.planner, &e.plan) {
+            (Some(name), None) => match PlannerKind::from_name(name) {
+                Some(p) => Some(p),
+                None => {
+                    let message = format!("unknown planner {name:?}; use one of {}", PlannerKind::names());
+                    problems.push(Problem::new(format!("{entry}.planner"), message));
+                    continue;
+                }
+            },
+            (None, Some(_)) => None,
+            (Some(_), Some(_)) => {
+                let message = "names both a planner and a plan file; a run plans or executes a given plan, not both";
+                problems.push(Problem::new(entry.clone(), message));
+                continue;
+            }
+            (None, None) => {
+                let message = format!("missing: name a planner ({}) or a plan file (`plan`)", PlannerKind::names());
+                problems.push(Problem::new(format!("{entry}.planner"), message));
+                continue;
+            }
         };
+        if e.plan.is_some() && (e.seeds != default_seeds() || e.trials.is_some()) {
+            let message = "a run of a plan file has no seeds or trials (its plan is given); remove them";
+            problems.push(Problem::new(entry.clone(), message));
+            continue;
+        }
         let options = match RunOptions::from_table(&e.options) {
             Ok(o) => o,
             Err(OptionError { key, message }) => {
@@ -201,7 +229,10 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
             file.strip_suffix(".toml").unwrap_or(file).to_string()
         });
         for &seed in &e.seeds {
-            let id = run_id(&stem, Some(planner.name()), Some(seed));
+            let id = match planner {
+                Some(p) => run_id(&stem, Some(p.name()), Some(seed)),
+                None => run_id(&stem, Some("plan"), None),
+            };
             if let Some(first) = seen.insert(id.clone(), i) {
                 let message = format!("run {id} is also made by run[{first}]; give one of them a different `name`");
                 problems.push(Problem::new(entry.clone(), message));
@@ -211,6 +242,7 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
                 id,
                 scenario: e.scenario.clone(),
                 planner,
+                plan: e.plan.clone(),
                 seed,
                 options: options.clone(),
                 trials: e.trials,

@@ -43,10 +43,12 @@ pub struct ParsedMap {
 }
 
 /// The map characters and how coati reads them (`true`: blocked).
-const TERRAIN: [(char, bool); 7] =
-    [('.', false), ('G', false), ('S', false), ('@', true), ('O', true), ('T', true), ('W', true)];
+/// `E` is the League of Robot Runners' emitter cell (its warehouse maps use it; its `S`,
+/// a service point, and `T` read as MovingAI's swamp and tree).
+const TERRAIN: [(char, bool); 8] =
+    [('.', false), ('G', false), ('S', false), ('@', true), ('O', true), ('T', true), ('W', true), ('E', false)];
 
-const LEGEND: &str = "'.', 'G' and 'S' are free, '@', 'O', 'T' and 'W' blocked";
+const LEGEND: &str = "'.', 'G', 'S' and 'E' are free, '@', 'O', 'T' and 'W' blocked";
 
 impl GridMap {
     /// Reads a MovingAI `.map`. Tolerates `\r\n` line ends and a final newline; anything else
@@ -373,21 +375,21 @@ mod tests {
                 "T..\n",
                 "Tx.\n",
                 &[
-                    "m.map:6:2: map row 1: unknown character 'x'; '.', 'G' and 'S' are free, '@', 'O', 'T' and 'W' blocked",
+                    "m.map:6:2: map row 1: unknown character 'x'; '.', 'G', 'S' and 'E' are free, '@', 'O', 'T' and 'W' blocked",
                 ],
             ),
             (
                 "T..\n",
                 "T\t?\n",
                 &[
-                    "m.map:6:2: map row 1: unknown character '\\t' (and 1 more on this line); '.', 'G' and 'S' are free, '@', 'O', 'T' and 'W' blocked",
+                    "m.map:6:2: map row 1: unknown character '\\t' (and 1 more on this line); '.', 'G', 'S' and 'E' are free, '@', 'O', 'T' and 'W' blocked",
                 ],
             ),
             (
                 "T..\n",
                 "Té.\n",
                 &[
-                    "m.map:6:2: map row 1: unknown character 'é'; '.', 'G' and 'S' are free, '@', 'O', 'T' and 'W' blocked",
+                    "m.map:6:2: map row 1: unknown character 'é'; '.', 'G', 'S' and 'E' are free, '@', 'O', 'T' and 'W' blocked",
                 ],
             ),
             (

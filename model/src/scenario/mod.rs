@@ -17,6 +17,7 @@ mod write;
 pub use read::{MapFiles, Parsed};
 
 use crate::geom::{Aabb, Shape, Vec2};
+use crate::lorr::meta::LorrInfo;
 use crate::mapf::{Cell, GridMap};
 
 /// Motion limits of one robot. A step is one unit of time everywhere.
@@ -91,6 +92,8 @@ pub struct Scenario {
     pub dynamic_obstacles: Vec<DynamicObstacle>,
     /// The map of a grid scenario.
     pub grid: Option<GridSource>,
+    /// What a scenario imported from a League of Robot Runners problem keeps of it.
+    pub lorr: Option<LorrInfo>,
 }
 
 /// The MovingAI map behind a grid scenario's static obstacles.
@@ -168,6 +171,7 @@ impl Scenario {
             static_obstacles,
             dynamic_obstacles: Vec::new(),
             grid: Some(grid),
+            lorr: None,
         }
     }
 

@@ -9,6 +9,7 @@ use super::reader::{Reader, Table, entry_name, finish, round4};
 use super::{DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::input::InputError;
+use crate::lorr::meta::{DelayConfig, DurationModel, EventModel, GoalSource, LorrInfo};
 use crate::mapf::GridMap;
 use std::collections::BTreeMap;
 use toml::de::DeTable;
@@ -21,8 +22,18 @@ pub struct Parsed {
 }
 
 /// The keys of the top level, in the order the format lists them.
-const TOP_KEYS: [&str; 9] =
-    ["name", "description", "world", "grid", "robot", "safety", "robots", "static_obstacles", "dynamic_obstacles"];
+const TOP_KEYS: [&str; 10] = [
+    "name",
+    "description",
+    "world",
+    "grid",
+    "robot",
+    "safety",
+    "robots",
+    "static_obstacles",
+    "dynamic_obstacles",
+    "lorr",
+];
 
 /// Where a scenario's map files come from: given the path a `[grid]` table names, the
 /// file's name for messages and its text, or why it cannot be read. The library reads no
@@ -128,6 +139,7 @@ impl Scenario {
         };
         let defaults = read_defaults(&mut r, top);
         let d_safe = read_safety(&mut r, top);
+        let lorr = read_lorr(&mut r, top);
         let raw = Raw {
             robots: read_robots(&mut r, top, defaults),
             statics: read_statics(&mut r, top),
@@ -149,7 +161,8 @@ impl Scenario {
         let (Some(name), Some(world), Some(d_safe)) = (name, world, d_safe) else {
             return Err(finish(source, r.problems));
         };
-        let scenario = assemble(name, description, world, d_safe, defaults, raw);
+        let mut scenario = assemble(name, description, world, d_safe, defaults, raw);
+        scenario.lorr = lorr;
         let mut warnings = warnings(&scenario, source);
         warnings.extend(map_warnings);
         Ok(Parsed { scenario, warnings })
@@ -229,6 +242,118 @@ fn read_safety(r: &mut Reader, top: &Table) -> Option<f64> {
         return None;
     }
     Some(x)
+}
+
+/// `[lorr]`: what a scenario imported from a League of Robot Runners problem keeps of it
+/// (`agent_counter`, `agent_size`, `goals`, and the delay model as `[lorr.delay]`).
+fn read_lorr(r: &mut Reader, top: &Table) -> Option<LorrInfo> {
+    let v = Reader::get(top, "lorr")?;
+    let t = r.table(v, "lorr")?;
+    let at = v.span().start;
+    r.only_keys(t, "lorr", &["agent_counter", "agent_size", "goals", "delay"]);
+    let agent_counter =
+        r.required(t, at, "lorr", "agent_counter").and_then(|v| r.count(v, "lorr.agent_counter", 1, u32::MAX as u64));
+    let agent_size = r.required(t, at, "lorr", "agent_size").and_then(|v| r.positive(v, "lorr.agent_size"));
+    let goals = r.required(t, at, "lorr", "goals").and_then(|v| {
+        let name = r.string(v, "lorr.goals")?;
+        let g = GoalSource::from_name(&name);
+        if g.is_none() {
+            let names: Vec<&str> = GoalSource::ALL.iter().map(|g| g.name()).collect();
+            r.problem(
+                Some(v.span().start),
+                "lorr.goals",
+                format!("unknown value {name:?}; use {}", names.join(" or ")),
+            );
+        }
+        g
+    });
+    let delay = match Reader::get(t, "delay") {
+        None => Some(None),
+        Some(d) => read_lorr_delay(r, d).map(Some),
+    };
+    Some(LorrInfo { agent_counter: agent_counter? as u32, agent_size: agent_size?, goals: goals?, delay: delay? })
+}
+
+/// `[lorr.delay]`: the problem's `delayConfig` under snake-case names.
+fn read_lorr_delay(r: &mut Reader, v: &super::reader::Value) -> Option<DelayConfig> {
+    let t = r.table(v, "lorr.delay")?;
+    let at = v.span().start;
+    let keys = [
+        "seed",
+        "min_delay",
+        "max_delay",
+        "event_model",
+        "p_delay",
+        "duration_model",
+        "gauss_mean_ratio",
+        "gauss_std_ratio",
+    ];
+    r.only_keys(t, "lorr.delay", &keys);
+    let e = |k: &str| format!("lorr.delay.{k}");
+    let seed = r.required(t, at, "lorr.delay", "seed").and_then(|v| r.count(v, &e("seed"), 0, u32::MAX as u64));
+    let min_delay =
+        r.required(t, at, "lorr.delay", "min_delay").and_then(|v| r.count(v, &e("min_delay"), 1, u32::MAX as u64));
+    let max_delay =
+        r.required(t, at, "lorr.delay", "max_delay").and_then(|v| r.count(v, &e("max_delay"), 1, u32::MAX as u64));
+    let event_model = r.required(t, at, "lorr.delay", "event_model").and_then(|v| {
+        let name = r.string(v, &e("event_model"))?;
+        let m = EventModel::from_name(&name);
+        if m.is_none() {
+            r.problem(
+                Some(v.span().start),
+                e("event_model"),
+                format!("unknown model {name:?}; use \"bernoulli\" or \"poisson\""),
+            );
+        }
+        m
+    });
+    let p_delay = r.required(t, at, "lorr.delay", "p_delay").and_then(|v| {
+        let p = r.number(v, &e("p_delay"))?;
+        if !(0.0..=1.0).contains(&p) {
+            r.problem(Some(v.span().start), e("p_delay"), format!("must be from 0 to 1, got {p}"));
+            return None;
+        }
+        Some(p)
+    });
+    let duration_model = r.required(t, at, "lorr.delay", "duration_model").and_then(|v| {
+        let name = r.string(v, &e("duration_model"))?;
+        let m = DurationModel::from_name(&name);
+        if m.is_none() {
+            r.problem(
+                Some(v.span().start),
+                e("duration_model"),
+                format!("unknown model {name:?}; use \"uniform\" or \"gaussian\""),
+            );
+        }
+        m
+    });
+    let ratio = |key: &str, r: &mut Reader| {
+        Reader::get(t, key).and_then(|v| {
+            let x = r.number(v, &e(key))?;
+            if x < 0.0 {
+                r.problem(Some(v.span().start), e(key), format!("must not be negative, got {x}"));
+                return None;
+            }
+            Some(x)
+        })
+    };
+    let gauss_mean_ratio = ratio("gauss_mean_ratio", r);
+    let gauss_std_ratio = ratio("gauss_std_ratio", r);
+    let (min_delay, max_delay) = (min_delay?, max_delay?);
+    if max_delay < min_delay {
+        r.problem(Some(at), "lorr.delay", format!("max_delay {max_delay} is below min_delay {min_delay}"));
+        return None;
+    }
+    Some(DelayConfig {
+        seed: seed?,
+        min_delay: min_delay as u32,
+        max_delay: max_delay as u32,
+        event_model: event_model?,
+        p_delay: p_delay?,
+        duration_model: duration_model?,
+        gauss_mean_ratio,
+        gauss_std_ratio,
+    })
 }
 
 /// `[[robots]]`: at least one; each value missing from an entry comes from `[robot]`.
@@ -467,7 +592,18 @@ fn assemble(name: String, description: String, world: Aabb, d_safe: f64, default
         g
     });
     let dynamic_obstacles = raw.dynamics.into_iter().map(|(_, _, d)| d).collect();
-    Scenario { name, description, world, robot_defaults, d_safe, robots, static_obstacles, dynamic_obstacles, grid }
+    Scenario {
+        name,
+        description,
+        world,
+        robot_defaults,
+        d_safe,
+        robots,
+        static_obstacles,
+        dynamic_obstacles,
+        grid,
+        lorr: None,
+    }
 }
 
 /// What is allowed but suspicious: scripted bodies pass through static obstacles, and an

@@ -86,6 +86,25 @@ impl<'a> Reader<'a> {
         Some(x)
     }
 
+    /// A whole number from `min` to `max`.
+    pub(super) fn count(&mut self, v: &Value, entry: &str, min: u64, max: u64) -> Option<u64> {
+        let n = match v.get_ref() {
+            DeValue::Integer(i) => u64::from_str_radix(i.as_str(), i.radix()).ok(),
+            other => {
+                let message = format!("expected a whole number, found {}", other.type_str());
+                self.problem(Some(v.span().start), entry, message);
+                return None;
+            }
+        };
+        match n {
+            Some(n) if (min..=max).contains(&n) => Some(n),
+            _ => {
+                self.problem(Some(v.span().start), entry, format!("must be a whole number from {min} to {max}"));
+                None
+            }
+        }
+    }
+
     pub(super) fn point(&mut self, v: &Value, entry: &str) -> Option<Vec2> {
         let Some(items) = v.get_ref().as_array() else {
             self.problem(

@@ -68,6 +68,32 @@ impl Scenario {
                 num(o.speed)
             );
         }
+        if let Some(l) = &self.lorr {
+            let _ = writeln!(
+                s,
+                "\n[lorr]\nagent_counter = {}\nagent_size = {}\ngoals = {}",
+                l.agent_counter,
+                num(l.agent_size),
+                quote(l.goals.name())
+            );
+            if let Some(d) = &l.delay {
+                let _ = writeln!(
+                    s,
+                    "\n[lorr.delay]\nseed = {}\nmin_delay = {}\nmax_delay = {}\nevent_model = {}\np_delay = {}\nduration_model = {}",
+                    d.seed,
+                    d.min_delay,
+                    d.max_delay,
+                    quote(d.event_model.name()),
+                    num(d.p_delay),
+                    quote(d.duration_model.name())
+                );
+                for (key, value) in [("gauss_mean_ratio", d.gauss_mean_ratio), ("gauss_std_ratio", d.gauss_std_ratio)] {
+                    if let Some(x) = value {
+                        let _ = writeln!(s, "{key} = {}", num(x));
+                    }
+                }
+            }
+        }
         s
     }
 }

@@ -165,9 +165,20 @@ fn zero_timing(mut r: RunResult) -> RunResult {
 
 fn execute_one(p: &Prepared, scenario: &Scenario, args: &RegressArgs) -> Result<Done> {
     let control = interrupt::control();
-    let (planned, executed) = coati_pipeline::plan_and_execute(scenario, &p.request, &p.sim, &control)
-        .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
-    let (plan, json, report) = (planned.plan, planned.json, executed.report);
+    let (plan, json, report) = match (&p.request, &p.given_plan) {
+        (Some(request), _) => {
+            let (planned, executed) = coati_pipeline::plan_and_execute(scenario, request, &p.sim, &control)
+                .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
+            (planned.plan, planned.json, executed.report)
+        }
+        // A plan file: executed as `coati sim` executes it (its digest is the file's).
+        (None, Some((plan, bytes))) => {
+            let executed = coati_pipeline::execute(scenario, plan, bytes, &p.sim, &mut [], 0.0, &control)
+                .map_err(|e| anyhow!("run {}: {e}", p.run.id))?;
+            (plan.clone(), plan.to_json(), executed.report)
+        }
+        (None, None) => bail!("run {}: neither a planner nor a plan file", p.run.id),
+    };
     files::write_atomic(&args.out.join(format!("{}.plan.json", p.run.id)), json.as_bytes())?;
     let mut findings = match &p.baseline {
         Some(b) => regress::compare(b, &report, regress::Strictness { tolerance: args.tolerance, exact: args.exact }),

@@ -18,7 +18,10 @@ use std::path::{Path, PathBuf};
 pub(super) struct Prepared {
     pub run: SuiteRun,
     pub scenario: usize,
-    pub request: PlanRequest,
+    /// The planner's request; `None` for a run that executes a plan file.
+    pub request: Option<PlanRequest>,
+    /// The plan file such a run executes (read and checked against its scenario) and its bytes.
+    pub given_plan: Option<(Plan, Vec<u8>)>,
     pub sim: SimOptions,
     pub baseline: Option<Report>,
     pub baseline_path: PathBuf,
@@ -54,7 +57,15 @@ pub(super) fn prepare(
                 scenarios.len() - 1
             }
         };
-        let request = PlanRequest { planner: run.planner, seed: run.seed, options: run.options.plan.clone() };
+        let request =
+            run.planner.map(|planner| PlanRequest { planner, seed: run.seed, options: run.options.plan.clone() });
+        let given_plan = match &run.plan {
+            Some(file) => Some(
+                files::load_plan(&suite_dir.join(file), &scenarios[idx], None, run.options.plan.step_time)
+                    .with_context(context)?,
+            ),
+            None => None,
+        };
         let sim = run.options.sim;
         let baseline_path = args.baseline.join(format!("{}.report.json", run.id));
         let plan_path = args.baseline.join(format!("{}.plan.json", run.id));
@@ -101,6 +112,7 @@ pub(super) fn prepare(
             run,
             scenario: idx,
             request,
+            given_plan,
             sim,
             baseline,
             baseline_path,

@@ -120,13 +120,21 @@ impl Commands {
             let scenario = sh(&dir.join(&run.scenario).display().to_string());
             let (plan_options, sim_options) = run.options.changed();
             lines.push("# the run alone".into());
-            lines.push(format!(
-                "cargo run --release -- plan {scenario} --planner {} --seed {}{} -o {id}.plan.json && cargo run --release -- sim {scenario} --plan {id}.plan.json{} --report {id}.report.json",
-                run.planner.name(),
-                run.seed,
-                flags(&plan_options),
-                flags(&sim_options),
-            ));
+            match (run.planner, &run.plan) {
+                (Some(planner), _) => lines.push(format!(
+                    "cargo run --release -- plan {scenario} --planner {} --seed {}{} -o {id}.plan.json && cargo run --release -- sim {scenario} --plan {id}.plan.json{} --report {id}.report.json",
+                    planner.name(),
+                    run.seed,
+                    flags(&plan_options),
+                    flags(&sim_options),
+                )),
+                (None, plan) => lines.push(format!(
+                    "cargo run --release -- sim {scenario} --plan {}{}{} --report {id}.report.json",
+                    sh(&dir.join(plan.as_deref().unwrap_or_default()).display().to_string()),
+                    flags(&plan_options),
+                    flags(&sim_options),
+                )),
+            }
         }
         lines
     }
