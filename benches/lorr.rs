@@ -1,5 +1,6 @@
 //! Reading a League of Robot Runners output at the kit's largest scale: 10,000 robots for
-//! 1,000 ticks in the 2026 segmented form (segments of 100 ticks), parsed and replayed, and
+//! 1,000 ticks in the 2026 segmented form (segments of 100 ticks; 14 MB with both kinds of
+//! paths), parsed and replayed, and
 //! the same made into a timed plan. The goal is under 1 s for the read and replay.
 //!
 //! `cargo bench --bench lorr`. Each benchmark checks its answer on every iteration.
@@ -25,18 +26,21 @@ fn synthetic() -> String {
     for i in 0..ROBOTS {
         let _ = write!(s, "{}[{},{},\"E\"]", if i == 0 { "" } else { "," }, 2 * (i / 100), 2 * (i % 100));
     }
-    s.push_str(r#"],"actualPaths":["#);
-    for i in 0..ROBOTS {
-        s.push_str(if i == 0 { "\"" } else { ",\"" });
-        let (row, col) = (2 * (i / 100), 2 * (i % 100));
-        for k in 0..SEGMENTS {
-            let _ = write!(s, "[({},{row},{col},0,0):(", k * 100);
-            for _ in 0..16 {
-                s.push_str("F 3,R 3,");
+    // Both kinds of paths, as the kit writes them: the reader skips the kind not asked for.
+    for key in ["actualPaths", "plannerPaths"] {
+        let _ = write!(s, r#"],"{key}":["#);
+        for i in 0..ROBOTS {
+            s.push_str(if i == 0 { "\"" } else { ",\"" });
+            let (row, col) = (2 * (i / 100), 2 * (i % 100));
+            for k in 0..SEGMENTS {
+                let _ = write!(s, "[({},{row},{col},0,0):(", k * 100);
+                for _ in 0..16 {
+                    s.push_str("F 3,R 3,");
+                }
+                s.push_str("W 4)]");
             }
-            s.push_str("W 4)]");
+            s.push('"');
         }
-        s.push('"');
     }
     s.push_str(r#"],"errors":[],"numPlannerErrors":0}"#);
     s
@@ -47,6 +51,13 @@ fn bench(c: &mut Criterion) {
     let map = GridMap { width: SIDE, height: SIDE, blocked: vec![false; (SIDE * SIDE) as usize] };
     let mut g = c.benchmark_group("lorr");
     g.sampling_mode(SamplingMode::Flat).sample_size(10).measurement_time(Duration::from_secs(20));
+    g.bench_function("parse_10000_robots_1000_ticks", |b| {
+        b.iter(|| {
+            let o = lorr::LorrOutput::parse(black_box(&text), "synthetic.json", LorrPaths::Actual).unwrap();
+            assert_eq!(o.paths.len(), ROBOTS);
+            o
+        })
+    });
     g.bench_function("read_and_replay_10000_robots_1000_ticks", |b| {
         b.iter(|| {
             let r = lorr::read_output(black_box(&text), "synthetic.json", LorrPaths::Actual, SIDE, SIDE).unwrap();

@@ -9,6 +9,7 @@
 use super::paths::{self, RobotPath};
 use crate::input::{InputError, Problem};
 use crate::mapf::MAX_PROBLEMS;
+use serde::de::IgnoredAny;
 use serde::{Deserialize, Serialize};
 
 /// Which paths of an output file to execute.
@@ -81,9 +82,11 @@ pub struct LorrOutput {
     pub errors: Vec<KitError>,
 }
 
+/// The file's keys; `A` and `P` are the types the actual and the planner paths are read
+/// into: the kind asked for into values, the other skipped (a 10,000-robot file holds both).
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase")]
-struct RawOutput {
+struct RawOutput<A, P> {
     action_model: Option<String>,
     version: Option<String>,
     team_size: Option<u64>,
@@ -94,9 +97,30 @@ struct RawOutput {
     num_schedule_errors: Option<u64>,
     num_entry_timeouts: Option<u64>,
     start: Option<Vec<serde_json::Value>>,
-    actual_paths: Option<Vec<serde_json::Value>>,
-    planner_paths: Option<Vec<serde_json::Value>>,
+    actual_paths: Option<A>,
+    planner_paths: Option<P>,
     errors: Option<Vec<serde_json::Value>>,
+}
+
+impl<A, P> RawOutput<A, P> {
+    /// The same keys with these paths.
+    fn with_paths<X, Y>(self, actual_paths: Option<X>, planner_paths: Option<Y>) -> RawOutput<X, Y> {
+        RawOutput {
+            action_model: self.action_model,
+            version: self.version,
+            team_size: self.team_size,
+            agent_max_counter: self.agent_max_counter,
+            makespan: self.makespan,
+            num_task_finished: self.num_task_finished,
+            num_planner_errors: self.num_planner_errors,
+            num_schedule_errors: self.num_schedule_errors,
+            num_entry_timeouts: self.num_entry_timeouts,
+            start: self.start,
+            actual_paths,
+            planner_paths,
+            errors: self.errors,
+        }
+    }
 }
 
 /// Whether `text` looks like a LoRR output file: JSON with the kit's keys.
@@ -108,11 +132,24 @@ pub fn looks_like(text: &str) -> bool {
 impl LorrOutput {
     /// Reads an output file and its `which` paths; `source` names it in messages.
     pub fn parse(text: &str, source: &str, which: LorrPaths) -> Result<LorrOutput, InputError> {
-        let raw: RawOutput = serde_json::from_str(text).map_err(|e| {
+        let fail = |e: serde_json::Error| {
             let position = (e.line() > 0).then(|| (e.line(), e.column()));
             let kind = if e.is_eof() { "truncated JSON (the file ends too early)" } else { "not a LoRR output file" };
             InputError::one(source, Problem::at(position, "", format!("{kind}: {e}")))
-        })?;
+        };
+        type Paths = Vec<serde_json::Value>;
+        let raw: RawOutput<Paths, Paths> = match which {
+            LorrPaths::Actual => {
+                let mut r: RawOutput<Paths, IgnoredAny> = serde_json::from_str(text).map_err(fail)?;
+                let actual = r.actual_paths.take();
+                r.with_paths(actual, None)
+            }
+            LorrPaths::Planner => {
+                let mut r: RawOutput<IgnoredAny, Paths> = serde_json::from_str(text).map_err(fail)?;
+                let planner = r.planner_paths.take();
+                r.with_paths(None, planner)
+            }
+        };
         let mut problems = Vec::new();
         match raw.action_model.as_deref() {
             Some("MAPF_T") | None => {}

@@ -43,9 +43,10 @@ pub struct Run {
     pub action: Action,
     pub ticks: u32,
     /// The segment it belongs to (0 in the older form).
-    pub segment: usize,
-    /// Its 1-based character in the path string.
-    pub at: usize,
+    pub segment: u32,
+    /// Its 1-based character in the path string (u32 keeps a run in 16 bytes: a
+    /// 10,000-robot output holds millions; a longer string saturates).
+    pub at: u32,
 }
 
 /// A segment's header: the tick it starts at and the snapshot of the robot's state.
@@ -101,10 +102,11 @@ fn one_string(s: &str) -> Result<RobotPath, PathError> {
         return Ok(RobotPath { form: PathForm::OneString, runs, snapshots: Vec::new() });
     }
     let mut offset = 0;
+    let ascii = s.is_ascii();
     for token in s.split(',') {
         let lead = token.len() - token.trim_start().len();
         let t = token.trim();
-        let at = char_at(s, offset + lead);
+        let at = char_at(s, ascii, offset + lead);
         let action = match t.as_bytes() {
             [c] => Action::from_letter(*c),
             _ => None,
@@ -116,16 +118,22 @@ fn one_string(s: &str) -> Result<RobotPath, PathError> {
         };
         match runs.last_mut() {
             Some(last) if last.action == action && last.ticks < u32::MAX => last.ticks += 1,
-            _ => runs.push(Run { action, ticks: 1, segment: 0, at }),
+            _ => runs.push(Run { action, ticks: 1, segment: 0, at: small(at) }),
         }
         offset += token.len() + 1;
     }
     Ok(RobotPath { form: PathForm::OneString, runs, snapshots: Vec::new() })
 }
 
-/// The 1-based character of byte `offset` of `s`.
-fn char_at(s: &str, offset: usize) -> usize {
-    crate::mapf::column(s, offset)
+fn small(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
+}
+
+/// The 1-based character of byte `offset` of `s` (`ascii`: whether `s` is ASCII, where a
+/// character is a byte; counting the characters before every action of a long path would
+/// make reading it quadratic).
+fn char_at(s: &str, ascii: bool, offset: usize) -> usize {
+    if ascii { offset + 1 } else { crate::mapf::column(s, offset) }
 }
 
 /// A reader of the segmented form, byte by byte (the format is ASCII; anything else is
@@ -135,15 +143,16 @@ struct Cursor<'a> {
     b: &'a [u8],
     i: usize,
     segment: Option<usize>,
+    ascii: bool,
 }
 
 impl<'a> Cursor<'a> {
     fn new(s: &'a str) -> Cursor<'a> {
-        Cursor { s, b: s.as_bytes(), i: 0, segment: None }
+        Cursor { s, b: s.as_bytes(), i: 0, segment: None, ascii: s.is_ascii() }
     }
 
     fn error(&self, what: &str) -> PathError {
-        let at = char_at(self.s, self.i);
+        let at = char_at(self.s, self.ascii, self.i);
         let found = match self.s.get(self.i..).and_then(|r| r.chars().next()) {
             Some(c) => format!("found {c:?}"),
             None => "the string ends".to_string(),
@@ -196,7 +205,7 @@ impl<'a> Cursor<'a> {
             self.expect(b'(', "'(' before the actions")?;
             if self.b.get(self.i) != Some(&b')') {
                 loop {
-                    let at = char_at(self.s, self.i);
+                    let at = char_at(self.s, self.ascii, self.i);
                     let Some(action) = self.b.get(self.i).and_then(|&c| Action::from_letter(c)) else {
                         return Err(self.error("an action F, R, C, W or T"));
                     };
@@ -211,7 +220,7 @@ impl<'a> Cursor<'a> {
                         });
                     };
                     if ticks > 0 {
-                        runs.push(Run { action, ticks, segment: k, at });
+                        runs.push(Run { action, ticks, segment: small(k), at: small(at) });
                     }
                     if self.b.get(self.i) == Some(&b',') {
                         self.i += 1;
@@ -235,8 +244,7 @@ mod tests {
     fn both_forms_read_into_runs() {
         let p = parse_path("[(0,1,2,0,0):(F 3,R 3,W 2)][(8,1,2,0,0):(F 1)]").unwrap();
         assert_eq!(p.form, PathForm::Segmented);
-        let runs: Vec<(Action, u32, usize, usize)> =
-            p.runs.iter().map(|r| (r.action, r.ticks, r.segment, r.at)).collect();
+        let runs: Vec<(Action, u32, u32, u32)> = p.runs.iter().map(|r| (r.action, r.ticks, r.segment, r.at)).collect();
         assert_eq!(
             runs,
             vec![
@@ -250,7 +258,7 @@ mod tests {
         assert_eq!(p.ticks(), 9);
         let q = parse_path("F,F,R, W,T").unwrap();
         assert_eq!(q.form, PathForm::OneString);
-        let runs: Vec<(Action, u32, usize)> = q.runs.iter().map(|r| (r.action, r.ticks, r.at)).collect();
+        let runs: Vec<(Action, u32, u32)> = q.runs.iter().map(|r| (r.action, r.ticks, r.at)).collect();
         assert_eq!(
             runs,
             vec![(Action::Forward, 2, 1), (Action::Clockwise, 1, 5), (Action::Wait, 1, 8), (Action::Timeout, 1, 10)]

@@ -96,7 +96,7 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
         let mut failed = false;
         'runs: for run in &path.runs {
             // A segment's snapshot, checked where its first action begins.
-            while next_segment <= run.segment && next_segment < path.snapshots.len() {
+            while next_segment <= run.segment as usize && next_segment < path.snapshots.len() {
                 let s = path.snapshots[next_segment];
                 let t = states.len() as u64 - 1;
                 let here = (state.cell.1 as u64, state.cell.0 as u64, state.orientation as u64, counter as u64);
