@@ -135,6 +135,7 @@ mod tests {
             ["compare"] => vec!["s.toml"],
             ["gen"] => vec!["--robots", "3"],
             ["import", "movingai"] => vec!["m.map", "s.scen"],
+            ["import", "lorr"] => vec!["p.json"],
             _ => vec![],
         }
     }
