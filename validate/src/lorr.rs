@@ -73,3 +73,80 @@ impl LorrFacts {
         Some(LorrFacts { kit, kit_pairs, physics_pairs: physics, both, pairs })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coati_model::lorr::{KitError, LorrPaths, PLAN_OPTION};
+    use coati_model::trace::ContactEpisode;
+    use coati_model::{RobotPlan, Vec2};
+
+    fn episode(a: &str, b: &str, start_step: u64) -> ContactEpisode {
+        ContactEpisode {
+            kind: Kind::Robot,
+            a: a.into(),
+            b: b.into(),
+            start_step,
+            end_step: None,
+            point: Vec2::ZERO,
+            depth: -0.1,
+        }
+    }
+
+    #[test]
+    fn the_pairs_the_kit_names_stand_beside_the_pairs_that_touched() {
+        let map = coati_model::mapf::GridMap { width: 4, height: 1, blocked: vec![false; 4] };
+        let grid = coati_model::GridSource { path: "m.map".into(), cell: 1.0, map, rects: 0 };
+        let o = coati_model::options::GridRobots::default();
+        let pairs = [((0, 0), (0, 0)), ((1, 0), (1, 0)), ((2, 0), (2, 0)), ((3, 0), (3, 0))];
+        let sc = Scenario::on_grid("s".into(), String::new(), grid, o.params(), o.d_safe, &pairs);
+        let kit = KitVerdict {
+            version: None,
+            paths: LorrPaths::Actual,
+            robots: 4,
+            ticks: 10,
+            agent_max_counter: 1,
+            error_count: 3,
+            errors: vec![
+                KitError { robots: vec![1, 0], tick: Some(7), message: "collision".into() },
+                KitError { robots: vec![0, 1], tick: Some(4), message: "collision".into() },
+                KitError { robots: vec![2, 3], tick: None, message: "swap".into() },
+            ],
+            num_planner_errors: Some(3),
+            num_schedule_errors: None,
+            num_entry_timeouts: None,
+            num_task_finished: None,
+            notes: vec![],
+        };
+        let robots = sc.robots.iter().map(|r| RobotPlan::new(&r.id, vec![r.start, r.goal], None)).collect();
+        let mut plan = Plan::new("s", robots);
+        plan.options.insert(PLAN_OPTION.into(), serde_json::to_value(&kit).unwrap());
+        let summary = Summary {
+            steps_simulated: 10,
+            substeps: 10,
+            finished: true,
+            robots: vec![],
+            dynamic_ids: vec![],
+            episodes: vec![episode("A0", "A1", 6), episode("A1", "A2", 3), episode("A0", "A1", 9)],
+            margin_episodes: vec![],
+            events: vec![],
+            digest: String::new(),
+        };
+        let f = LorrFacts::of(&sc, &plan, &summary).unwrap();
+        assert_eq!((f.kit_pairs, f.physics_pairs, f.both), (2, 2, 1));
+        let rows: Vec<(&str, &str, bool, Option<i64>, Option<u64>)> =
+            f.pairs.iter().map(|p| (p.a.as_str(), p.b.as_str(), p.kit, p.kit_tick, p.physics_step)).collect();
+        assert_eq!(
+            rows,
+            vec![
+                ("A0", "A1", true, Some(4), Some(6)),
+                ("A1", "A2", false, None, Some(3)),
+                ("A2", "A3", true, None, None)
+            ]
+        );
+        assert_eq!(f.kit.num_planner_errors, Some(3));
+        // A plan that is not a LoRR output has no such facts.
+        plan.options.clear();
+        assert_eq!(LorrFacts::of(&sc, &plan, &summary), None);
+    }
+}

@@ -290,6 +290,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_run_may_execute_a_plan_file_instead_of_planning() {
+        let text = "[[run]]\nscenario = \"lorr/maze.toml\"\nplan = \"lorr/out.json\"\nname = \"maze\"\noptions = { step_time = 3.0 }\n";
+        let runs = parse(text, "s.toml").unwrap();
+        assert_eq!(
+            (runs[0].id.as_str(), runs[0].planner, runs[0].plan.as_deref()),
+            ("maze-plan", None, Some("lorr/out.json"))
+        );
+        assert_eq!(runs[0].options.plan.step_time, 3.0);
+        let both = text.replace("name =", "planner = \"coa\"\nname =");
+        let e = parse(&both, "s.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("run[0]: names both a planner and a plan file; a run plans or executes a given plan, not both"),
+            "{e}"
+        );
+        let seeds = text.replace("name =", "seeds = [1, 2]\nname =");
+        let e = parse(&seeds, "s.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("run[0]: a run of a plan file has no seeds or trials (its plan is given); remove them"),
+            "{e}"
+        );
+        let neither = text.replace("plan = \"lorr/out.json\"\n", "");
+        let e = parse(&neither, "s.toml").unwrap_err().to_string();
+        assert!(e.contains("run[0].planner: missing: name a planner (coa, astar, thetastar, prioritized, pibt) or a plan file (`plan`)"), "{e}");
+    }
+
+    #[test]
     fn robust_entries_carry_trials_policy_and_noise() {
         let text = "[[run]]\nscenario = \"a.toml\"\nplanner = \"prioritized\"\ntrials = 50\noptions = { delay = \"0.02:1-5\", policy = \"adg\", actuation_noise = 0.1 }\n";
         let runs = parse(text, "s.toml").unwrap();
