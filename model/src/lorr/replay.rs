@@ -18,7 +18,7 @@
 use super::output::LorrOutput;
 use super::paths::{Action, PathForm};
 use crate::input::{InputError, Problem};
-use crate::mapf::Cell;
+use crate::mapf::{Cell, Problems};
 
 /// The most robot-ticks a replay holds (12 bytes each): 10,000 robots for 10,000 ticks.
 pub const MAX_STATES: u64 = 100_000_000;
@@ -76,14 +76,15 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
     let ticks = ticks as usize;
     let max = out.agent_max_counter;
     let mut tally = Tally::default();
-    let mut problems = Vec::new();
+    // Capped: a hostile file may drive every robot off the map.
+    let mut problems = Problems::default();
     let mut robots = Vec::with_capacity(out.paths.len());
     for (i, (path, start)) in out.paths.iter().zip(&out.starts).enumerate() {
         tally.doubled_starts += start.written_twice as usize;
         let entry = format!("{}[{i}] (robot {i})", out.which.key());
         if start.row >= height as u64 || start.col >= width as u64 {
             let message = format!("row {}, col {} is off the {width} x {height} map", start.row, start.col);
-            problems.push(Problem::new(format!("start[{i}] (robot {i})"), message));
+            problems.push(None, format!("start[{i}] (robot {i})"), message);
             continue;
         }
         let mut state = TickState { cell: (start.col as u32, start.row as u32), orientation: start.orientation };
@@ -137,7 +138,7 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
                                     state.cell.1,
                                     state.cell.0
                                 );
-                                problems.push(Problem::new(entry, message));
+                                problems.push(None, entry, message);
                                 failed = true;
                                 break 'runs;
                             }
@@ -157,7 +158,7 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
         }
         robots.push(states);
     }
-    InputError::check(source, problems)?;
+    problems.finish(source)?;
     let notes = notes(out, &tally, ticks);
     Ok(Replay { ticks, robots, notes })
 }

@@ -292,3 +292,20 @@ fn a_plan_whose_starts_are_not_the_scenarios_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_file_that_drives_every_robot_off_the_map_reports_a_bounded_number_of_problems() {
+    let starts: Vec<String> = (0..30).map(|i| format!("[0,{i},\"N\"]")).collect();
+    let paths: Vec<&str> = vec!["F"; 30];
+    let text =
+        format!(r#"{{"start":[{}],"actualPaths":{}}}"#, starts.join(","), serde_json::to_string(&paths).unwrap());
+    let e = read_output(&text, "off.json", LorrPaths::Actual, 30, 2).unwrap_err();
+    assert_eq!(e.problems.len(), crate::mapf::MAX_PROBLEMS + 1);
+    assert_eq!(e.problems.last().unwrap().message, "and 10 more problems not shown");
+    assert!(
+        e.problems[0]
+            .message
+            .contains("this forward at tick 0 drives the robot off the 30 x 2 map (from row 0, col 0)"),
+        "{e}"
+    );
+}
