@@ -9,6 +9,7 @@ mod determinism;
 mod docs;
 mod drive;
 mod faults;
+mod lorr;
 mod mapf;
 mod physics_reports;
 mod record;
