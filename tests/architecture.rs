@@ -12,7 +12,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The crates' source roots, relative to the repository.
-const CRATES: [&str; 7] = ["model/src", "planner/src", "sim/src", "validate/src", "pipeline/src", "record/src", "src"];
+const CRATES: [&str; 8] =
+    ["model/src", "planner/src", "sim/src", "validate/src", "pipeline/src", "record/src", "src", "python/src"];
 
 /// A module path within a crate: `["mapf", "check"]`.
 type ModPath = Vec<String>;

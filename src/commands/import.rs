@@ -3,8 +3,10 @@
 use super::Outcome;
 use crate::cli::ImportMovingaiArgs;
 use crate::files;
-use anyhow::{Result, anyhow, bail};
-use coati_model::mapf::{Cell, GridMap, check_agents, parse_scen};
+use anyhow::{Result, anyhow};
+use coati_model::OptionNames;
+use coati_model::mapf::import::Imported;
+use coati_model::mapf::{Cell, GridMap};
 use coati_model::options::GridRobots;
 use coati_model::{GridSource, Scenario};
 use std::path::{Path, PathBuf};
@@ -14,29 +16,19 @@ use std::path::{Path, PathBuf};
 pub fn movingai(args: &ImportMovingaiArgs) -> Result<Outcome> {
     let map_text = files::read_text(&args.map)?;
     let map = read_map(&args.map, &map_text)?;
-    let scen_source = args.scen.display().to_string();
-    let mut agents = parse_scen(&files::read_text(&args.scen)?, &scen_source).map_err(|e| anyhow!("{e}"))?;
-    let n = args.agents.unwrap_or(agents.len());
-    if n == 0 || n > agents.len() {
-        bail!(
-            "--agents: is {n}, but {scen_source} has {} agents; give a number from 1 to {}",
-            agents.len(),
-            agents.len()
-        );
-    }
-    agents.truncate(n);
-    check_agents(&agents, &map, &scen_source).map_err(|e| anyhow!("{e}"))?;
-
-    let n = agents.len();
-    let scen_name = args.scen.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let scen_text = files::read_text(&args.scen)?;
+    let (map_source, scen_source) = (args.map.display().to_string(), args.scen.display().to_string());
+    let imported = coati_model::mapf::import::movingai(
+        &map,
+        &map_source,
+        &scen_text,
+        &scen_source,
+        args.agents,
+        args.name.clone(),
+    )
+    .map_err(|e| anyhow!(e.describe(OptionNames::Flags)))?;
     let grid = GridOpts { map: &args.map, map_text: &map_text, robots: args.robots };
-    let pairs: Vec<(Cell, Cell)> = agents.iter().map(|a| (a.start, a.goal)).collect();
-    let name = args.name.clone().unwrap_or_else(|| format!("{scen_name}-a{n}"));
-    let description = format!(
-        "The first {n} agents of {} on {}, imported by coati import movingai",
-        file_name(&args.scen),
-        file_name(&args.map)
-    );
+    let Imported { name, description, pairs } = imported;
     write_grid_scenario(&grid, map, name, description, &pairs, args.output.as_deref())?;
     Ok(Outcome::Clean)
 }
@@ -99,10 +91,6 @@ pub fn read_map(path: &Path, text: &str) -> Result<GridMap> {
         eprintln!("warning: {w}");
     }
     Ok(parsed.map)
-}
-
-fn file_name(p: &Path) -> String {
-    p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
 }
 
 /// `target` as a path relative to the directory `base` (both may be relative to the current

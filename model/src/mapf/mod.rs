@@ -19,6 +19,7 @@
 //! cell: the MAPF conventions of Stern et al., SoCS 2019.
 
 pub mod check;
+pub mod import;
 pub mod movingai;
 pub mod plans;
 pub mod scen;
