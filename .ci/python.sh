@@ -27,7 +27,7 @@ fi
 
 cargo clean --release -p coati-python --manifest-path python/Cargo.toml >/dev/null 2>&1 || true
 # Without build isolation: the venv's maturin, so no download here; any failure is the build's.
-CARGO_TARGET_DIR="$TARGET" "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
+PATH="$VENV/bin:$PATH" CARGO_TARGET_DIR="$TARGET" "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
 
 # Run from outside the clone, so `import coati` is the installed package.
 cd python/tests
