@@ -25,7 +25,7 @@ if ! "$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.9,<
     exit 3
 fi
 
-cargo clean --release -p coati-python --manifest-path python/Cargo.toml >/dev/null 2>&1 || true
+CARGO_TARGET_DIR="$TARGET" cargo clean --release -p coati-python --manifest-path python/Cargo.toml >/dev/null 2>&1 || true
 # Without build isolation: the venv's maturin, so no download here; any failure is the build's.
 PATH="$VENV/bin:$PATH" CARGO_TARGET_DIR="$TARGET" "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
 

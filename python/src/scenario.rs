@@ -151,7 +151,7 @@ pub fn import_movingai(
     name: Option<String>,
 ) -> PyResult<PyScenario> {
     if agents == Some(0) {
-        return Err(errors::input("agents: must be at least 1, got 0; leave it out (None) for every agent"));
+        return Err(errors::input("agents: must be at least 1, got 0; leave it out for every agent"));
     }
     let robots = GridRobots { cell, radius, max_speed, max_accel, d_safe };
     robots.validate().map_err(errors::option)?;

@@ -80,6 +80,14 @@ def test_robust_and_import_errors_name_the_keyword(cli):
         coati.import_movingai(map_, scen, agents=5000)
     expected = cli_error(cli("import", "movingai", map_, scen, "--agents", 5000, check=False))
     assert str(e.value) == "agents" + expected[len("--agents") :]
+    with pytest.raises(coati.InputError) as e:
+        coati.import_movingai(map_, scen, agents=0)
+    expected = cli_error(cli("import", "movingai", map_, scen, "--agents", 0, check=False))
+    assert str(e.value) == "agents" + expected[len("--agents") :]
+    with pytest.raises(coati.InputError) as e:
+        coati.import_movingai(map_, scen, radius=0.6)
+    expected = cli_error(cli("import", "movingai", map_, scen, "--radius", 0.6, check=False))
+    assert str(e.value) == "radius" + expected[len("--radius") :]
 
 
 def test_unknown_keyword_and_planner_are_input_errors():

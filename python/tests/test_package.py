@@ -62,3 +62,21 @@ def test_recording_is_written(tmp_path):
     data = out.read_bytes()
     assert data[:4] == b"RRF2" and len(data) > 10_000
     assert not report.clean
+
+
+def test_the_docs_example_says_what_its_runs_give():
+    # docs/python.md describes the three runs of its example with these numbers.
+    mapf = ROOT / "scenarios" / "mapf"
+    s = coati.import_movingai(mapf / "random-32-32-10.map", mapf / "random-32-32-10-random-1.scen", agents=20)
+    got = {}
+    for step_time in (1, 2, 3):
+        r = coati.sim(s, coati.read_plan(mapf / "random-32-32-10-a20.lacam.txt", s, step_time=step_time)).to_dict()
+        got[step_time] = (r["contacts"], r["min_clearance"]["robot_robot"], r["min_clearance"]["robot_static"], r["verdict"])
+    assert got[1][0] == {"robot_robot": 1, "robot_static": 48, "robot_dynamic": 0, "robot_wall": 2}
+    assert round(got[1][2], 3) == -0.021 and not got[1][3]["collision_free"]
+    assert sum(got[2][0].values()) == 0 and round(got[2][1], 3) == 0.094
+    assert got[2][3] == {"collision_free": True, "margins_ok": False, "all_arrived": True}
+    assert sum(got[3][0].values()) == 0 and (round(got[3][1], 3), round(got[3][2], 3)) == (0.105, 0.176)
+    assert got[3][3] == {"collision_free": True, "margins_ok": True, "all_arrived": True}
+    # The imported scenario is the bundled one the LaCAM file was made for.
+    assert s.to_toml() == coati.load_scenario(ROOT / "scenarios" / "random-32-32-10-a20.toml").to_toml()
