@@ -101,3 +101,38 @@ pub fn defaults(py: Python<'_>, what: &str) -> PyResult<Py<PyAny>> {
     .map_err(|e| errors::input(e.to_string()))?;
     Ok(py.import("json")?.call_method1("loads", (value,))?.unbind())
 }
+
+/// The whole-number arguments (`seed`, `trials`, `trial`, `agents`): a value that is not a
+/// whole number of 0 or more (`-1`, `2.5`, `True`) is bad input named by its keyword, as the
+/// command line says it of its flag, not an `OverflowError` or a `TypeError`.
+pub mod whole {
+    use crate::errors;
+    use pyo3::prelude::*;
+    use pyo3::types::{PyBool, PyInt};
+
+    fn read(key: &str, v: &Bound<'_, PyAny>) -> PyResult<u64> {
+        if v.is_instance_of::<PyInt>()
+            && !v.is_instance_of::<PyBool>()
+            && let Ok(n) = v.extract::<u64>()
+        {
+            return Ok(n);
+        }
+        Err(errors::input(format!("{key}: must be a whole number of 0 or more, got {v}")))
+    }
+
+    pub fn seed(v: &Bound<'_, PyAny>) -> PyResult<u64> {
+        read("seed", v)
+    }
+
+    pub fn trials(v: &Bound<'_, PyAny>) -> PyResult<u64> {
+        read("trials", v)
+    }
+
+    pub fn trial(v: &Bound<'_, PyAny>) -> PyResult<Option<u64>> {
+        if v.is_none() { Ok(None) } else { read("trial", v).map(Some) }
+    }
+
+    pub fn agents(v: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+        if v.is_none() { Ok(None) } else { read("agents", v).map(|n| Some(n as usize)) }
+    }
+}

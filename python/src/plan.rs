@@ -100,7 +100,7 @@ pub fn plan(
     py: Python<'_>,
     scenario: &PyScenario,
     planner: &str,
-    seed: u64,
+    #[pyo3(from_py_with = options::whole::seed)] seed: u64,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlan> {
     let kind = PlannerKind::from_name(planner)

@@ -142,7 +142,7 @@ pub fn import_movingai(
     py: Python<'_>,
     map: PathBuf,
     scen: PathBuf,
-    agents: Option<usize>,
+    #[pyo3(from_py_with = crate::options::whole::agents)] agents: Option<usize>,
     radius: f64,
     cell: f64,
     max_speed: f64,

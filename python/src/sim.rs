@@ -129,8 +129,8 @@ pub fn sim(
     plan: &PyPlan,
     trace: bool,
     rrd: Option<PathBuf>,
-    trial: Option<u64>,
-    seed: u64,
+    #[pyo3(from_py_with = options::whole::trial)] trial: Option<u64>,
+    #[pyo3(from_py_with = options::whole::seed)] seed: u64,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
     let o = options::read("sim", Takes::Execution, options, &[])?;

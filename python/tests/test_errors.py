@@ -107,3 +107,21 @@ def test_a_violation_is_data():
     d = report.to_dict()
     assert d["verdict"]["collision_free"] is False
     assert d["contacts"]["robot_robot"] > 0
+
+
+def test_whole_number_arguments_refuse_negative_and_fractional_values():
+    s = coati.load_scenario(SCENARIOS / "seed12.toml")
+    p = coati.read_plan(BASELINES / "seed12-coa-s1.plan.json", s)
+    map_, scen = MAPF / "random-32-32-10.map", MAPF / "random-32-32-10-random-1.scen"
+    for call, message in [
+        (lambda: coati.plan(s, seed=-1), "seed: must be a whole number of 0 or more, got -1"),
+        (lambda: coati.sim(s, p, trial=2.5), "trial: must be a whole number of 0 or more, got 2.5"),
+        (lambda: coati.sim(s, p, seed=True), "seed: must be a whole number of 0 or more, got True"),
+        (lambda: coati.robust(s, p, trials=-5), "trials: must be a whole number of 0 or more, got -5"),
+        (lambda: coati.import_movingai(map_, scen, agents=-3), "agents: must be a whole number of 0 or more, got -3"),
+    ]:
+        with pytest.raises(coati.InputError) as e:
+            call()
+        assert str(e.value) == message
+    # The largest seed the command line takes works here too.
+    assert coati.sim(s, p, trial=0, seed=2**64 - 1, delay="0.1:1-3").to_dict()["execution"]["trial"]["seed"] == 2**64 - 1
