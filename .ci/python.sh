@@ -4,8 +4,8 @@
 # reach for maturin, numpy and pytest), so a caller can tell "skipped" from "failed" (1).
 #
 # The package builds into $CARGO_TARGET_DIR (the workspace's target when unset), reusing
-# every artifact of the workspace's release build; its own crate is rebuilt from this
-# clone's sources. The tests compare with the binary the workspace built.
+# every artifact of the workspace's release build but coati's own crates, which are rebuilt
+# from this clone's sources. The tests compare with the binary the workspace built.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,10 +25,15 @@ if ! "$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.9,<
     exit 3
 fi
 
-CARGO_TARGET_DIR="$TARGET" cargo clean --release -p coati-python --manifest-path python/Cargo.toml >/dev/null 2>&1 || true
+# A target directory outside the clone (CI's, shared by its runs from different clones):
+# coati's crates as the package builds them are rebuilt from this clone's sources, as
+# .ci/run does for the workspace's, since cargo would trust those built from another clone.
+[ -z "${CARGO_TARGET_DIR:-}" ] || CARGO_TARGET_DIR="$TARGET" cargo clean --release --manifest-path python/Cargo.toml -p coati-python -p coati-model \
+    -p coati-planner -p coati-sim -p coati-validate -p coati-pipeline -p coati-record >/dev/null 2>&1 || true
 # Without build isolation: the venv's maturin, so no download here; any failure is the build's.
 PATH="$VENV/bin:$PATH" CARGO_TARGET_DIR="$TARGET" "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
 
-# Run from outside the clone, so `import coati` is the installed package.
+# From the tests' directory, where `import coati` is the installed package (python/coati,
+# the sources without the native module, is not on the path).
 cd python/tests
 COATI_BIN="${COATI_BIN:-$TARGET/release/coati}" "$VENV/bin/python" -m pytest -q -p no:cacheprovider .
