@@ -42,6 +42,9 @@ fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
 
 /// Checks every option of the command `cli` holds.
 pub fn check(cli: &Cli) -> Result<(), String> {
+    if let Some(n) = cli.threads() {
+        at_least_one("--threads", n)?;
+    }
     let flags = |e: OptionError| e.describe(OptionNames::Flags);
     match &cli.command {
         Command::Plan(a) => a.opts.options.validate().map_err(flags),

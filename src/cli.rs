@@ -17,6 +17,20 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// The `--threads` of the commands that run physics, when given.
+    pub fn threads(&self) -> Option<usize> {
+        match &self.command {
+            Command::Sim(a) => a.threads.threads,
+            Command::Run(a) => a.threads.threads,
+            Command::Robust(a) => a.threads.threads,
+            Command::Regress(a) => a.threads.threads,
+            Command::Compare(a) => a.threads.threads,
+            _ => None,
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Plan with one planner and print the paper's per-robot table.
@@ -133,6 +147,16 @@ pub struct PlanFile {
     pub step_time: f64,
 }
 
+/// How many threads run the physics and the per-step work of a run (rapier's step, the
+/// clearance queries, the controllers). The result is the same bytes for any number.
+#[derive(Args, Debug, Clone, Copy, Default)]
+pub struct ThreadsOpt {
+    /// Threads for the physics and everything else parallel [default: RAYON_NUM_THREADS, else
+    /// one per core]; traces, reports and digests do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
 #[derive(Args, Debug)]
 pub struct SimArgs {
     /// Scenario file (format v1, TOML).
@@ -141,6 +165,8 @@ pub struct SimArgs {
     pub input: PlanFile,
     #[command(flatten)]
     pub sim: SimOptions,
+    #[command(flatten)]
+    pub threads: ThreadsOpt,
     /// Run trial K of `coati robust` (its noise drawn from --seed and K): the same trace
     /// digest as that trial. With noise options but without --trial, trial 0.
     #[arg(long, value_name = "K")]
@@ -179,6 +205,8 @@ pub struct RobustArgs {
     #[command(flatten)]
     pub sim: SimOptions,
     #[command(flatten)]
+    pub threads: ThreadsOpt,
+    #[command(flatten)]
     pub noise: NoiseOptions,
     /// Exit 1 when the share of trials with a contact of any kind is above this (0 to 1).
     #[arg(long, default_value_t = 0.0)]
@@ -214,6 +242,8 @@ pub struct RunArgs {
     pub opts: PlannerOpts,
     #[command(flatten)]
     pub sim: SimOptions,
+    #[command(flatten)]
+    pub threads: ThreadsOpt,
     /// Directory for the plans, reports and recordings.
     #[arg(long, default_value = "recordings")]
     pub out: PathBuf,
@@ -270,6 +300,8 @@ pub struct RegressArgs {
     /// Run only the run with this id (repeat the option for several).
     #[arg(long = "only", value_name = "RUN")]
     pub only: Vec<String>,
+    #[command(flatten)]
+    pub threads: ThreadsOpt,
 }
 
 /// Which runs of `coati regress` are recorded.
@@ -361,6 +393,8 @@ pub struct CompareArgs {
     /// Also draw the figures (paths, distance per robot, convergence) as SVG here.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub threads: ThreadsOpt,
 }
 
 #[derive(Args, Debug)]

@@ -29,6 +29,14 @@ fn main() -> ExitCode {
         eprintln!("error: {message}");
         return ExitCode::from(2);
     }
+    // Without --threads, rayon's global pool follows RAYON_NUM_THREADS (else one thread
+    // per core); rapier's parallel step and the simulator's per-step work run in it.
+    if let Some(n) = cli.threads()
+        && let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global()
+    {
+        eprintln!("error: --threads: {e}");
+        return ExitCode::from(2);
+    }
     if let Err(e) = interrupt::install() {
         eprintln!("error: {e:#}");
         return ExitCode::from(2);

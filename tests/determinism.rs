@@ -89,3 +89,39 @@ fn the_default_plans_of_every_bundled_scenario_have_their_pinned_digests() {
     }
     assert!(moved.is_empty(), "digests moved:\n{}", moved.join("\n"));
 }
+
+/// The committed baselines' runs executed by `coati sim` on 1, 2 and 4 threads (`--threads`,
+/// and `RAYON_NUM_THREADS` without it): rapier's parallel step and the simulator's
+/// per-robot work give the baseline's trace digest on every count. gen200 has 200 robots,
+/// enough for the per-robot work to be split between threads; the grid run puts rapier's
+/// parallel step among the grid's rectangles.
+#[test]
+fn the_trace_digests_of_bundled_runs_are_the_same_on_1_2_and_4_threads() {
+    let baselines = root().join("scenarios/baselines");
+    let dir = tempdir();
+    for (scenario, run) in [("gen200", "gen200-prioritized-s1"), ("random-32-32-10-a20", "random-32-32-10-a20-pibt-s1")]
+    {
+        let pinned = json(&baselines.join(format!("{run}.report.json")))["trace_digest"].as_str().map(str::to_string);
+        assert_eq!(pinned.as_ref().map(String::len), Some(64), "{run}: the baseline has a trace digest");
+        let plan = baselines.join(format!("{run}.plan.json"));
+        let (scenario, plan) = (self::scenario(scenario), plan.display().to_string());
+        for (threads, by_option) in [(1, true), (2, true), (4, true), (4, false)] {
+            let report = dir.path().join(format!("{run}-{threads}-{by_option}.report.json"));
+            let n = threads.to_string();
+            let mut args = vec!["sim", scenario.to_str().unwrap(), "--plan", &plan, "--no-rrd"];
+            args.extend(["--report", report.to_str().unwrap()]);
+            if by_option {
+                args.extend(["--threads", &n]);
+            }
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_coati"))
+                .args(&args)
+                .current_dir(root())
+                .env("RAYON_NUM_THREADS", if by_option { "3" } else { &n })
+                .output()
+                .expect("the coati binary runs");
+            assert!(code(&out) == 0 || code(&out) == 1, "{run} on {threads}: {}", stderr(&out));
+            let digest = json(&report)["trace_digest"].as_str().map(str::to_string);
+            assert_eq!(digest, pinned, "{run} on {threads} threads (by option: {by_option})");
+        }
+    }
+}

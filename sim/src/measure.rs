@@ -23,6 +23,7 @@ use crate::world::{Body, World};
 use coati_model::geom::point_segment_distance;
 use coati_model::trace::kind::{Kind, PerKind};
 use coati_model::{Scenario, Vec2};
+use rayon::prelude::*;
 
 /// Where every robot and dynamic obstacle is at each boundary of the physics steps of one
 /// step: index 0 is the step's start, `n` its end.
@@ -77,11 +78,41 @@ impl Minima {
         start..start + self.n
     }
 
+    /// Each robot's part of the buffers, in robot order, for the robots to be measured in
+    /// parallel: each part is written by its robot's measurement alone.
+    pub(crate) fn par_robots_mut(&mut self) -> impl IndexedParallelIterator<Item = RobotMinima<'_>> {
+        let len = Kind::ALL.len() * self.n;
+        let n = self.n;
+        self.values.par_chunks_mut(len).zip(self.others.par_chunks_mut(len)).map(move |(values, others)| RobotMinima {
+            n,
+            values,
+            others,
+        })
+    }
+
+    /// The same parts, one after the other on the calling thread.
+    pub(crate) fn robots_mut(&mut self) -> impl Iterator<Item = RobotMinima<'_>> {
+        let len = Kind::ALL.len() * self.n;
+        let n = self.n;
+        self.values.chunks_mut(len).zip(self.others.chunks_mut(len)).map(move |(values, others)| RobotMinima {
+            n,
+            values,
+            others,
+        })
+    }
+
     /// Robot `i`'s smallest clearance of `kind` within each physics step, and what it is to.
     pub(crate) fn of(&self, i: usize, kind: Kind) -> (&[f64], &[Option<Body>]) {
         let r = self.slot(i, kind);
         (&self.values[r.clone()], &self.others[r])
     }
+}
+
+/// One robot's part of [`Minima`]: its kinds one after the other, a value per physics step.
+pub(crate) struct RobotMinima<'m> {
+    n: usize,
+    values: &'m mut [f64],
+    others: &'m mut [Option<Body>],
 }
 
 /// Clearances up to this far above `d_safe` (map units) are exact minima over every physics
@@ -213,7 +244,7 @@ impl<'a> Step<'a> {
         &self,
         i: usize,
         end: &PerKind<Option<(f64, Body)>>,
-        minima: &mut Minima,
+        minima: RobotMinima<'_>,
         sc: &mut Scratch,
     ) -> PerKind<(f64, Option<Body>)> {
         let n = self.motion.n;
@@ -223,7 +254,7 @@ impl<'a> Step<'a> {
         let sweep_i = self.robot_sweeps[i];
         let d_safe = self.scenario.d_safe;
         PerKind::from_fn(|kind| {
-            let slot = minima.slot(i, kind);
+            let slot = kind.index() * minima.n..(kind.index() + 1) * minima.n;
             let (values, others) = (&mut minima.values[slot.clone()], &mut minima.others[slot]);
             values.fill(f64::INFINITY);
             others.fill(None);

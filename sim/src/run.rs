@@ -18,6 +18,7 @@ use coati_model::trace::{
     Clearance, Event, Kind, Observer, ObserverError, PerKind, RobotState, RobotSummary, StepRecord, Summary,
 };
 use coati_model::{Control, NoiseOptions, Scenario, SimOptions, Trial, Vec2};
+use rayon::prelude::*;
 
 struct RobotRun {
     mass: f64,
@@ -49,6 +50,8 @@ pub(crate) struct Run<'a> {
     collisions: Collisions,
     /// Robot positions before the current physics step, for the distance travelled.
     before: Vec<Vec2>,
+    /// Each robot's impulse of the current physics step (map units, mass times velocity).
+    impulses: Vec<Vec2>,
     robots: Vec<RobotRun>,
     pub(crate) max_steps: u64,
     pub(crate) contacts: Contacts,
@@ -56,7 +59,6 @@ pub(crate) struct Run<'a> {
     /// Where everything was at each physics step of the current step.
     pub(crate) motion: StepMotion,
     minima: measure::Minima,
-    scratch: measure::Scratch,
     events: Vec<Event>,
     digest: TraceDigest,
 }
@@ -98,13 +100,13 @@ impl<'a> Run<'a> {
             world,
             collisions: Collisions::default(),
             before: Vec::new(),
+            impulses: Vec::new(),
             robots,
             max_steps,
             contacts: Contacts::new(n, opts.substeps),
             margins: Margins::new(n),
             motion: StepMotion::new(n, scenario.dynamic_obstacles.len(), opts.substeps as usize),
             minima: measure::Minima::new(n, opts.substeps as usize),
-            scratch: measure::Scratch::default(),
             events: Vec::new(),
             digest: TraceDigest::new(),
         }
@@ -114,12 +116,10 @@ impl<'a> Run<'a> {
     pub(crate) fn publish(
         &mut self,
         record: StepRecord,
-        observers: &mut [&mut dyn Observer],
+        observers: &mut dyn FnMut(&StepRecord) -> Result<(), ObserverError>,
     ) -> Result<(), ObserverError> {
         self.digest.step(&record);
-        for o in observers.iter_mut() {
-            o.step(&record)?;
-        }
+        observers(&record)?;
         self.events.extend(record.events);
         Ok(())
     }
@@ -186,25 +186,12 @@ impl<'a> Run<'a> {
                 dt,
                 &mut self.references,
             );
+            self.control(actuated, dt);
             self.before.clear();
-            for (i, r) in self.robots.iter().enumerate() {
-                let robot = &self.scenario.robots[i];
-                let (p, v) = (self.world.robot_position(i), self.world.robot_velocity(i));
-                self.before.push(p);
-                let target = if r.arrival_step.is_some() {
-                    Target::Hold { goal: robot.goal }
-                } else {
-                    let (position, velocity) = self.references[i];
-                    Target::Track { position, velocity }
-                };
-                let dv = if actuated && r.arrival_step.is_none() {
-                    let error = self.errors[i] * robot.params.max_speed;
-                    self.controller.perturbed_velocity_change(&robot.params, dt, p, v, target, error)
-                } else {
-                    self.controller.velocity_change(&robot.params, dt, p, v, target)
-                };
-                let impulse = world::vector(dv * r.mass);
-                self.world.physics.bodies[self.world.robots[i].body].apply_impulse(impulse, true);
+            for (i, impulse) in self.impulses.iter().enumerate() {
+                self.before.push(self.world.robot_position(i));
+                let body = self.world.robots[i].body;
+                self.world.physics.bodies[body].apply_impulse(world::vector(*impulse), true);
             }
             self.world.step(&self.collisions);
             for (i, r) in self.robots.iter_mut().enumerate() {
@@ -217,6 +204,42 @@ impl<'a> Run<'a> {
         self.end_step(step, events)
     }
 
+    /// Into `impulses`, each robot's controller output for the physics step of length `dt`
+    /// (toward its reference, or holding its goal once arrived), robot by robot on the
+    /// thread pool: each impulse is a function of its robot's state alone, so none depends
+    /// on the number of threads.
+    fn control(&mut self, actuated: bool, dt: f64) {
+        let (robots, scenario, world) = (&self.robots, self.scenario, &self.world);
+        let (references, errors, controller) = (&self.references, &self.errors, &self.controller);
+        let impulse = |i: usize| {
+            let (r, robot) = (&robots[i], &scenario.robots[i]);
+            let (p, v) = (world.robot_position(i), world.robot_velocity(i));
+            let target = if r.arrival_step.is_some() {
+                Target::Hold { goal: robot.goal }
+            } else {
+                let (position, velocity) = references[i];
+                Target::Track { position, velocity }
+            };
+            let dv = if actuated && r.arrival_step.is_none() {
+                let error = errors[i] * robot.params.max_speed;
+                controller.perturbed_velocity_change(&robot.params, dt, p, v, target, error)
+            } else {
+                controller.velocity_change(&robot.params, dt, p, v, target)
+            };
+            dv * r.mass
+        };
+        if in_parallel(robots.len()) {
+            (0..robots.len())
+                .into_par_iter()
+                .with_min_len(ROBOTS_PER_TASK)
+                .map(impulse)
+                .collect_into_vec(&mut self.impulses);
+        } else {
+            self.impulses.clear();
+            self.impulses.extend((0..robots.len()).map(impulse));
+        }
+    }
+
     /// Measurement, arrivals, contact ends and margins at the end of `step`.
     pub(crate) fn end_step(&mut self, step: u64, mut events: Vec<Event>) -> (StepRecord, bool) {
         let t = step as f64;
@@ -224,9 +247,9 @@ impl<'a> Run<'a> {
         self.world.refit_dynamics();
         let measured = measure::Step::new(self.scenario, &self.world, &self.motion);
         self.contacts.deepen(|i, other| measured.pair_minimum(i, other));
+        let step_minima = measure_robots(&measured, &mut self.minima);
 
         let mut states = Vec::with_capacity(self.robots.len());
-        let mut step_minima = Vec::with_capacity(self.robots.len());
         let mut arrivals = Vec::new();
         for i in 0..self.robots.len() {
             let robot = &self.scenario.robots[i];
@@ -242,8 +265,7 @@ impl<'a> Run<'a> {
                 r.arrival_step = Some(step);
                 arrivals.push(Event::Arrived { step, robot: robot.id.clone(), point: position });
             }
-            let end = PerKind::from_fn(|kind| self.world.clearance(i, kind));
-            let m = measured.minima(i, &end, &mut self.minima, &mut self.scratch);
+            let m = &step_minima[i];
             // A step's clearance is its smallest within the step, not its value at the end.
             let clearance = m.map(|_, m| m.0);
             r.min_clearance = r.min_clearance.min(&clearance);
@@ -253,7 +275,6 @@ impl<'a> Run<'a> {
             let reference = self.exec.trajectories[i].position(tau);
             r.max_tracking_error = r.max_tracking_error.max(position.dist(reference));
             states.push(RobotState { position, velocity, reference, arrived: r.arrival_step.is_some(), clearance });
-            step_minima.push(m);
         }
 
         // Everything has come to rest: the robots, and the scripted obstacles, which could
@@ -339,6 +360,42 @@ impl<'a> Run<'a> {
     }
 }
 
+/// Robots measured per task of the thread pool at least: below this, splitting the work
+/// costs more than it saves. It chooses only how the work is split, never a result.
+const ROBOTS_PER_TASK: usize = 64;
+
+/// Whether the per-robot work of `robots` robots goes to the thread pool: only when there
+/// is more than one task's worth and more than one thread (handing a job to the pool and
+/// waiting for it costs more than a few robots' work). Either way every robot's result is
+/// the same function of the world, collected in robot order.
+fn in_parallel(robots: usize) -> bool {
+    robots >= 2 * ROBOTS_PER_TASK && rayon::current_num_threads() > 1
+}
+
+/// Every robot's clearances of each kind within each physics step of the step just made
+/// (into `minima`), and the smallest of each over the step: the world's nearest-thing
+/// queries and the exact minima, robot by robot (on the thread pool for many robots). Each
+/// robot's result is a function of the world alone and they are collected in robot order,
+/// so the measurement does not depend on the number of threads.
+fn measure_robots(measured: &measure::Step<'_>, minima: &mut measure::Minima) -> Vec<PerKind<(f64, Option<Body>)>> {
+    let world = measured.world;
+    let one = |scratch: &mut measure::Scratch, (i, part)| {
+        let end = PerKind::from_fn(|kind| world.clearance(i, kind));
+        measured.minima(i, &end, part, scratch)
+    };
+    if in_parallel(world.robots.len()) {
+        minima
+            .par_robots_mut()
+            .enumerate()
+            .with_min_len(ROBOTS_PER_TASK)
+            .map_init(measure::Scratch::default, one)
+            .collect()
+    } else {
+        let mut scratch = measure::Scratch::default();
+        minima.robots_mut().enumerate().map(|x| one(&mut scratch, x)).collect()
+    }
+}
+
 impl Execution<'_> {
     /// Runs `trial`: its noise drawn from `trial.seed` and `trial.index` (see `noise.rs`),
     /// every step pushed to the observers as [`simulate`] does.
@@ -363,21 +420,90 @@ impl Execution<'_> {
         observers: &mut [&mut dyn Observer],
         control: &Control,
     ) -> Result<Summary, SimError> {
+        if rayon::current_thread_index().is_none() || rayon::current_num_threads() == 1 {
+            let mut publish = |record: &StepRecord| observers.iter_mut().try_for_each(|o| o.step(record));
+            let summary = self.steps(noise, trial, control, &mut publish)?;
+            for o in observers.iter_mut() {
+                o.finish(&summary).map_err(SimError::Observer)?;
+            }
+            return Ok(summary);
+        }
+        self.execute_aside(noise, trial, observers, control)
+    }
+
+    /// A run on a worker of a thread pool of several threads: a run of a batch, whose runs
+    /// already take every core. rapier's parallel step (0.36.1) waits for its deferred
+    /// tree pass with a blocking receive, which never returns once every worker of the pool
+    /// is inside a step (every run of the batch would wait for a pass queued behind the
+    /// others). So the run steps on a thread of its own, in a pool of one thread, where
+    /// rapier and the per-robot work run inline; this thread, blocked meanwhile, hands its
+    /// records to the observers. The run is the same as anywhere else, bit for bit.
+    fn execute_aside(
+        &self,
+        noise: &NoiseOptions,
+        trial: Trial,
+        observers: &mut [&mut dyn Observer],
+        control: &Control,
+    ) -> Result<Summary, SimError> {
+        let observed = !observers.is_empty();
+        let (tx, rx) = std::sync::mpsc::sync_channel::<StepRecord>(RECORDS_IN_FLIGHT);
+        std::thread::scope(|s| {
+            let run = s.spawn(move || {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .use_current_thread()
+                    .build()
+                    .map_err(|e| SimError::Observer(format!("a thread for the run: {e}").into()))?;
+                let mut publish = |record: &StepRecord| -> Result<(), ObserverError> {
+                    if observed { tx.send(record.clone()).map_err(|_| "the observers stopped".into()) } else { Ok(()) }
+                };
+                pool.install(|| self.steps(noise, trial, control, &mut publish))
+            });
+            let mut failed = None;
+            for record in rx.iter() {
+                if let Err(e) = observers.iter_mut().try_for_each(|o| o.step(&record)) {
+                    failed = Some(e);
+                    break;
+                }
+            }
+            // A failed observer ends the run at its next record.
+            drop(rx);
+            let summary = run.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            if let Some(e) = failed {
+                return Err(SimError::Observer(e));
+            }
+            let summary = summary?;
+            for o in observers.iter_mut() {
+                o.finish(&summary).map_err(SimError::Observer)?;
+            }
+            Ok(summary)
+        })
+    }
+
+    /// The run's steps, each record handed to `publish` (then to the digest), until every
+    /// robot has arrived and rested or the last step.
+    fn steps(
+        &self,
+        noise: &NoiseOptions,
+        trial: Trial,
+        control: &Control,
+        publish: &mut dyn FnMut(&StepRecord) -> Result<(), ObserverError>,
+    ) -> Result<Summary, SimError> {
         let mut run = Run::new(self, noise, trial);
         let (first, mut finished) = run.first_step();
-        run.publish(first, observers).map_err(SimError::Observer)?;
+        run.publish(first, publish).map_err(SimError::Observer)?;
         let mut step = 0;
         while step < run.max_steps && !finished {
             control.check().map_err(|stop| SimError::Stopped { step, stop })?;
             step += 1;
             let (record, done) = run.step(step);
             finished = done;
-            run.publish(record, observers).map_err(SimError::Observer)?;
+            run.publish(record, publish).map_err(SimError::Observer)?;
         }
-        let summary = run.finish(step, finished);
-        for o in observers.iter_mut() {
-            o.finish(&summary).map_err(SimError::Observer)?;
-        }
-        Ok(summary)
+        Ok(run.finish(step, finished))
     }
 }
+
+/// Records of a run aside (see [`Execution::execute_aside`]) on their way to the observers
+/// at most: the run goes on while they are handed over, and waits beyond.
+const RECORDS_IN_FLIGHT: usize = 4;

@@ -10,6 +10,7 @@
 //! blocked cells become a few rectangles ([`GridMap::rectangles`]) after the file's own
 //! obstacles.
 
+mod placement;
 mod read;
 mod reader;
 mod write;

@@ -5,7 +5,8 @@
 //! of deriving `Deserialize`, so that every problem of a file, structural or semantic, is
 //! collected in one pass and each one names its line, its entry and what to change.
 
-use super::reader::{Reader, Table, entry_name, finish, round4};
+use super::placement::check_placement;
+use super::reader::{Reader, Table, entry_name, finish};
 use super::{DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::geom::{Aabb, Shape, Vec2};
 use crate::input::InputError;
@@ -30,17 +31,17 @@ const TOP_KEYS: [&str; 9] =
 pub type MapFiles<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
 
 /// A `[[robots]]` entry as read: every value that could be read, and where.
-struct RawRobot {
-    at: usize,
-    entry: String,
-    id: Option<String>,
-    start: Option<Vec2>,
-    goal: Option<Vec2>,
-    start_at: usize,
-    goal_at: usize,
-    radius: Option<f64>,
-    max_speed: Option<f64>,
-    max_accel: Option<f64>,
+pub(super) struct RawRobot {
+    pub(super) at: usize,
+    pub(super) entry: String,
+    pub(super) id: Option<String>,
+    pub(super) start: Option<Vec2>,
+    pub(super) goal: Option<Vec2>,
+    pub(super) start_at: usize,
+    pub(super) goal_at: usize,
+    pub(super) radius: Option<f64>,
+    pub(super) max_speed: Option<f64>,
+    pub(super) max_accel: Option<f64>,
 }
 
 impl RawRobot {
@@ -64,12 +65,12 @@ struct Defaults {
 }
 
 /// What the tables hold, as far as they could be read.
-struct Raw {
-    robots: Vec<RawRobot>,
-    statics: Vec<(usize, String, Shape)>,
-    dynamics: Vec<(usize, String, DynamicObstacle)>,
+pub(super) struct Raw {
+    pub(super) robots: Vec<RawRobot>,
+    pub(super) statics: Vec<(usize, String, Shape)>,
+    pub(super) dynamics: Vec<(usize, String, DynamicObstacle)>,
     /// A grid's map and its obstacles, and where `[grid]` is.
-    grid: Option<(GridSource, Vec<StaticObstacle>, usize)>,
+    pub(super) grid: Option<(GridSource, Vec<StaticObstacle>, usize)>,
 }
 
 impl Scenario {
@@ -366,76 +367,6 @@ fn check_ids(r: &mut Reader, raw: &Raw) {
             r.problem(Some(at), format!("{entry}.id"), message);
         } else {
             seen.insert(id, entry);
-        }
-    }
-}
-
-/// Starts and goals: every robot's disk inside the world and `radius + d_safe` clear of
-/// every static obstacle, two starts (or two goals) at least D_min apart; dynamic
-/// obstacles start and end inside the world.
-fn check_placement(r: &mut Reader, raw: &Raw, world: &Aabb, d_safe: f64) {
-    let corner = |b: Vec2| [b.x, b.y];
-    for rr in &raw.robots {
-        let (Some(start), Some(goal), Some(radius)) = (rr.start, rr.goal, rr.radius) else { continue };
-        for (what, p, at) in [("start", start, rr.start_at), ("goal", goal, rr.goal_at)] {
-            if world.inner_margin(p) < radius {
-                let message = format!(
-                    "[{}, {}] puts the robot's disk (radius {radius}) outside the world {:?}..{:?}; move it at least {radius} inside",
-                    p.x,
-                    p.y,
-                    corner(world.min),
-                    corner(world.max)
-                );
-                r.problem(Some(at), format!("{}.{what}", rr.entry), message);
-            }
-            let grid = raw.grid.iter().flat_map(|(g, obstacles, _)| {
-                obstacles.iter().map(move |o| (format!("the blocked {} of {}", o.id, g.path), o.shape))
-            });
-            let file = raw.statics.iter().map(|(_, e, shape)| (e.clone(), *shape));
-            for (oentry, shape) in file.chain(grid) {
-                let d = shape.sdf(p);
-                if d < radius + d_safe {
-                    let message = format!(
-                        "[{}, {}] is {} from {oentry}, closer than radius + d_safe = {}; move it away from the obstacle",
-                        p.x,
-                        p.y,
-                        round4(d),
-                        radius + d_safe
-                    );
-                    r.problem(Some(at), format!("{}.{what}", rr.entry), message);
-                }
-            }
-        }
-    }
-    for what in ["start", "goal"] {
-        let end = |rr: &RawRobot| if what == "start" { (rr.start, rr.start_at) } else { (rr.goal, rr.goal_at) };
-        for i in 0..raw.robots.len() {
-            for j in (i + 1)..raw.robots.len() {
-                let (a, b) = (&raw.robots[i], &raw.robots[j]);
-                let ((pa, _), (pb, at)) = (end(a), end(b));
-                let (Some(pa), Some(pb), Some(ra), Some(rb)) = (pa, pb, a.radius, b.radius) else { continue };
-                let dmin = ra + rb + d_safe;
-                let d = pa.dist(pb);
-                if d < dmin {
-                    let message = format!(
-                        "is {} from the {what} of {}, closer than D_min = {dmin}; place the two {what}s at least {dmin} apart",
-                        round4(d),
-                        a.entry
-                    );
-                    r.problem(Some(at), format!("{}.{what}", b.entry), message);
-                }
-            }
-        }
-    }
-    for (at, entry, d) in &raw.dynamics {
-        for (what, p) in [("start", d.start), ("goal", d.goal)] {
-            if !world.contains(p) {
-                r.problem(
-                    Some(*at),
-                    format!("{entry}.{what}"),
-                    format!("[{}, {}] is outside the world; move it inside", p.x, p.y),
-                );
-            }
         }
     }
 }
