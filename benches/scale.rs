@@ -9,7 +9,8 @@
 //!   of the scenario (what `coati sim --plan` does with it); 10,000 agents is a 22 MB file.
 //! - `sim` and `bare`: executing a conflict-free plan of N robots (the lattice plan below)
 //!   for 40 steps of 10 physics steps, and bare rapier stepping of the same bodies and
-//!   colliders for the same 400 physics steps, velocities set directly, on 1 and 2 threads.
+//!   colliders for the same 400 physics steps, velocities set directly, on the threads
+//!   RAYON_NUM_THREADS gives (one per core without it): run it with 1 and with 2.
 //!   `sim_setup` is the run of 1 step (building the world, step 0, step 1): the cost of a
 //!   step is (`sim` - `sim_setup`) / 39.
 //!
@@ -234,10 +235,6 @@ impl Bare {
     }
 }
 
-fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a thread pool")
-}
-
 fn execution(c: &mut Criterion) {
     let Some(d) = domain() else { return };
     let mut g = c.benchmark_group("scale");
@@ -249,42 +246,38 @@ fn execution(c: &mut Criterion) {
         let sc = import(&d.map_text, &scen(&d.map, &pairs));
         let grid = sc.grid.as_ref().expect("a grid scenario");
         let plan: Plan = coati_model::mapf::plans::timed_plan(&sc, grid, &paths, STEP_TIME);
+        // On the calling thread, as `coati sim` runs: the parallel parts go to the global
+        // pool, whose size RAYON_NUM_THREADS sets (a run on a pool's worker would step
+        // on one thread, as the runs of a batch do).
+        let threads = rayon::current_num_threads();
         for (steps, name) in [(1, "sim_setup"), (STEPS, "sim")] {
             let opts = SimOptions { max_steps: Some(steps), ..SimOptions::default() };
             let expected = simulate(&sc, &plan, &opts, &mut [], &Control::NONE).expect("the plan fits");
             assert_eq!(expected.steps_simulated, steps);
-            for threads in [1, 2] {
-                let pool = pool(threads);
-                g.bench_function(format!("{name}/{n}/threads_{threads}"), |b| {
-                    b.iter(|| {
-                        let s = pool
-                            .install(|| simulate(black_box(&sc), &plan, &opts, &mut [], &Control::NONE))
-                            .expect("fits");
-                        assert_eq!(s.digest, expected.digest, "{threads} threads");
-                        s.steps_simulated
-                    })
-                });
-            }
+            g.bench_function(format!("{name}/{n}/threads_{threads}"), |b| {
+                b.iter(|| {
+                    let s = simulate(black_box(&sc), &plan, &opts, &mut [], &Control::NONE).expect("fits");
+                    assert_eq!(s.digest, expected.digest);
+                    s.steps_simulated
+                })
+            });
         }
         let ordered = plan.ordered(&sc);
         let trajectories: Vec<Trajectory> =
             sc.robots.iter().zip(&ordered).map(|(r, rp)| Trajectory::for_plan(rp, &r.params)).collect();
         let substeps = STEPS * 10;
         let expected = Bare::new(&sc).run(&trajectories, substeps);
-        for threads in [1, 2] {
-            let pool = pool(threads);
-            g.bench_function(format!("bare/{n}/threads_{threads}"), |b| {
-                b.iter_batched(
-                    || Bare::new(&sc),
-                    |mut bare| {
-                        let x = pool.install(|| bare.run(&trajectories, substeps));
-                        assert_eq!(x.to_bits(), expected.to_bits(), "{threads} threads");
-                        x
-                    },
-                    BatchSize::LargeInput,
-                )
-            });
-        }
+        g.bench_function(format!("bare/{n}/threads_{threads}"), |b| {
+            b.iter_batched(
+                || Bare::new(&sc),
+                |mut bare| {
+                    let x = bare.run(&trajectories, substeps);
+                    assert_eq!(x.to_bits(), expected.to_bits());
+                    x
+                },
+                BatchSize::LargeInput,
+            )
+        });
     }
     g.finish();
 }

@@ -98,6 +98,17 @@ impl Plan {
         self.robots.iter().find(|r| r.id == id)
     }
 
+    /// Each robot id's first path, for looking up every robot of a large plan without
+    /// searching the list each time ([`Plan::robot`] for each of 10,000 robots compares
+    /// 5·10^7 ids).
+    pub fn by_id(&self) -> BTreeMap<&str, &RobotPlan> {
+        let mut map = BTreeMap::new();
+        for rp in &self.robots {
+            map.entry(rp.id.as_str()).or_insert(rp);
+        }
+        map
+    }
+
     /// Whether the plan fits `scenario`: every robot exactly once, paths from its start to its
     /// goal, finite coordinates, times (when given) one per waypoint, finite, not negative
     /// and strictly increasing. `source` names the plan file in messages.
@@ -117,6 +128,10 @@ impl Plan {
             );
         }
         let repeats = repeated_ids(self.robots.iter().map(|rp| rp.id.as_str()));
+        let mut scenario_robots = BTreeMap::new();
+        for r in &scenario.robots {
+            scenario_robots.entry(r.id.as_str()).or_insert(r);
+        }
         for (i, rp) in self.robots.iter().enumerate() {
             let entry = format!("robots[{i}] ({})", rp.id);
             if let Some(first) = repeats.get(&i) {
@@ -126,7 +141,7 @@ impl Plan {
                 );
                 continue;
             }
-            let Some(robot) = scenario.robots.iter().find(|r| r.id == rp.id) else {
+            let Some(robot) = scenario_robots.get(rp.id.as_str()) else {
                 let known: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
                 bad(entry, format!("unknown robot id {:?}; the scenario's robots are {}", rp.id, known.join(", ")));
                 continue;
@@ -202,7 +217,8 @@ impl Plan {
 
     /// Paths in the scenario's robot order (call after [`Plan::check`]).
     pub fn ordered<'a>(&'a self, scenario: &Scenario) -> Vec<&'a RobotPlan> {
-        scenario.robots.iter().filter_map(|r| self.robot(&r.id)).collect()
+        let by_id = self.by_id();
+        scenario.robots.iter().filter_map(|r| by_id.get(r.id.as_str()).copied()).collect()
     }
 
     pub fn total_length(&self) -> f64 {
@@ -224,11 +240,12 @@ pub struct Nominal {
 impl Plan {
     /// The nominal table of this plan for `scenario`'s robots.
     pub fn nominal(&self, scenario: &Scenario) -> Nominal {
+        let by_id = self.by_id();
         let robots: Vec<(f64, u64)> = scenario
             .robots
             .iter()
             .map(|r| {
-                let len = self.robot(&r.id).map(|rp| rp.length()).unwrap_or(0.0);
+                let len = by_id.get(r.id.as_str()).map(|rp| rp.length()).unwrap_or(0.0);
                 (len, nominal_steps(len, r.params.max_speed))
             })
             .collect();

@@ -208,8 +208,9 @@ impl Report {
         let mut contacts = Contacts::default();
         let mut min = PerKind::<f64>::NONE;
         let mut margins_ok = true;
+        let by_id = plan.by_id();
         for (robot, rs) in scenario.robots.iter().zip(&summary.robots) {
-            let planned = plan.robot(&robot.id).map(|p| p.length()).unwrap_or(0.0);
+            let planned = by_id.get(robot.id.as_str()).map(|p| p.length()).unwrap_or(0.0);
             let mc = rs.min_clearance;
             min = min.min(&mc);
             if Kind::MARGIN.iter().any(|&k| mc[k] < d_safe) {
