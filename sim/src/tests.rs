@@ -307,6 +307,46 @@ fn the_same_run_twice_gives_the_same_trace_and_digest() {
     assert_eq!(t1.summary.as_ref(), Some(&s1));
 }
 
+/// A run on a worker of a pool of several threads (a run of a batch) steps on a thread of
+/// its own: the same trace, records and summary as on the calling thread, every record
+/// handed to the observer, and an observer that fails ends the run with its error.
+#[test]
+fn a_run_on_a_pool_worker_is_the_same_run_and_its_observers_see_every_step() {
+    let (sc, p) = crowd();
+    let (s1, t1) = run(&sc, &p);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("a pool");
+    // Both workers run one at the same time, as a batch does.
+    let runs: Vec<(Summary, Trace)> = pool.install(|| {
+        use rayon::prelude::*;
+        (0..2).into_par_iter().map(|_| run(&sc, &p)).collect()
+    });
+    for (s2, t2) in &runs {
+        assert_eq!(s2.digest, s1.digest);
+        assert!(*t2 == t1, "traces differ");
+        assert_eq!(t2.steps.len() as u64, s1.steps_simulated + 1);
+    }
+
+    struct FailAt(u64, u64);
+    impl Observer for FailAt {
+        fn step(&mut self, record: &StepRecord) -> Result<(), coati_model::ObserverError> {
+            self.1 += 1;
+            if record.step == self.0 { Err(format!("full at step {}", record.step).into()) } else { Ok(()) }
+        }
+        fn finish(&mut self, _: &Summary) -> Result<(), coati_model::ObserverError> {
+            Err("finish must not be called after a failed step".into())
+        }
+    }
+    let outcome = pool.install(|| {
+        let mut fail = FailAt(5, 0);
+        let r = simulate(&sc, &p, &SimOptions::default(), &mut [&mut fail], &Control::NONE);
+        (r.map(|s| s.digest).map_err(|e| e.to_string()), fail.1)
+    });
+    let (result, seen) = outcome;
+    let message = result.expect_err("the observer failed");
+    assert!(message.contains("full at step 5"), "{message}");
+    assert_eq!(seen, 6, "steps 0 to 5 reached the observer");
+}
+
 /// Equal up to the last bit or two of each number: serde_json's default float parser is
 /// not always exact to the last bit.
 fn same_json(a: &serde_json::Value, b: &serde_json::Value, at: &str) {

@@ -11,6 +11,7 @@
 //! obstacles.
 
 mod placement;
+mod raw;
 mod read;
 mod reader;
 mod write;

@@ -8,7 +8,7 @@
 //! only choose candidates; every check and message is the one a check of every pair gives,
 //! in the same order.
 
-use super::read::{Raw, RawRobot};
+use super::raw::{Raw, RawRobot};
 use super::reader::{Reader, round4};
 use crate::geom::{Aabb, Shape, Vec2};
 

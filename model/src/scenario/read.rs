@@ -6,6 +6,7 @@
 //! collected in one pass and each one names its line, its entry and what to change.
 
 use super::placement::check_placement;
+use super::raw::{Raw, RawRobot};
 use super::reader::{Reader, Table, entry_name, finish};
 use super::{DynamicObstacle, GridSource, Robot, RobotParams, Scenario, StaticObstacle};
 use crate::geom::{Aabb, Shape, Vec2};
@@ -30,20 +31,6 @@ const TOP_KEYS: [&str; 9] =
 /// file itself; the binary resolves the path against the scenario's directory.
 pub type MapFiles<'a> = &'a dyn Fn(&str) -> Result<(String, String), String>;
 
-/// A `[[robots]]` entry as read: every value that could be read, and where.
-pub(super) struct RawRobot {
-    pub(super) at: usize,
-    pub(super) entry: String,
-    pub(super) id: Option<String>,
-    pub(super) start: Option<Vec2>,
-    pub(super) goal: Option<Vec2>,
-    pub(super) start_at: usize,
-    pub(super) goal_at: usize,
-    pub(super) radius: Option<f64>,
-    pub(super) max_speed: Option<f64>,
-    pub(super) max_accel: Option<f64>,
-}
-
 impl RawRobot {
     fn complete(&self) -> bool {
         self.id.is_some()
@@ -62,15 +49,6 @@ struct Defaults {
     radius: Option<f64>,
     max_speed: Option<f64>,
     max_accel: Option<f64>,
-}
-
-/// What the tables hold, as far as they could be read.
-pub(super) struct Raw {
-    pub(super) robots: Vec<RawRobot>,
-    pub(super) statics: Vec<(usize, String, Shape)>,
-    pub(super) dynamics: Vec<(usize, String, DynamicObstacle)>,
-    /// A grid's map and its obstacles, and where `[grid]` is.
-    pub(super) grid: Option<(GridSource, Vec<StaticObstacle>, usize)>,
 }
 
 impl Scenario {
