@@ -11,6 +11,8 @@
 //! obstacles.
 
 mod drive;
+mod placement;
+mod raw;
 mod read;
 mod reader;
 mod write;
