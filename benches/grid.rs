@@ -1,5 +1,5 @@
-//! Grid scale: reading a LaCAM file of 1000 agents for 1000 steps, PIBT for 1000 robots on
-//! the warehouse map, executing a 1000-robot PIBT plan on the map against bare rapier stepping
+//! Grid scale: reading a LaCAM file of 1000 agents for 1000 steps, PIBT and LaCAM (its
+//! default budget) for 1000 robots on the warehouse map, executing a 1000-robot PIBT plan on the map against bare rapier stepping
 //! of the same bodies and grid colliders, and four ways to make the grid's colliders (merged
 //! rectangles, one compound shape, parry's voxels, a cuboid per blocked cell) for stepping
 //! and for nearest-obstacle queries.
@@ -103,6 +103,15 @@ fn reading(c: &mut Criterion) {
     g.bench_function("pibt_1000_robots_warehouse", |b| {
         b.iter(|| {
             let plan = pibt_plan(black_box(&sc));
+            assert_eq!(plan.robots, expected.robots);
+            plan
+        })
+    });
+    let req = coati_planner::PlanRequest::new(coati_model::PlannerKind::Lacam, 1);
+    let expected = coati_planner::plan(&sc, &req, &Control::NONE).expect("LaCAM plans the warehouse");
+    g.bench_function("lacam_1000_robots_warehouse", |b| {
+        b.iter(|| {
+            let plan = coati_planner::plan(black_box(&sc), &req, &Control::NONE).expect("LaCAM plans the warehouse");
             assert_eq!(plan.robots, expected.robots);
             plan
         })

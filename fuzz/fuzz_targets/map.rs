@@ -35,7 +35,7 @@ fuzz_target!(|data: &[u8]| {
     }
     let agents = (m.free_count() / 4).min(8);
     let Ok((starts, goals)) = pibt::random_instance(&m, agents, data.len() as u64) else { return };
-    let opts = PibtOptions { seed: 0, max_steps: Some(256) };
+    let opts = PibtOptions { seed: 0, max_steps: Some(256), ..Default::default() };
     match pibt::plan(&m, &starts, &goals, &opts, &Control::NONE) {
         Ok(paths) => {
             let r = check::check(&m, &paths, 16);

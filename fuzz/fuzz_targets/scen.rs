@@ -34,7 +34,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     }
     let (starts, goals): (Vec<Cell>, Vec<Cell>) = first.iter().map(|a| (a.start, a.goal)).unzip();
-    let opts = PibtOptions { seed: 1, max_steps: Some(256) };
+    let opts = PibtOptions { seed: 1, max_steps: Some(256), ..Default::default() };
     match pibt::plan(&MAP, &starts, &goals, &opts, &Control::NONE) {
         Ok(paths) => {
             let r = check::check(&MAP, &paths, 16);

@@ -67,6 +67,15 @@ impl PlanError {
                 o("pibt_steps"),
                 o("seed")
             ),
+            PlanError::Mapf(mapf::MapfError::Memory { what, needed_mb, limit_mb }) => format!(
+                "planning needs about {needed_mb} MB ({what}), more than the memory budget of {} {limit_mb} MB; raise {}, or plan fewer agents",
+                o("max_memory"),
+                o("max_memory")
+            ),
+            PlanError::Mapf(mapf::MapfError::NoSolutionWithin { iterations, agents, configurations }) => format!(
+                "LaCAM found no solution within its budget of {iterations} iterations ({configurations} configurations of {agents} agents tried); raise {}, or leave it unset to search until a solution is found",
+                o("lacam_iterations")
+            ),
             PlanError::TooLarge { planner, what, count, limit } => format!(
                 "{planner} would work on {count} {what}, more than its limit of {limit}; plan a grid map with pibt or astar, or a scenario with fewer static obstacles"
             ),

@@ -13,6 +13,8 @@ pub mod coa;
 mod error;
 pub mod generate;
 pub mod grid;
+pub mod lacam;
+pub mod mapf_grid;
 pub mod objective;
 pub mod pibt;
 pub mod prioritized;
@@ -126,7 +128,45 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
             if let Some(k) = o.pibt_steps {
                 options.insert("pibt_steps".into(), json!(k));
             }
+            if o.physical {
+                options.insert("physical".into(), json!(physical_spacing(scenario)));
+            }
             (pibt_plan(scenario, o, req.seed, control)?, None, None)
+        }
+        PlannerKind::Lacam => {
+            options.insert("step_time".into(), json!(o.step_time));
+            if o.physical {
+                options.insert("physical".into(), json!(physical_spacing(scenario)));
+            }
+            let (grid, starts, goals) = grid_cells(scenario, "lacam")?;
+            let opts = lacam::LacamOptions {
+                seed: req.seed,
+                iterations: o.lacam_iterations,
+                max_memory_mb: o.max_memory,
+                physical: o.physical.then(|| physical_spacing(scenario)),
+            };
+            let out = lacam::plan(&grid.map, &starts, &goals, &opts, control).map_err(|e| match e {
+                mapf::MapfError::Stopped(stop) => PlanError::Stopped(stop),
+                other => PlanError::Mapf(other),
+            })?;
+            // The iterations done make the same plan again; a deadline or the memory budget
+            // that stopped the search is recorded with them.
+            options.insert("iterations".into(), json!(out.iterations));
+            options.insert("first_solution".into(), json!(out.first_solution));
+            options.insert("optimal".into(), json!(out.optimal));
+            options.insert("sum_of_loss".into(), json!(out.sum_of_loss));
+            options.insert("lower_bound".into(), json!(out.lower_bound));
+            if let Some(k) = o.lacam_iterations {
+                options.insert("lacam_iterations".into(), json!(k));
+            }
+            if let Some(by) = out.cut_short {
+                let limit = match by {
+                    lacam::CutShort::TimeLimit => json!({"by": by.name(), "time_limit": o.time_limit}),
+                    lacam::CutShort::Memory => json!({"by": by.name(), "max_memory": o.max_memory}),
+                };
+                options.insert("cut_short".into(), limit);
+            }
+            (mapf::plans::timed_plan(scenario, grid, &out.paths, o.step_time).robots, None, None)
         }
         PlannerKind::Prioritized => {
             options.insert("margin".into(), json!(o.prioritized_margin()));
@@ -147,18 +187,39 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
     })
 }
 
-/// PIBT on the scenario's grid, robots from the cells of their starts to those of their goals.
-fn pibt_plan(scenario: &Scenario, o: &PlanOptions, seed: u64, control: &Control) -> Result<Vec<RobotPlan>, PlanError> {
-    let grid = scenario
-        .grid
-        .as_ref()
-        .ok_or_else(|| PlanError::NeedsGrid { planner: "pibt", scenario: scenario.name.clone() })?;
+/// The physical rule's spacing for the scenario, cells: the closest two of its robots may
+/// come, 2 x the largest radius + d_safe, over the cell size.
+pub fn physical_spacing(scenario: &Scenario) -> f64 {
+    let r = scenario.robots.iter().map(|r| r.params.radius).fold(0.0, f64::max);
+    let cell = scenario.grid.as_ref().map_or(1.0, |g| g.cell);
+    (2.0 * r + scenario.d_safe) / cell
+}
+
+/// The scenario's grid and the cells of its robots' starts and goals.
+#[allow(clippy::type_complexity)]
+fn grid_cells<'a>(
+    scenario: &'a Scenario,
+    planner: &'static str,
+) -> Result<(&'a coati_model::GridSource, Vec<mapf::Cell>, Vec<mapf::Cell>), PlanError> {
+    let grid =
+        scenario.grid.as_ref().ok_or_else(|| PlanError::NeedsGrid { planner, scenario: scenario.name.clone() })?;
     let cell = |r: &Robot, which: &'static str, p: Vec2| {
         grid.cell_at(p).ok_or_else(|| PlanError::OffCell { robot: r.id.clone(), which, point: [p.x, p.y] })
     };
     let starts = scenario.robots.iter().map(|r| cell(r, "start", r.start)).collect::<Result<Vec<_>, _>>()?;
     let goals = scenario.robots.iter().map(|r| cell(r, "goal", r.goal)).collect::<Result<Vec<_>, _>>()?;
-    let opts = pibt::PibtOptions { seed, max_steps: o.pibt_steps };
+    Ok((grid, starts, goals))
+}
+
+/// PIBT on the scenario's grid, robots from the cells of their starts to those of their goals.
+fn pibt_plan(scenario: &Scenario, o: &PlanOptions, seed: u64, control: &Control) -> Result<Vec<RobotPlan>, PlanError> {
+    let (grid, starts, goals) = grid_cells(scenario, "pibt")?;
+    let opts = pibt::PibtOptions {
+        seed,
+        max_steps: o.pibt_steps,
+        max_memory_mb: o.max_memory,
+        physical: o.physical.then(|| physical_spacing(scenario)),
+    };
     let paths = pibt::plan(&grid.map, &starts, &goals, &opts, control).map_err(|e| match e {
         mapf::MapfError::Stopped(stop) => PlanError::Stopped(stop),
         other => PlanError::Mapf(other),

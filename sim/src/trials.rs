@@ -122,8 +122,8 @@ fn bundled_plans() -> Vec<(Scenario, PlannerKind, Plan)> {
     let mut out = Vec::new();
     for name in ["akay2023-s1", "circle8"] {
         let sc = bundled(name);
-        // PIBT plans grid scenarios only.
-        for planner in PlannerKind::ALL.into_iter().filter(|&p| p != PlannerKind::Pibt) {
+        // PIBT and LaCAM plan grid scenarios only.
+        for planner in PlannerKind::ALL.into_iter().filter(|&p| !p.grid_only()) {
             let p = planned(&sc, planner);
             out.push((sc.clone(), planner, p));
         }
@@ -217,8 +217,14 @@ fn grid_plan() -> (Scenario, Plan) {
         .unwrap_or_else(|e| panic!("{e}"))
         .map;
     let (starts, goals) = pibt::random_instance(&map, 14, 3).unwrap();
-    let paths = pibt::plan(&map, &starts, &goals, &pibt::PibtOptions { seed: 3, max_steps: None }, &Control::NONE)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let paths = pibt::plan(
+        &map,
+        &starts,
+        &goals,
+        &pibt::PibtOptions { seed: 3, max_steps: None, ..Default::default() },
+        &Control::NONE,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let centre = |(x, y): (u32, u32)| [x as f64 + 0.5, y as f64 + 0.5];
     let mut body = String::new();
     for (k, (s, g)) in starts.iter().zip(&goals).enumerate() {

@@ -117,15 +117,11 @@ pub fn run(args: &CompareArgs) -> Result<super::Outcome> {
 }
 
 /// The planners to compare: those named, or by default every planner that plans every
-/// scenario given (PIBT only grid ones).
+/// scenario given (PIBT and LaCAM only grid ones).
 fn specs(args: &CompareArgs, scenarios: &[Scenario]) -> Result<Vec<Spec>> {
     let names: Vec<String> = if args.planners.is_empty() {
         let all_grids = scenarios.iter().all(|s| s.grid.is_some());
-        PlannerKind::ALL
-            .iter()
-            .filter(|&&p| p != PlannerKind::Pibt || all_grids)
-            .map(|p| p.name().to_string())
-            .collect()
+        PlannerKind::ALL.iter().filter(|&&p| !p.grid_only() || all_grids).map(|p| p.name().to_string()).collect()
     } else {
         args.planners.clone()
     };

@@ -71,6 +71,28 @@ pub enum MapfError {
         "the map has {free} free cells; PIBT numbers them with 32 bits, so it plans on maps of fewer than 2^32 - 1"
     )]
     MapTooLarge { free: usize },
+    /// A grid planner would pass its memory budget (`max_memory`): refused before it
+    /// starts when the estimate is over, or stopped when what it holds grows past it.
+    #[error(
+        "planning needs about {needed_mb} MB ({what}), more than the memory budget of {limit_mb} MB; raise max_memory, or plan fewer agents"
+    )]
+    Memory { what: String, needed_mb: u64, limit_mb: u64 },
+    /// The physical rule cannot be kept on a grid: robots on neighbouring cells are one cell
+    /// apart, less than the spacing.
+    #[error(
+        "robots need {spacing} cells between centres (2 x radius + d_safe over the cell size), more than a cell: robots waiting on neighbouring cells would already be too close; lower the radius or d_safe"
+    )]
+    Spacing { spacing: String },
+    /// A complete search (LaCAM) ran out of configurations: the instance has no solution.
+    #[error(
+        "no solution exists: LaCAM tried every configuration the {agents} agents can reach ({configurations}) and none has every agent at its goal"
+    )]
+    NoSolution { agents: usize, configurations: usize },
+    /// LaCAM's iteration budget ended before a solution was found.
+    #[error(
+        "LaCAM found no solution within its budget of {iterations} iterations ({configurations} configurations of {agents} agents tried); raise lacam_iterations, or leave it unset to search until a solution is found"
+    )]
+    NoSolutionWithin { iterations: usize, agents: usize, configurations: usize },
     #[error("agent {agent} has an empty path; a path needs at least the agent's start cell")]
     EmptyPath { agent: usize },
     #[error("planning stopped: {0}")]

@@ -40,11 +40,20 @@ pub enum PlannerKind {
     /// Priority Inheritance with Backtracking on a grid map: one cell per step, no vertex
     /// or swap conflicts.
     Pibt,
+    /// LaCAM with PIBT as its configuration generator on a grid map: complete (says when no
+    /// solution exists) and improving its solution within its budget.
+    Lacam,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 5] =
-        [PlannerKind::Coa, PlannerKind::Astar, PlannerKind::Thetastar, PlannerKind::Prioritized, PlannerKind::Pibt];
+    pub const ALL: [PlannerKind; 6] = [
+        PlannerKind::Coa,
+        PlannerKind::Astar,
+        PlannerKind::Thetastar,
+        PlannerKind::Prioritized,
+        PlannerKind::Pibt,
+        PlannerKind::Lacam,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -53,6 +62,7 @@ impl PlannerKind {
             PlannerKind::Thetastar => "thetastar",
             PlannerKind::Prioritized => "prioritized",
             PlannerKind::Pibt => "pibt",
+            PlannerKind::Lacam => "lacam",
         }
     }
 
@@ -62,7 +72,12 @@ impl PlannerKind {
 
     /// Whether the planner draws random numbers (and so is run with several seeds).
     pub fn is_stochastic(self) -> bool {
-        matches!(self, PlannerKind::Coa | PlannerKind::Pibt)
+        matches!(self, PlannerKind::Coa | PlannerKind::Pibt | PlannerKind::Lacam)
+    }
+
+    /// Whether the planner plans grid scenarios only (one cell per step).
+    pub fn grid_only(self) -> bool {
+        matches!(self, PlannerKind::Pibt | PlannerKind::Lacam)
     }
 
     /// The names of every planner, for messages: `coa, astar, thetastar, prioritized`.
@@ -163,8 +178,10 @@ pub struct PlanOptions {
     /// Grid planners: the most grid nodes a search may allocate.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_cells))]
     pub max_cells: usize,
-    /// The memory COA may plan to use, MB.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().max_memory))]
+    /// The memory a planner may plan to use, MB (COA, pibt, lacam): what would not fit is
+    /// refused before planning starts, with the estimate [default on the command line: half
+    /// the machine's available memory, 4096 where it cannot be read]. It never changes a plan.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = machine_memory_mb()))]
     pub max_memory: u64,
     /// Grid planners (pibt): steps per solver time step (one move to a neighbouring cell
     /// or a wait).
@@ -174,11 +191,38 @@ pub struct PlanOptions {
     /// distance from a start to its goal, plus the map's width and height].
     #[cfg_attr(feature = "cli", arg(long))]
     pub pibt_steps: Option<usize>,
+    /// LaCAM: high-level iterations to run [default: until a solution is found, then on
+    /// until iterations x agents reaches 2,000,000, or until the search proves its solution
+    /// optimal]. A plan cut short by the time limit records the iterations done, which make
+    /// it again.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub lacam_iterations: Option<usize>,
+    /// Grid planners (pibt, lacam): forbid the moves that MAPF allows but that bring two
+    /// robots' centres closer than 2 x radius + d_safe (following around a corner when that
+    /// is above 0.7071 cells), derived from the exact geometry of the moves.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub physical: bool,
     /// The longest a planner may plan, seconds: then COA returns its best plan so far (the
     /// plan records the iterations done, which make it again) and the other planners stop
     /// with an error.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().time_limit))]
     pub time_limit: f64,
+}
+
+/// The command line's default memory budget, MB: half of `MemAvailable` in `/proc/meminfo`,
+/// or 4096 (the libraries' default) where that cannot be read. Only the command line's
+/// default reads the machine; a budget bounds what planning may hold and never changes a plan.
+#[cfg(feature = "cli")]
+pub fn machine_memory_mb() -> u64 {
+    let available_kb = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        text.lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|rest| rest.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+    });
+    match available_kb {
+        Some(kb) if kb > 0 => (kb * 1024 / 2 / 1_000_000).max(1),
+        _ => PlanOptions::default().max_memory,
+    }
 }
 
 impl Default for PlanOptions {
@@ -202,6 +246,8 @@ impl Default for PlanOptions {
             max_memory: 4096,
             step_time: 1.0,
             pibt_steps: None,
+            lacam_iterations: None,
+            physical: false,
             time_limit: 3600.0,
         }
     }
@@ -253,6 +299,9 @@ impl PlanOptions {
         if self.pibt_steps == Some(0) {
             return bad("pibt_steps", "must be at least 1; leave it unset for the default".into());
         }
+        if self.lacam_iterations == Some(0) {
+            return bad("lacam_iterations", "must be at least 1; leave it unset for the default".into());
+        }
         if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
             return bad("time_limit", format!("must be a positive number of seconds, got {}", self.time_limit));
         }
@@ -291,7 +340,7 @@ mod tests {
     fn keys_come_from_the_struct_and_values_read_by_them() {
         let keys = keys_of::<PlanOptions>();
         assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
-        assert_eq!(keys.len(), 19);
+        assert_eq!(keys.len(), 21);
         let o: PlanOptions =
             serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
                 .unwrap();

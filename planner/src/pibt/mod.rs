@@ -14,10 +14,12 @@
 //! and the same seed gives the same paths on every machine. The recursion of Algorithm 1 runs
 //! on an explicit stack, so a long chain of agents giving way cannot overflow the thread's.
 //!
-//! Distances to each goal come from a breadth-first search over the free cells that runs only
-//! as far as the queries need (most agents only ask about cells near their shortest path),
-//! stored as `u16` per free cell when the map has fewer than 65,535 free cells (`u32` else):
-//! 1000 agents on the 340 × 164 warehouse map (38,756 free cells) take 78 MB.
+//! Distances to each goal come from [`crate::mapf_grid::distance`]: searches that run only as
+//! far as the queries need, shared by agents with the same goal, dense tables of `u16` per
+//! free cell when they fit (1000 agents on the 340 × 164 warehouse map, 38,756 free cells,
+//! take 78 MB) and sparse ones near the agents' routes when they do not. What planning will
+//! hold is estimated before it starts ([`memory_estimate`]) and refused over the budget
+//! (`max_memory_mb`), and what it holds is counted as it grows.
 //!
 //! PIBT alone is not complete for one-shot MAPF: agents can keep giving way to each other and
 //! never be at their goals all at once, typically around dead ends (two agents swapping the
@@ -27,6 +29,9 @@
 //! how many agents were still away; a user raises the limit, tries another seed, or hands the
 //! instance to a complete solver such as LaCAM (which uses PIBT inside a complete search).
 
+use crate::mapf_grid::distance::{Distances, Layout};
+use crate::mapf_grid::graph::{self, Graph, NONE};
+use crate::mapf_grid::physical::{PhysicalRule, REACH};
 use coati_model::control::Control;
 use coati_model::mapf::{Cell, GridMap, MapfError};
 use rand::{Rng, RngExt, SeedableRng};
@@ -34,12 +39,24 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::VecDeque;
 
 /// PIBT's settings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PibtOptions {
     /// Seeds the tie-breaking priorities and candidate shuffles.
     pub seed: u64,
     /// Most steps to plan; `None`: [`default_step_limit`].
     pub max_steps: Option<usize>,
+    /// The memory planning may hold, MB (10^6 bytes). It never changes the plan: planning
+    /// is refused, or stops, when it would pass it.
+    pub max_memory_mb: u64,
+    /// The physical rule's spacing, cells (2r + d_safe over the cell size): `Some` forbids
+    /// the pairs of moves [`PhysicalRule`] derives for it.
+    pub physical: Option<f64>,
+}
+
+impl Default for PibtOptions {
+    fn default() -> Self {
+        PibtOptions { seed: 0, max_steps: None, max_memory_mb: 4096, physical: None }
+    }
 }
 
 /// The default step limit: 4 × the makespan's lower bound (the longest distance from an
@@ -47,121 +64,6 @@ pub struct PibtOptions {
 /// of a congested instance; PIBT's makespans on the benchmark maps stay well within it.
 pub fn default_step_limit(lower_bound: usize, map: &GridMap) -> usize {
     4 * lower_bound + map.width as usize + map.height as usize
-}
-
-const NONE: u32 = u32::MAX;
-
-/// The free cells of a map, numbered in row-major order, with their free 4-neighbours.
-struct Graph {
-    /// Map index → free number, or `NONE`.
-    id: Vec<u32>,
-    /// Free number → cell.
-    cell: Vec<Cell>,
-    /// Free number → neighbours (+x, -x, +y, -y), `NONE` where there is none.
-    adj: Vec<[u32; 4]>,
-}
-
-impl Graph {
-    fn new(map: &GridMap) -> Graph {
-        let mut id = vec![NONE; map.cells()];
-        let mut cell = Vec::new();
-        for (i, b) in map.blocked.iter().enumerate() {
-            if !b {
-                id[i] = cell.len() as u32;
-                cell.push(map.cell(i));
-            }
-        }
-        let adj = cell
-            .iter()
-            .map(|&c| {
-                let mut a = [NONE; 4];
-                for (k, n) in map.neighbours(c).enumerate() {
-                    a[k] = map.index(n).map_or(NONE, |i| id[i]);
-                }
-                a
-            })
-            .collect();
-        Graph { id, cell, adj }
-    }
-}
-
-/// Distances from one goal, found by a breadth-first search resumed on demand.
-struct Bfs {
-    dist: Dist,
-    queue: VecDeque<u32>,
-}
-
-enum Dist {
-    Narrow(Vec<u16>),
-    Wide(Vec<u32>),
-}
-
-/// A stored distance: `UNSEEN` until the search labels the cell.
-trait Slot: Copy + Eq {
-    const UNSEEN: Self;
-    fn get(self) -> u32;
-    fn of(x: u32) -> Self;
-}
-
-impl Slot for u16 {
-    const UNSEEN: u16 = u16::MAX;
-    fn get(self) -> u32 {
-        u32::from(self)
-    }
-    fn of(x: u32) -> u16 {
-        // Distances are below the number of free cells, below u16::MAX for `Narrow`.
-        x as u16
-    }
-}
-
-impl Slot for u32 {
-    const UNSEEN: u32 = NONE;
-    fn get(self) -> u32 {
-        self
-    }
-    fn of(x: u32) -> u32 {
-        x
-    }
-}
-
-/// Runs the search on until `v` is labelled; its distance, or `NONE` when it cannot reach
-/// the goal. Monomorphic per storage, so the loop does not branch on it.
-fn resume<S: Slot>(d: &mut [S], queue: &mut VecDeque<u32>, adj: &[[u32; 4]], v: u32) -> u32 {
-    while d[v as usize] == S::UNSEEN {
-        let Some(u) = queue.pop_front() else { return NONE };
-        let next = S::of(d[u as usize].get() + 1);
-        for &w in &adj[u as usize] {
-            if w != NONE && d[w as usize] == S::UNSEEN {
-                d[w as usize] = next;
-                queue.push_back(w);
-            }
-        }
-    }
-    d[v as usize].get()
-}
-
-impl Bfs {
-    fn new(goal: u32, free: usize) -> Bfs {
-        let dist = if free < usize::from(u16::MAX) {
-            let mut d = vec![u16::UNSEEN; free];
-            d[goal as usize] = 0;
-            Dist::Narrow(d)
-        } else {
-            let mut d = vec![u32::UNSEEN; free];
-            d[goal as usize] = 0;
-            Dist::Wide(d)
-        };
-        Bfs { dist, queue: VecDeque::from([goal]) }
-    }
-
-    /// The distance from the goal to `v`, or `NONE` when `v` cannot reach it.
-    #[inline]
-    fn get(&mut self, g: &Graph, v: u32) -> u32 {
-        match &mut self.dist {
-            Dist::Narrow(d) => resume(d, &mut self.queue, &g.adj, v),
-            Dist::Wide(d) => resume(d, &mut self.queue, &g.adj, v),
-        }
-    }
 }
 
 /// One call of Algorithm 1's `PIBT(a_i, ·)`: the agent, its sorted candidates and the next one
@@ -174,21 +76,70 @@ struct Frame {
     next: u8,
 }
 
-struct Pibt<'a> {
-    g: &'a Graph,
-    dist: Vec<Bfs>,
-    now: Vec<u32>,
-    next: Vec<u32>,
-    occ_now: Vec<u32>,
-    occ_next: Vec<u32>,
-    rng: ChaCha8Rng,
+/// One step of PIBT for every agent: the state Algorithm 1 reads and writes. LaCAM's
+/// configuration generator is the same step with some agents' moves fixed beforehand.
+pub(crate) struct Pibt<'a> {
+    pub g: &'a Graph,
+    pub dist: Distances,
+    pub now: Vec<u32>,
+    pub next: Vec<u32>,
+    pub occ_now: Vec<u32>,
+    pub occ_next: Vec<u32>,
+    pub rng: ChaCha8Rng,
     stack: Vec<Frame>,
+    pub rule: Option<&'a PhysicalRule>,
 }
 
-impl Pibt<'_> {
+impl<'a> Pibt<'a> {
+    /// The state with the agents at `now` and no move planned.
+    pub fn new(g: &'a Graph, dist: Distances, now: Vec<u32>, rng: ChaCha8Rng, rule: Option<&'a PhysicalRule>) -> Self {
+        let mut occ_now = vec![NONE; g.free()];
+        for (i, &v) in now.iter().enumerate() {
+            occ_now[v as usize] = i as u32;
+        }
+        let n = now.len();
+        Pibt {
+            g,
+            dist,
+            now,
+            next: vec![NONE; n],
+            occ_now,
+            occ_next: vec![NONE; g.free()],
+            rng,
+            stack: Vec::new(),
+            rule,
+        }
+    }
+
+    /// Whether agent `i` moving to `u` would come too close to an agent whose move is
+    /// planned, by the physical rule (always `false` without one).
+    #[inline]
+    pub fn too_close(&self, i: usize, u: u32) -> bool {
+        let Some(rule) = self.rule else { return false };
+        let v = self.now[i];
+        let (c, cu) = (self.g.cell[v as usize], self.g.cell[u as usize]);
+        for dx in -REACH..=REACH {
+            for dy in -REACH..=REACH {
+                let w = self.g.at(i64::from(c.0) + dx, i64::from(c.1) + dy);
+                if w == NONE {
+                    continue;
+                }
+                let j = self.occ_now[w as usize];
+                if j == NONE || j as usize == i || self.next[j as usize] == NONE {
+                    continue;
+                }
+                let other = (self.g.cell[w as usize], self.g.cell[self.next[j as usize] as usize]);
+                if rule.forbids((c, cu), other) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     /// Agent `i`'s candidates: its neighbours and its own cell, shuffled, then sorted by
     /// distance to its goal, unoccupied cells first among equals.
-    fn frame(&mut self, i: u32) -> Frame {
+    fn frame(&mut self, i: u32) -> Result<Frame, MapfError> {
         let v = self.now[i as usize];
         let mut cand = [NONE; 5];
         let mut len = 0;
@@ -202,7 +153,7 @@ impl Pibt<'_> {
         }
         let mut key = [(0u32, false); 5];
         for k in 0..len {
-            key[k] = (self.dist[i as usize].get(self.g, cand[k]), self.occ_now[cand[k] as usize] != NONE);
+            key[k] = (self.dist.get(self.g, i, cand[k])?, self.occ_now[cand[k] as usize] != NONE);
         }
         // Insertion sort: stable, so the shuffle decides between equal keys.
         for k in 1..len {
@@ -213,12 +164,13 @@ impl Pibt<'_> {
                 j -= 1;
             }
         }
-        Frame { agent: i, cand, len: len as u8, next: 0 }
+        Ok(Frame { agent: i, cand, len: len as u8, next: 0 })
     }
 
-    /// Algorithm 1 from `root`, with the recursion on `self.stack`.
-    fn plan(&mut self, root: u32) {
-        let f = self.frame(root);
+    /// Algorithm 1 from `root`, with the recursion on `self.stack`: whether `root` got a
+    /// cell other than by the fallback of staying.
+    pub fn plan(&mut self, root: u32) -> Result<bool, MapfError> {
+        let f = self.frame(root)?;
         self.stack.push(f);
         // What the call just finished returned to its caller.
         let mut returned: Option<bool> = None;
@@ -240,12 +192,15 @@ impl Pibt<'_> {
                 if k != NONE && self.next[k as usize] == self.now[i] {
                     continue; // a swap conflict
                 }
+                if self.rule.is_some() && self.too_close(i, u) {
+                    continue; // disks would meet although MAPF allows it
+                }
                 self.occ_next[u as usize] = i as u32;
                 self.next[i] = u;
                 if k != NONE && k as usize != i && self.next[k as usize] == NONE {
                     // Priority inheritance: the occupant plans first, and `i` resumes after.
                     self.stack.push(f);
-                    let child = self.frame(k);
+                    let child = self.frame(k)?;
                     self.stack.push(child);
                     outcome = Some(None);
                     break;
@@ -265,6 +220,7 @@ impl Pibt<'_> {
                 }
             }
         }
+        Ok(returned == Some(true))
     }
 }
 
@@ -282,63 +238,35 @@ pub fn plan(
     control: &Control,
 ) -> Result<Vec<Vec<Cell>>, MapfError> {
     let n = starts.len();
-    if goals.len() != n {
-        return Err(MapfError::AgentCount { starts: n, goals: goals.len() });
-    }
     let g = Graph::new(map);
-    if g.cell.len() >= NONE as usize {
-        return Err(MapfError::MapTooLarge { free: g.cell.len() });
+    let (start, goal) = graph::endpoints(map, &g, starts, goals)?;
+    let limit_bytes = opts.max_memory_mb.saturating_mul(1_000_000);
+    let estimate = memory_estimate(map, &g, &start, &goal, limit_bytes);
+    if estimate.total() > limit_bytes {
+        return Err(estimate.refusal(opts.max_memory_mb));
     }
-    let mut first = [vec![NONE; map.cells()], vec![NONE; map.cells()]];
-    let mut at = [Vec::with_capacity(n), Vec::with_capacity(n)];
-    for agent in 0..n {
-        for (k, (which, cell)) in [("start", starts[agent]), ("goal", goals[agent])].into_iter().enumerate() {
-            let Some(index) = map.index(cell) else {
-                return Err(MapfError::OutOfMap { agent, which, cell, width: map.width, height: map.height });
-            };
-            if map.blocked[index] {
-                return Err(MapfError::Blocked { agent, which, cell });
-            }
-            if first[k][index] != NONE {
-                return Err(MapfError::Shared { which, first: first[k][index] as usize, second: agent, cell });
-            }
-            first[k][index] = agent as u32;
-            at[k].push(g.id[index]);
-        }
-    }
-    drop(first);
-    let [start, goal] = at;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    let mut dist = Vec::with_capacity(n);
+    let mut dist = Distances::new(&g, &start, &goal, estimate.tables.storage, limit_bytes - estimate.fixed);
     let mut init_d = Vec::with_capacity(n);
     for agent in 0..n {
         // One search can cover a large map: check before each.
         control.check()?;
-        let mut b = Bfs::new(goal[agent], g.cell.len());
-        let d = b.get(&g, start[agent]);
+        let d = dist.get(&g, agent as u32, start[agent])?;
         if d == NONE {
             return Err(MapfError::Unreachable { agent, start: starts[agent], goal: goals[agent] });
         }
-        dist.push(b);
         init_d.push(d);
     }
     let lower_bound = init_d.iter().copied().max().unwrap_or(0) as usize;
     let limit = opts.max_steps.unwrap_or_else(|| default_step_limit(lower_bound, map));
     let tie: Vec<u64> = (0..n).map(|_| rng.random::<u64>()).collect();
-    let mut occ_now = vec![NONE; g.cell.len()];
-    for (i, &v) in start.iter().enumerate() {
-        occ_now[v as usize] = i as u32;
-    }
-    let mut p = Pibt {
-        g: &g,
-        dist,
-        now: start,
-        next: vec![NONE; n],
-        occ_now,
-        occ_next: vec![NONE; g.cell.len()],
-        rng,
-        stack: Vec::new(),
+    let rule = match opts.physical {
+        Some(spacing) => {
+            Some(PhysicalRule::new(spacing).ok_or_else(|| MapfError::Spacing { spacing: format!("{spacing:.4}") })?)
+        }
+        None => None,
     };
+    let mut p = Pibt::new(&g, dist, start, rng, rule.as_ref());
     let mut elapsed = vec![0u32; n];
     let mut order: Vec<u32> = (0..n as u32).collect();
     let mut history: Vec<u32> = p.now.clone();
@@ -356,7 +284,7 @@ pub fn plan(
         order.sort_unstable_by(|&a, &b| key(b).cmp(&key(a)).then(a.cmp(&b)));
         for &i in &order {
             if p.next[i as usize] == NONE {
-                p.plan(i);
+                p.plan(i)?;
             }
         }
         arrived = 0;
@@ -378,6 +306,16 @@ pub fn plan(
         }
         history.extend_from_slice(&p.now);
         step += 1;
+        // The history, and the paths it becomes, grow with the steps: counted with the tables.
+        let paths = (history.len() as u64 * PATH_BYTES_PER_AGENT_STEP).max(estimate.paths);
+        let held = estimate.fixed - estimate.paths + paths + p.dist.bytes();
+        if held > limit_bytes {
+            return Err(MapfError::Memory {
+                what: format!("{n} agents' paths of {step} steps and the distance tables"),
+                needed_mb: held.div_ceil(1_000_000),
+                limit_mb: opts.max_memory_mb,
+            });
+        }
     }
     let mut paths: Vec<Vec<Cell>> = (0..n).map(|_| Vec::with_capacity(step + 1)).collect();
     for config in history.chunks_exact(n.max(1)) {
@@ -386,6 +324,53 @@ pub fn plan(
         }
     }
     Ok(paths)
+}
+
+/// Bytes per agent and step of the history and of the paths made of it (a free number, then
+/// a cell of two `u32`).
+const PATH_BYTES_PER_AGENT_STEP: u64 = 4 + 8;
+
+/// What PIBT will hold, bytes, estimated before it starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// What does not depend on the search: the graph, the occupancy, the per-agent state,
+    /// and the history and paths of a plan as long as the makespan's Manhattan bound.
+    pub fixed: u64,
+    /// The part of `fixed` that is the history and paths.
+    pub paths: u64,
+    /// The distance tables (see [`Distances::layout`]).
+    pub tables: Layout,
+    pub agents: usize,
+}
+
+impl MemoryEstimate {
+    pub fn total(&self) -> u64 {
+        self.fixed + self.tables.bytes
+    }
+
+    fn refusal(&self, limit_mb: u64) -> MapfError {
+        MapfError::Memory {
+            what: format!(
+                "{} for {} agents and {} MB of map, state and paths, estimated before planning",
+                self.tables.describe(),
+                self.agents,
+                self.fixed.div_ceil(1_000_000)
+            ),
+            needed_mb: self.total().div_ceil(1_000_000),
+            limit_mb,
+        }
+    }
+}
+
+/// What PIBT on `map` for the agents from `start` to `goal` (free numbers) will hold, the
+/// tables laid out within what `limit` bytes leave them.
+pub(crate) fn memory_estimate(map: &GridMap, g: &Graph, start: &[u32], goal: &[u32], limit: u64) -> MemoryEstimate {
+    let n = start.len() as u64;
+    let bound = start.iter().zip(goal).map(|(&s, &t)| g.manhattan(s, t)).max().unwrap_or(0) as u64 + 1;
+    let paths = n * bound * PATH_BYTES_PER_AGENT_STEP;
+    let fixed = Graph::bytes(map.cells(), g.free()) + 2 * 4 * g.free() as u64 + n * 40 + paths;
+    let tables = Distances::layout(g, start, goal, limit.saturating_sub(fixed));
+    MemoryEstimate { fixed, paths, tables, agents: start.len() }
 }
 
 /// `agents` distinct starts and distinct goals drawn from the largest connected region of

@@ -21,7 +21,7 @@ fn map(text: &str) -> GridMap {
 /// Plans with PIBT; a plan must pass the checker, start at the starts, end at the goals, and
 /// have paths of one length. `None`: PIBT hit its step limit (it is not complete).
 fn plan_checked(m: &GridMap, starts: &[Cell], goals: &[Cell], seed: u64) -> Option<Vec<Vec<Cell>>> {
-    let opts = PibtOptions { seed, max_steps: None };
+    let opts = PibtOptions { seed, max_steps: None, ..Default::default() };
     let paths = match pibt::plan(m, starts, goals, &opts, &Control::NONE) {
         Ok(p) => p,
         Err(MapfError::StepLimit { .. }) => return None,
@@ -151,12 +151,18 @@ fn pibt_errors_name_the_agent_and_the_fix() {
     ];
     for &(m, starts, goals, max_steps, cancelled, expected) in cases {
         let control = if cancelled { Control::NONE.with_cancel(&cancel) } else { Control::NONE };
-        let r = pibt::plan(m, starts, goals, &PibtOptions { seed: 0, max_steps }, &control);
+        let r = pibt::plan(m, starts, goals, &PibtOptions { seed: 0, max_steps, ..Default::default() }, &control);
         assert_eq!(r.map_err(|e| e.to_string()), Err(expected.to_string()));
     }
     // The shortest way round the wall is 7 steps: a limit of 7 is enough.
-    let ok =
-        pibt::plan(&m, &[(0, 0)], &[(3, 0)], &PibtOptions { seed: 0, max_steps: Some(7) }, &Control::NONE).unwrap();
+    let ok = pibt::plan(
+        &m,
+        &[(0, 0)],
+        &[(3, 0)],
+        &PibtOptions { seed: 0, max_steps: Some(7), ..Default::default() },
+        &Control::NONE,
+    )
+    .unwrap();
     assert_eq!(ok[0].len(), 8);
 }
 
@@ -171,9 +177,56 @@ fn pibt_livelock_in_a_corridor_ends_at_the_step_limit() {
             &m,
             &[(0, 0), (4, 0)],
             &[(4, 0), (0, 0)],
-            &PibtOptions { seed, max_steps: None },
+            &PibtOptions { seed, max_steps: None, ..Default::default() },
             &Control::NONE,
         );
         assert_eq!(r, Err(MapfError::StepLimit { limit: 4 * 4 + 5 + 2, remaining: 2, agents: 2 }), "seed {seed}");
     }
+}
+
+/// The distance tables: `u16` on a map of more than 65,535 free cells whose distances are
+/// short, sparse when dense ones do not fit, and the same distances in every storage (so the
+/// storage never changes PIBT's choices); a budget below what
+/// planning needs is refused before it starts, with the estimate.
+#[test]
+fn pibt_tables_fit_the_budget_and_never_change_the_plan() {
+    use crate::mapf_grid::distance::{Distances, Storage};
+    use crate::mapf_grid::graph::{self, Graph};
+    let side = 300;
+    let text =
+        format!("type octile\nheight {side}\nwidth {side}\nmap\n{}", format!("{}\n", ".".repeat(side)).repeat(side));
+    let m = map(&text);
+    let g = Graph::new(&m);
+    assert_eq!((g.free(), g.distance_bound()), (90_000, 2 * 598));
+    let (starts, goals) = pibt::random_instance(&m, 20, 5).unwrap();
+    let (s, t) = graph::endpoints(&m, &g, &starts, &goals).unwrap();
+    let dense = Distances::layout(&g, &s, &t, 10_000_000);
+    assert_eq!((dense.storage, dense.bytes), (Storage::Narrow, 20 * 90_000 * 2));
+    let sparse = Distances::layout(&g, &s, &t, 3_000_000);
+    assert_eq!(sparse.storage, Storage::Sparse);
+    assert!(sparse.bytes < 3_000_000, "{sparse:?}");
+    // Every storage holds the exact distances: the same for every cell asked, in any order.
+    let mut tables =
+        [Storage::Narrow, Storage::Wide, Storage::Sparse].map(|storage| Distances::new(&g, &s, &t, storage, u64::MAX));
+    for agent in 0..20u32 {
+        for v in (0..g.free() as u32).step_by(997).chain([s[agent as usize]]) {
+            let d = tables.each_mut().map(|table| table.get(&g, agent, v).unwrap());
+            assert!(d[0] == d[1] && d[1] == d[2], "agent {agent}, cell {v}: {d:?}");
+            let (c, goal) = (g.cell[v as usize], g.cell[t[agent as usize] as usize]);
+            assert_eq!(d[0], c.0.abs_diff(goal.0) + c.1.abs_diff(goal.1), "an empty map's distance is Manhattan");
+        }
+    }
+    let plan = |mb| {
+        pibt::plan(
+            &m,
+            &starts,
+            &goals,
+            &PibtOptions { seed: 5, max_memory_mb: mb, ..Default::default() },
+            &Control::NONE,
+        )
+    };
+    assert!(plan(100).is_ok());
+    let e = plan(1).unwrap_err().to_string();
+    assert!(e.starts_with("planning needs about ") && e.contains("estimated before planning"), "{e}");
+    assert!(e.contains("more than the memory budget of 1 MB; raise max_memory"), "{e}");
 }

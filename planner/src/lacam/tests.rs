@@ -1,0 +1,151 @@
+//! LaCAM on small maps and the MovingAI samples: valid plans, completeness (it solves what
+//! PIBT cannot and says when nothing can be solved), optimality where the search ends,
+//! determinism, and the budgets.
+
+use super::{self as lacam, *};
+use crate::pibt::{self, PibtOptions};
+use coati_model::mapf::check::{self, DEFAULT_FINDING_LIMIT, Motion};
+use coati_model::mapf::{GridMap, sum_of_costs};
+
+const RANDOM_MAP: &str = include_str!("../../../scenarios/mapf/random-32-32-10.map");
+const WAREHOUSE_MAP: &str = include_str!("../../../scenarios/mapf/warehouse-20-40-10-2-2.map");
+
+fn map(text: &str) -> GridMap {
+    GridMap::parse(text, "sample.map").unwrap_or_else(|e| panic!("{e}")).map
+}
+
+/// Plans with LaCAM; the plan must pass the checker, start at the starts and end at the goals.
+fn plan_checked(m: &GridMap, starts: &[Cell], goals: &[Cell], opts: &LacamOptions) -> Outcome {
+    let out = lacam::plan(m, starts, goals, opts, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
+    let r = check::check(m, &out.paths, DEFAULT_FINDING_LIMIT);
+    assert!(r.is_valid(), "{:?}", &r.findings[..r.findings.len().min(5)]);
+    assert!(check::check_endpoints(&out.paths, starts, goals, 10).is_valid());
+    let len = out.paths[0].len();
+    assert!(out.paths.iter().all(|p| p.len() == len), "paths of one length");
+    out
+}
+
+/// The corridor with one side pocket where PIBT livelocks whatever the seed: LaCAM solves
+/// it, and its search ends, so the solution is optimal: one agent waits in the pocket while
+/// the other passes, 5 + 6 = 11 steps (the pocket costs its agent 2 steps, and the other
+/// cannot pass the pocket's cell before step 3, so one wait).
+#[test]
+fn lacam_solves_the_corridor_pibt_livelocks_in_optimally() {
+    let m = map("type octile\nheight 2\nwidth 5\nmap\n.....\n@@.@@\n");
+    let (starts, goals) = ([(0, 0), (4, 0)], [(4, 0), (0, 0)]);
+    assert!(matches!(
+        pibt::plan(&m, &starts, &goals, &PibtOptions::default(), &Control::NONE),
+        Err(MapfError::StepLimit { .. })
+    ));
+    for seed in 0..4 {
+        let out = plan_checked(&m, &starts, &goals, &LacamOptions { seed, ..Default::default() });
+        assert!(out.optimal, "seed {seed}: the search ends on so small an instance");
+        assert_eq!((sum_of_costs(&out.paths), out.sum_of_loss, out.lower_bound), (11, 11, 8), "seed {seed}");
+        assert_eq!(out.cut_short, None);
+    }
+}
+
+/// Without the pocket no swap is possible: the search runs out of configurations and says
+/// that no solution exists.
+#[test]
+fn lacam_says_when_no_solution_exists() {
+    let m = map("type octile\nheight 1\nwidth 5\nmap\n.....\n");
+    let r = lacam::plan(&m, &[(0, 0), (4, 0)], &[(4, 0), (0, 0)], &LacamOptions::default(), &Control::NONE);
+    // Two agents in order on five cells: 10 configurations.
+    assert_eq!(r, Err(MapfError::NoSolution { agents: 2, configurations: 10 }));
+    assert_eq!(
+        r.unwrap_err().to_string(),
+        "no solution exists: LaCAM tried every configuration the 2 agents can reach (10) and none has every agent at its goal"
+    );
+    // A budget that ends first says so and names the option.
+    let m = map("type octile\nheight 2\nwidth 5\nmap\n.....\n@@.@@\n");
+    let opts = LacamOptions { iterations: Some(2), ..Default::default() };
+    let e = lacam::plan(&m, &[(0, 0), (4, 0)], &[(4, 0), (0, 0)], &opts, &Control::NONE).unwrap_err();
+    assert!(matches!(e, MapfError::NoSolutionWithin { iterations: 2, agents: 2, .. }), "{e}");
+    assert!(e.to_string().contains("raise lacam_iterations"), "{e}");
+}
+
+/// LaCAM solves every random instance of the sample maps that PIBT fails (PIBT's own test
+/// pins how many it solves) within 2000 iterations, and its sums of costs are at least the
+/// lower bound.
+#[test]
+fn lacam_solves_the_instances_pibt_fails() {
+    let cases: &[(&str, usize, u64)] = &[(RANDOM_MAP, 100, 10), (RANDOM_MAP, 200, 10), (WAREHOUSE_MAP, 300, 2)];
+    let mut pibt_failed = 0;
+    for &(text, agents, instances) in cases {
+        let m = map(text);
+        for k in 0..instances {
+            let (starts, goals) = pibt::random_instance(&m, agents, k).unwrap();
+            let opts = LacamOptions { seed: k, iterations: Some(2000), ..Default::default() };
+            let out = plan_checked(&m, &starts, &goals, &opts);
+            let soc = sum_of_costs(&out.paths) as u64;
+            assert!(soc >= out.lower_bound && out.sum_of_loss <= soc, "{soc} {}", out.lower_bound);
+            match pibt::plan(&m, &starts, &goals, &PibtOptions { seed: k, ..Default::default() }, &Control::NONE) {
+                Ok(_) => {}
+                Err(MapfError::StepLimit { .. }) => pibt_failed += 1,
+                Err(e) => panic!("{e}"),
+            }
+        }
+    }
+    assert_eq!(pibt_failed, 4, "PIBT's test pins 2 failures at 100 and 2 at 200 agents");
+}
+
+/// The same seed and budget give the same paths, and the iterations a plan records make it
+/// again when given as the budget.
+#[test]
+fn lacam_is_deterministic_and_its_iterations_make_the_plan_again() {
+    let m = map(RANDOM_MAP);
+    let (starts, goals) = pibt::random_instance(&m, 60, 7).unwrap();
+    let opts = LacamOptions { seed: 7, iterations: Some(3000), ..Default::default() };
+    let a = plan_checked(&m, &starts, &goals, &opts);
+    let b = plan_checked(&m, &starts, &goals, &opts);
+    assert_eq!(a, b);
+    let again = plan_checked(&m, &starts, &goals, &LacamOptions { iterations: Some(a.iterations), ..opts });
+    assert_eq!(again.paths, a.paths);
+    // Refinement after the first solution never makes it worse.
+    let first = plan_checked(&m, &starts, &goals, &LacamOptions { iterations: Some(a.first_solution), ..opts });
+    assert!(a.sum_of_loss <= first.sum_of_loss, "{} {}", a.sum_of_loss, first.sum_of_loss);
+    let other = plan_checked(&m, &starts, &goals, &LacamOptions { seed: 8, ..opts });
+    assert_ne!(other.paths, a.paths, "the seed is used");
+}
+
+/// A memory budget the search's nodes reach returns the solution found, marked as cut short
+/// by it; a budget below what planning needs at all is refused before it starts, naming the
+/// estimate.
+#[test]
+fn lacam_memory_budget_cuts_short_or_refuses() {
+    let m = map(WAREHOUSE_MAP);
+    let (starts, goals) = pibt::random_instance(&m, 200, 1).unwrap();
+    let opts = LacamOptions { seed: 1, max_memory_mb: 40, ..Default::default() };
+    let out = plan_checked(&m, &starts, &goals, &opts);
+    assert_eq!(out.cut_short, Some(CutShort::Memory));
+    let e = lacam::plan(&m, &starts, &goals, &LacamOptions { max_memory_mb: 1, ..opts }, &Control::NONE).unwrap_err();
+    assert!(matches!(e, MapfError::Memory { limit_mb: 1, .. }), "{e}");
+    assert!(e.to_string().contains("estimated before planning"), "{e}");
+}
+
+/// Under the physical rule at a spacing of 0.9 cells the plans have no right-angle following,
+/// the one allowed MAPF move that brings centres closer than a cell.
+#[test]
+fn lacam_under_the_physical_rule_never_follows_around_a_corner() {
+    let m = map(RANDOM_MAP);
+    let (starts, goals) = pibt::random_instance(&m, 50, 3).unwrap();
+    let plain = plan_checked(&m, &starts, &goals, &LacamOptions { seed: 3, ..Default::default() });
+    let turns = |paths: &[Vec<Cell>]| {
+        let mut count = 0;
+        for t in 1..paths[0].len() {
+            for a in 0..paths.len() {
+                for b in a + 1..paths.len() {
+                    let (ma, mb) = ((paths[a][t - 1], paths[a][t]), (paths[b][t - 1], paths[b][t]));
+                    if check::classify(ma, mb) == Motion::FollowTurn {
+                        count += 1;
+                    }
+                }
+            }
+        }
+        count
+    };
+    assert!(turns(&plain.paths) > 0, "the plain plan follows around corners");
+    let safe = plan_checked(&m, &starts, &goals, &LacamOptions { seed: 3, physical: Some(0.9), ..Default::default() });
+    assert_eq!(turns(&safe.paths), 0);
+}
