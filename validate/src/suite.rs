@@ -289,7 +289,7 @@ mod tests {
         let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"rrt\"\n", "suite.toml").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "suite.toml: 1 problem\n  suite.toml: run[0].planner: unknown planner \"rrt\"; use one of coa, astar, thetastar, prioritized, pibt"
+            "suite.toml: 1 problem\n  suite.toml: run[0].planner: unknown planner \"rrt\"; use one of coa, astar, thetastar, prioritized, pibt, lacam"
         );
         let e = parse("[[run]]\nscenario = \"a.toml\"\nplanner = \"coa\"\noptions = { iteration = 3 }\n", "suite.toml")
             .unwrap_err();

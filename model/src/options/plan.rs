@@ -192,7 +192,7 @@ pub struct PlanOptions {
     #[cfg_attr(feature = "cli", arg(long))]
     pub pibt_steps: Option<usize>,
     /// LaCAM: high-level iterations to run [default: until a solution is found, then on
-    /// until iterations x agents reaches 2,000,000, or until the search proves its solution
+    /// until iterations x agents reaches 2,000,000 (10,000 iterations at most), or until the search proves its solution
     /// optimal]. A plan cut short by the time limit records the iterations done, which make
     /// it again.
     #[cfg_attr(feature = "cli", arg(long))]

@@ -42,7 +42,8 @@ pub struct LacamOptions {
     /// Seeds PIBT's shuffles, the low-level search's order and the restarts.
     pub seed: u64,
     /// High-level iterations to run; `None`: until a solution is found, then on until
-    /// iterations × agents reaches [`DEFAULT_WORK`] (or the search is exhausted).
+    /// iterations × agents reaches [`DEFAULT_WORK`] or [`DEFAULT_MAX_ITERATIONS`] (or the
+    /// search is exhausted).
     pub iterations: Option<usize>,
     /// The memory the search may hold, MB (10^6 bytes).
     pub max_memory_mb: u64,
@@ -56,9 +57,12 @@ impl Default for LacamOptions {
     }
 }
 
-/// The default refinement budget, agent moves generated: iterations × agents. About a
-/// second of refinement on a 2 GHz core whatever the number of agents.
+/// The default refinement budget, agent moves generated: iterations × agents, at most
+/// [`DEFAULT_MAX_ITERATIONS`] iterations (an iteration has a cost of its own whatever the
+/// number of agents). About a second on one 2 GHz core.
 pub const DEFAULT_WORK: usize = 2_000_000;
+/// The most iterations the default budget runs.
+pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
 
 /// Why the search returned before its budget or its end.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -312,7 +316,7 @@ pub fn plan(
     let root = s.node(&mut p, start.clone(), NONE, config_hash(&start))?;
     s.open.push_front(root);
     let budget = opts.iterations;
-    let default_stop = DEFAULT_WORK.div_ceil(n.max(1));
+    let default_stop = DEFAULT_WORK.div_ceil(n.max(1)).min(DEFAULT_MAX_ITERATIONS);
     let mut iterations = 0usize;
     let mut first_solution = 0usize;
     let mut cut_short = None;
