@@ -202,9 +202,9 @@ pub struct PlanOptions {
     /// is above 0.7071 cells), derived from the exact geometry of the moves.
     #[cfg_attr(feature = "cli", arg(long))]
     pub physical: bool,
-    /// The longest a planner may plan, seconds: then COA returns its best plan so far (the
-    /// plan records the iterations done, which make it again) and the other planners stop
-    /// with an error.
+    /// The longest a planner may plan, seconds: then COA and LaCAM return their best plan
+    /// so far (the plan records the iterations done, which make it again; LaCAM stops with
+    /// an error when it has none yet) and the other planners stop with an error.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = PlanOptions::default().time_limit))]
     pub time_limit: f64,
 }
