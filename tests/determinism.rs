@@ -91,10 +91,9 @@ fn the_default_plans_of_every_bundled_scenario_have_their_pinned_digests() {
 }
 
 /// The committed baselines' runs executed by `coati sim` on 1, 2 and 4 threads (`--threads`,
-/// and `RAYON_NUM_THREADS` without it): rapier's parallel step and the simulator's
-/// per-robot work give the baseline's trace digest on every count. gen200 has 200 robots,
-/// enough for the per-robot work to be split between threads; the grid run puts rapier's
-/// parallel step among the grid's rectangles.
+/// and `RAYON_NUM_THREADS` without it) give the baseline's trace digest on every count.
+/// Both have fewer robots than `PARALLEL_FROM_ROBOTS`, so they step on one thread whatever
+/// the count; the next test runs the parallel step.
 #[test]
 fn the_trace_digests_of_bundled_runs_are_the_same_on_1_2_and_4_threads() {
     let baselines = root().join("scenarios/baselines");
@@ -123,5 +122,44 @@ fn the_trace_digests_of_bundled_runs_are_the_same_on_1_2_and_4_threads() {
             let digest = json(&report)["trace_digest"].as_str().map(str::to_string);
             assert_eq!(digest, pinned, "{run} on {threads} threads (by option: {by_option})");
         }
+    }
+}
+
+/// A run large enough to step on the thread pool (600 robots on the warehouse map, PIBT's
+/// plan at two steps per cell): rapier's parallel step and the simulator's per-robot work
+/// give the same trace digest on 1, 2 and 4 threads, by option and by `RAYON_NUM_THREADS`.
+#[test]
+fn a_run_on_the_thread_pool_has_the_same_trace_digest_on_1_2_and_4_threads() {
+    let robots = 600;
+    assert!(robots >= coati_sim::PARALLEL_FROM_ROBOTS, "the run must be large enough for the pool");
+    let dir = tempdir();
+    let map = root().join("scenarios/mapf/warehouse-20-40-10-2-2.map");
+    let (scenario, plan) = (dir.path().join("w.toml"), dir.path().join("w.json"));
+    let (scenario, plan) = (scenario.to_str().unwrap(), plan.to_str().unwrap());
+    let n = robots.to_string();
+    let o = coati(&["gen", "--map", map.to_str().unwrap(), "--robots", &n, "--seed", "4", "-o", scenario]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = coati(&["plan", scenario, "--planner", "pibt", "--step-time", "2", "-o", plan]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let mut digests = Vec::new();
+    for (threads, by_option) in [(1, true), (2, true), (4, true), (2, false)] {
+        let report = dir.path().join(format!("{threads}-{by_option}.report.json"));
+        let n = threads.to_string();
+        let mut args = vec!["sim", scenario, "--plan", plan, "--no-rrd", "--report", report.to_str().unwrap()];
+        if by_option {
+            args.extend(["--threads", &n]);
+        }
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_coati"))
+            .args(&args)
+            .env("RAYON_NUM_THREADS", if by_option { "3" } else { &n })
+            .output()
+            .expect("the coati binary runs");
+        assert!(code(&out) == 0 || code(&out) == 1, "{threads} threads: {}", stderr(&out));
+        let digest = json(&report)["trace_digest"].as_str().map(str::to_string);
+        assert_eq!(digest.as_ref().map(String::len), Some(64), "{threads} threads: a trace digest");
+        digests.push((threads, by_option, digest));
+    }
+    for (threads, by_option, digest) in &digests[1..] {
+        assert_eq!(digest, &digests[0].2, "{threads} threads (by option: {by_option}) against 1");
     }
 }

@@ -52,6 +52,7 @@ pub use adg::{Adg, Places};
 pub use controller::{Controller, Target};
 pub use error::SimError;
 pub use execution::{Execution, MIN_MAX_STEPS, default_max_steps};
+pub use run::PARALLEL_FROM_ROBOTS;
 
 use coati_model::trace::{Observer, Summary};
 use coati_model::{Control, NoiseOptions, Plan, Scenario, SimOptions, Trial};

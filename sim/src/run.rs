@@ -392,6 +392,13 @@ impl<'a> Run<'a> {
     }
 }
 
+/// The fewest robots whose run steps on the thread pool when it has several threads: a
+/// smaller run steps on a thread of its own ([`Execution::execute_aside`]), because rapier's
+/// parallel step costs more than it saves on a few bodies (on two busy cores seed12 took
+/// 0.1 s instead of 0.02 s, gen200 3 to 4.7 s instead of 1.2 to 1.5 s). It chooses only
+/// where the run steps, never a result.
+pub const PARALLEL_FROM_ROBOTS: usize = 500;
+
 /// Robots measured per task of the thread pool at least: below this, splitting the work
 /// costs more than it saves. It chooses only how the work is split, never a result.
 const ROBOTS_PER_TASK: usize = 64;
@@ -452,7 +459,9 @@ impl Execution<'_> {
         observers: &mut [&mut dyn Observer],
         control: &Control,
     ) -> Result<Summary, SimError> {
-        if rayon::current_thread_index().is_none() || rayon::current_num_threads() == 1 {
+        let small = self.scenario.robots.len() < PARALLEL_FROM_ROBOTS;
+        let inline = rayon::current_num_threads() == 1 || (rayon::current_thread_index().is_none() && !small);
+        if inline {
             let mut publish = |record: &StepRecord| observers.iter_mut().try_for_each(|o| o.step(record));
             let summary = self.steps(noise, trial, control, &mut publish)?;
             for o in observers.iter_mut() {
@@ -463,8 +472,8 @@ impl Execution<'_> {
         self.execute_aside(noise, trial, observers, control)
     }
 
-    /// A run on a worker of a thread pool of several threads: a run of a batch, whose runs
-    /// already take every core. rapier's parallel step (0.36.1) waits for its deferred
+    /// A run of fewer than [`PARALLEL_FROM_ROBOTS`] robots, or a run on a worker of a thread
+    /// pool of several threads: a run of a batch, whose runs already take every core. rapier's parallel step (0.36.1) waits for its deferred
     /// tree pass with a blocking receive, which never returns once every worker of the pool
     /// is inside a step (every run of the batch would wait for a pass queued behind the
     /// others). So the run steps on a thread of its own, in a pool of one thread, where

@@ -296,6 +296,7 @@ mod tests {
                 radius: if i == 3 { None } else { Some(0.2 + g.unit() * if i % 50 == 0 { 2.0 } else { 0.5 }) },
                 max_speed: Some(1.0),
                 max_accel: Some(1.0),
+                drive: Some(crate::scenario::Drive::Omni),
             })
             .collect();
         let statics = (0..40)
