@@ -312,7 +312,7 @@ mod tests {
         );
         let neither = text.replace("plan = \"lorr/out.json\"\n", "");
         let e = parse(&neither, "s.toml").unwrap_err().to_string();
-        assert!(e.contains("run[0].planner: missing: name a planner (coa, astar, thetastar, prioritized, pibt) or a plan file (`plan`)"), "{e}");
+        assert!(e.contains("run[0].planner: missing: name a planner (coa, astar, thetastar, prioritized, pibt, lacam) or a plan file (`plan`)"), "{e}");
     }
 
     #[test]
