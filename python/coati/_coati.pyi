@@ -152,7 +152,7 @@ def read_plan(
 
 def plan(
     scenario: Scenario,
-    planner: Literal["coa", "astar", "thetastar", "prioritized", "pibt"] = "prioritized",
+    planner: Literal["coa", "astar", "thetastar", "prioritized", "pibt", "lacam"] = "prioritized",
     seed: int = 1,
     *,
     objective: Literal["sound", "paper"] = "sound",
@@ -173,6 +173,8 @@ def plan(
     max_memory: int = 4096,
     step_time: float = 1.0,
     pibt_steps: Optional[int] = None,
+    lacam_iterations: Optional[int] = None,
+    physical: bool = False,
     time_limit: float = 3600.0,
 ) -> Plan:
     """Plans ``scenario`` as ``coati plan`` does. Raises ``PlanError`` when the planner

@@ -89,7 +89,7 @@ pub fn read_plan(path: PathBuf, scenario: &PyScenario, format: Option<&str>, ste
     Ok(PyPlan { plan, bytes: text.into_bytes() })
 }
 
-/// Plans `scenario` with `planner` (`coa`, `astar`, `thetastar`, `prioritized`, `pibt`)
+/// Plans `scenario` with `planner` (`coa`, `astar`, `thetastar`, `prioritized`, `pibt`, `lacam`)
 /// and `seed`, as `coati plan` does; `options` are the planners' options by their keys
 /// (`iterations=500`, `objective="sound"`, `time_limit=10`), with the command line's defaults
 /// (`coati.defaults("plan")`). A planner that finds no plan raises `PlanError`; Ctrl-C raises

@@ -94,8 +94,8 @@ def test_unknown_keyword_and_planner_are_input_errors():
     s = coati.load_scenario(SCENARIOS / "seed12.toml")
     with pytest.raises(coati.InputError, match=r'^substep: sim\(\) takes no option "substep"; its options are actuation_noise, '):
         coati.sim(s, coati.plan(s), substep=3)
-    with pytest.raises(coati.InputError, match=r'^planner: is "lacam"; give one of'):
-        coati.plan(s, planner="lacam")
+    with pytest.raises(coati.InputError, match=r'^planner: is "dijkstra"; give one of'):
+        coati.plan(s, planner="dijkstra")
     with pytest.raises(coati.InputError, match=r"^step_time: is 0"):
         coati.read_plan(BASELINES / "seed12-coa-s1.plan.json", s, step_time=0)
 
