@@ -6,7 +6,7 @@ gives the same defaults from the Rust definitions (a test checks that they agree
 """
 
 import os
-from typing import Any, Literal, Optional, Union
+from typing import Any, Literal, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -140,6 +140,22 @@ def import_movingai(
 ) -> Scenario:
     """A grid scenario from a MovingAI ``.map`` and ``.scen``: the first ``agents`` agents
     (all when ``None``), as ``coati import movingai`` makes it."""
+
+def import_lorr(
+    problem: _Path,
+    agents: Optional[int] = None,
+    goals: Union[Literal["first-task"], Tuple[Literal["from-output"], _Path], None] = None,
+    radius: float = 0.3,
+    cell: float = 1.0,
+    max_speed: float = 1.5,
+    max_accel: float = 2.0,
+    d_safe: float = 0.1,
+    name: Optional[str] = None,
+) -> Scenario:
+    """A grid scenario from a League of Robot Runners problem (its JSON file), as ``coati
+    import lorr`` makes it: the first ``agents`` robots, each goal from its first task
+    (``None`` or ``"first-task"``) or where its path ends in an output of the problem
+    (``("from-output", OUTPUT)``); the scenario keeps the problem's timing and delays."""
 
 def read_plan(
     path: _Path,

@@ -35,6 +35,7 @@ fn _coati(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robust::PyRobustReport>()?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::import_movingai, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::import_lorr, m)?)?;
     m.add_function(wrap_pyfunction!(plan::read_plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(sim::sim, m)?)?;

@@ -173,3 +173,92 @@ pub fn import_movingai(
     warn(py, &warnings)?;
     Ok(PyScenario { scenario, map: Some((file, map_text)) })
 }
+
+/// A grid scenario from a League of Robot Runners problem (its JSON file, which names the
+/// map, agents and tasks files beside it), as `coati import lorr` makes it: the first
+/// `agents` robots of the agents file, each robot's goal from its first task
+/// (`goals="first-task"`) or from where its path ends in an output of the problem
+/// (`goals=("from-output", OUTPUT)`); the scenario keeps the problem's timing and delays.
+#[pyfunction]
+#[pyo3(signature = (
+    problem,
+    agents = None,
+    goals = None,
+    radius = GridRobots::default().radius,
+    cell = GridRobots::default().cell,
+    max_speed = GridRobots::default().max_speed,
+    max_accel = GridRobots::default().max_accel,
+    d_safe = GridRobots::default().d_safe,
+    name = None,
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn import_lorr(
+    py: Python<'_>,
+    problem: PathBuf,
+    #[pyo3(from_py_with = crate::options::whole::agents)] agents: Option<usize>,
+    goals: Option<&Bound<'_, PyAny>>,
+    radius: f64,
+    cell: f64,
+    max_speed: f64,
+    max_accel: f64,
+    d_safe: f64,
+    name: Option<String>,
+) -> PyResult<PyScenario> {
+    use coati_model::lorr::{self, Goals, ImportSources, LorrProblem};
+    if agents == Some(0) {
+        return Err(errors::input("agents: must be at least 1, got 0; leave it out for every agent"));
+    }
+    let from_output: Option<PathBuf> = match goals {
+        None => None,
+        Some(g) => match (g.extract::<String>(), g.extract::<(String, PathBuf)>()) {
+            (Ok(s), _) if s == "first-task" => None,
+            (_, Ok((kind, path))) if kind == "from-output" => Some(path),
+            _ => {
+                return Err(errors::input(
+                    "goals: use \"first-task\" or (\"from-output\", OUTPUT) naming an output of this problem",
+                ));
+            }
+        },
+    };
+    let robots = GridRobots { cell, radius, max_speed, max_accel, d_safe };
+    robots.validate().map_err(errors::option)?;
+    let problem_source = problem.display().to_string();
+    let parsed_problem =
+        LorrProblem::parse(&files::read_text(&problem)?, &problem_source).map_err(|e| errors::input(e.to_string()))?;
+    let dir = problem.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (map_path, agents_path) = (dir.join(&parsed_problem.map_file), dir.join(&parsed_problem.agent_file));
+    let map_text = files::read_text(&map_path)?;
+    let map_source = map_path.display().to_string();
+    let parsed = GridMap::parse(&map_text, &map_source).map_err(|e| errors::input(e.to_string()))?;
+    warn(py, &parsed.warnings)?;
+    let agents_text = files::read_text(&agents_path)?;
+    let agents_source = agents_path.display().to_string();
+    let (map_name, problem_name) = (import::file_name(&map_source), import::file_name(&problem_source));
+    let sources = ImportSources {
+        problem: &parsed_problem,
+        problem_name: &problem_name,
+        map: &parsed.map,
+        map_name: &map_name,
+        agents_text: &agents_text,
+        agents_source: &agents_source,
+    };
+    let goals_path = from_output.clone().unwrap_or_else(|| dir.join(&parsed_problem.task_file));
+    let (text, source) = (files::read_text(&goals_path)?, goals_path.display().to_string());
+    let goals = match from_output {
+        None => Goals::FirstTask { text: &text, source: &source },
+        Some(_) => Goals::FromOutput { text: &text, source: &source },
+    };
+    let imported = lorr::import(&sources, agents, goals).map_err(|e| errors::input(e.to_string()))?;
+    warn(py, &imported.warnings)?;
+    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = name.unwrap_or_else(|| format!("{stem}-a{}", imported.pairs.len()));
+    let file = files::absolute(&map_path)?;
+    let grid = GridSource { path: files::relative_path(&file, Path::new(""))?, cell, map: parsed.map, rects: 0 };
+    let mut built = Scenario::on_grid(name, imported.description, grid, robots.params(), d_safe, &imported.pairs);
+    built.lorr = Some(imported.info);
+    let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), map_text.clone())) };
+    let Parsed { scenario, warnings } =
+        Scenario::parse_with(&built.to_toml(), "the scenario", &maps).map_err(|e| errors::input(e.to_string()))?;
+    warn(py, &warnings)?;
+    Ok(PyScenario { scenario, map: Some((file, map_text)) })
+}

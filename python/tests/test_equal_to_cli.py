@@ -90,3 +90,18 @@ def test_imported_scenario_is_the_cli_scenario(cli, tmp_path):
     assert mine.read_text() == theirs.read_text()
     again = coati.load_scenario(mine)
     assert again.robots == [f"A{k}" for k in range(12)] and again.name == "random-32-32-10-random-1-a12"
+
+
+def test_imported_lorr_scenario_is_the_cli_scenario(cli, tmp_path):
+    lorr = SCENARIOS / "lorr"
+    problem, output = lorr / "maze-example_40.json", lorr / "maze-example_40.output.json"
+    mine, theirs = tmp_path / "py.toml", tmp_path / "cli.toml"
+    with pytest.warns(UserWarning, match="segment snapshots"):
+        s = coati.import_lorr(problem, goals=("from-output", output), name="maze")
+    s.write(mine)
+    cli("import", "lorr", problem, "--goals", "from-output", output, "--name", "maze", "-o", theirs)
+    assert mine.read_text() == theirs.read_text()
+    first = coati.import_lorr(problem, agents=5, radius=0.25)
+    assert first.robots == [f"A{k}" for k in range(5)] and first.name == "maze-example_40-a5"
+    with pytest.raises(coati.InputError, match=r"^goals: use \"first-task\""):
+        coati.import_lorr(problem, goals="last-task")
