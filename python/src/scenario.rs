@@ -150,28 +150,14 @@ pub fn import_movingai(
     d_safe: f64,
     name: Option<String>,
 ) -> PyResult<PyScenario> {
-    if agents == Some(0) {
-        return Err(errors::input("agents: must be at least 1, got 0; leave it out for every agent"));
-    }
-    let robots = GridRobots { cell, radius, max_speed, max_accel, d_safe };
-    robots.validate().map_err(errors::option)?;
-    let map_text = files::read_text(&map)?;
-    let map_source = map.display().to_string();
-    let parsed = GridMap::parse(&map_text, &map_source).map_err(|e| errors::input(e.to_string()))?;
-    warn(py, &parsed.warnings)?;
+    let robots = grid_robots(agents, GridRobots { cell, radius, max_speed, max_accel, d_safe })?;
+    let (map_source, map_text, map_grid) = read_map(py, &map)?;
     let scen_text = files::read_text(&scen)?;
-    let imported = import::movingai(&parsed.map, &map_source, &scen_text, &scen.display().to_string(), agents, name)
+    let imported = import::movingai(&map_grid, &map_source, &scen_text, &scen.display().to_string(), agents, name)
         .map_err(|e| errors::input(e.describe(OptionNames::Keys)))?;
-    let file = files::absolute(&map)?;
-    let grid = GridSource { path: files::relative_path(&file, Path::new(""))?, cell, map: parsed.map, rects: 0 };
-    let built = Scenario::on_grid(imported.name, imported.description, grid, robots.params(), d_safe, &imported.pairs);
-    // Read back as the command line reads the file it writes: the scenario is the one a
-    // later `load_scenario` of the written file gives, with the reader's warnings.
-    let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), map_text.clone())) };
-    let Parsed { scenario, warnings } =
-        Scenario::parse_with(&built.to_toml(), "the scenario", &maps).map_err(|e| errors::input(e.to_string()))?;
-    warn(py, &warnings)?;
-    Ok(PyScenario { scenario, map: Some((file, map_text)) })
+    imported_scenario(py, (&map, map_source, map_text, map_grid), &robots, |grid| {
+        Scenario::on_grid(imported.name, imported.description, grid, robots.params(), d_safe, &imported.pairs)
+    })
 }
 
 /// A grid scenario from a League of Robot Runners problem (its JSON file, which names the
@@ -205,9 +191,6 @@ pub fn import_lorr(
     name: Option<String>,
 ) -> PyResult<PyScenario> {
     use coati_model::lorr::{self, Goals, ImportSources, LorrProblem};
-    if agents == Some(0) {
-        return Err(errors::input("agents: must be at least 1, got 0; leave it out for every agent"));
-    }
     let from_output: Option<PathBuf> = match goals {
         None => None,
         Some(g) => match (g.extract::<String>(), g.extract::<(String, PathBuf)>()) {
@@ -220,24 +203,20 @@ pub fn import_lorr(
             }
         },
     };
-    let robots = GridRobots { cell, radius, max_speed, max_accel, d_safe };
-    robots.validate().map_err(errors::option)?;
+    let robots = grid_robots(agents, GridRobots { cell, radius, max_speed, max_accel, d_safe })?;
     let problem_source = problem.display().to_string();
     let parsed_problem =
         LorrProblem::parse(&files::read_text(&problem)?, &problem_source).map_err(|e| errors::input(e.to_string()))?;
     let dir = problem.parent().map(Path::to_path_buf).unwrap_or_default();
     let (map_path, agents_path) = (dir.join(&parsed_problem.map_file), dir.join(&parsed_problem.agent_file));
-    let map_text = files::read_text(&map_path)?;
-    let map_source = map_path.display().to_string();
-    let parsed = GridMap::parse(&map_text, &map_source).map_err(|e| errors::input(e.to_string()))?;
-    warn(py, &parsed.warnings)?;
+    let (map_source, map_text, map_grid) = read_map(py, &map_path)?;
     let agents_text = files::read_text(&agents_path)?;
     let agents_source = agents_path.display().to_string();
     let (map_name, problem_name) = (import::file_name(&map_source), import::file_name(&problem_source));
     let sources = ImportSources {
         problem: &parsed_problem,
         problem_name: &problem_name,
-        map: &parsed.map,
+        map: &map_grid,
         map_name: &map_name,
         agents_text: &agents_text,
         agents_source: &agents_source,
@@ -250,15 +229,48 @@ pub fn import_lorr(
     };
     let imported = lorr::import(&sources, agents, goals).map_err(|e| errors::input(e.to_string()))?;
     warn(py, &imported.warnings)?;
-    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let name = name.unwrap_or_else(|| format!("{stem}-a{}", imported.pairs.len()));
-    let file = files::absolute(&map_path)?;
-    let grid = GridSource { path: files::relative_path(&file, Path::new(""))?, cell, map: parsed.map, rects: 0 };
-    let mut built = Scenario::on_grid(name, imported.description, grid, robots.params(), d_safe, &imported.pairs);
-    built.lorr = Some(imported.info);
+    let name = name.unwrap_or(imported.name);
+    imported_scenario(py, (&map_path, map_source, map_text, map_grid), &robots, |grid| {
+        let mut built = Scenario::on_grid(name, imported.description, grid, robots.params(), d_safe, &imported.pairs);
+        built.lorr = Some(imported.info);
+        built
+    })
+}
+
+/// Reads a MovingAI map file for an import: its name for messages, its text and the map;
+/// its warnings go to Python's `warnings`.
+fn read_map(py: Python<'_>, path: &Path) -> PyResult<(String, String, GridMap)> {
+    let text = files::read_text(path)?;
+    let source = path.display().to_string();
+    let parsed = GridMap::parse(&text, &source).map_err(|e| errors::input(e.to_string()))?;
+    warn(py, &parsed.warnings)?;
+    Ok((source, text, parsed.map))
+}
+
+/// The grid scenario an import makes, read back as the command line reads the file it
+/// writes: the scenario is the one a later `load_scenario` of the written file gives, with
+/// the reader's warnings.
+fn imported_scenario(
+    py: Python<'_>,
+    (map_path, map_source, map_text, map): (&Path, String, String, GridMap),
+    robots: &GridRobots,
+    built: impl FnOnce(GridSource) -> Scenario,
+) -> PyResult<PyScenario> {
+    let file = files::absolute(map_path)?;
+    let grid = GridSource { path: files::relative_path(&file, Path::new(""))?, cell: robots.cell, map, rects: 0 };
+    let built = built(grid);
     let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), map_text.clone())) };
     let Parsed { scenario, warnings } =
         Scenario::parse_with(&built.to_toml(), "the scenario", &maps).map_err(|e| errors::input(e.to_string()))?;
     warn(py, &warnings)?;
     Ok(PyScenario { scenario, map: Some((file, map_text)) })
+}
+
+/// The robots of an import, checked as the command line checks its flags.
+fn grid_robots(agents: Option<usize>, robots: GridRobots) -> PyResult<GridRobots> {
+    if agents == Some(0) {
+        return Err(errors::input("agents: must be at least 1, got 0; leave it out for every agent"));
+    }
+    robots.validate().map_err(errors::option)?;
+    Ok(robots)
 }

@@ -76,9 +76,7 @@ pub fn lorr(args: &ImportLorrArgs) -> Result<Outcome> {
     for w in &imported.warnings {
         eprintln!("warning: {w}");
     }
-    let n = imported.pairs.len();
-    let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let name = args.name.clone().unwrap_or_else(|| format!("{stem}-a{n}"));
+    let name = args.name.clone().unwrap_or(imported.name);
     let grid = GridOpts { map: &map_path, map_text: &map_text, robots: args.robots };
     write_scenario(
         &grid,

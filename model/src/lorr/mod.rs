@@ -202,6 +202,9 @@ pub enum Goals<'a> {
 /// description that says where they came from, and what the scenario keeps of the problem.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Imported {
+    /// The scenario's default name: the problem file's stem and the robot count
+    /// (`maze-example_40-a5`).
+    pub name: String,
     pub pairs: Vec<(Cell, Cell)>,
     pub description: String,
     pub info: LorrInfo,
@@ -303,8 +306,10 @@ pub fn import(s: &ImportSources<'_>, agents: Option<usize>, goals: Goals<'_>) ->
         "{some} of the League of Robot Runners problem {}{version} on {}; {how}. Imported by coati import lorr",
         s.problem_name, s.map_name
     );
-    let pairs = starts.into_iter().zip(goal_cells).collect();
-    Ok(Imported { pairs, description, info: s.problem.info(goal_source), warnings })
+    let pairs: Vec<(Cell, Cell)> = starts.into_iter().zip(goal_cells).collect();
+    let stem = std::path::Path::new(s.problem_name).file_stem().map(|x| x.to_string_lossy().into_owned());
+    let name = format!("{}-a{}", stem.unwrap_or_default(), pairs.len());
+    Ok(Imported { name, pairs, description, info: s.problem.info(goal_source), warnings })
 }
 
 #[cfg(test)]
