@@ -108,11 +108,7 @@ fn seed12() -> Scenario {
 }
 
 fn straight(sc: &Scenario) -> Plan {
-    let robots = sc
-        .robots
-        .iter()
-        .map(|r| RobotPlan { id: r.id.clone(), waypoints: vec![r.start, r.goal], times: None })
-        .collect();
+    let robots = sc.robots.iter().map(|r| RobotPlan::new(&r.id, vec![r.start, r.goal], None)).collect();
     Plan::new(&sc.name, robots)
 }
 

@@ -42,7 +42,7 @@ pub use input::{InputError, Problem};
 pub use options::{
     NoiseOptions, ObjectiveKind, OptionError, OptionNames, PlanOptions, PlannerKind, Policy, SimOptions, Trial,
 };
-pub use plan::{Objective, PLAN_FORMAT, Plan, RobotPlan};
+pub use plan::{Motion, Objective, PLAN_FORMAT, Plan, RobotPlan};
 pub use plan_file::{PlanFormat, read_plan, read_plan_with};
 pub use scenario::{
     DiffDrive, Drive, DynamicObstacle, GridSource, Parsed, Robot, RobotParams, Scenario, StaticObstacle,

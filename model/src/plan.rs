@@ -45,11 +45,47 @@ pub struct RobotPlan {
     /// Step at which the robot is at each waypoint; without it the timing model applies.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub times: Option<Vec<f64>>,
+    /// How a timed robot moves between consecutive waypoints: at constant velocity (the
+    /// default, not written) or starting and ending each segment at rest. Only with `times`.
+    #[serde(default, skip_serializing_if = "Motion::is_constant")]
+    pub motion: Motion,
+}
+
+/// How a timed path moves between its waypoints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Motion {
+    /// Constant velocity from each waypoint to the next (the velocity jumps at waypoints).
+    #[default]
+    ConstantVelocity,
+    /// From rest to rest on every segment: constant acceleration for the first half of its
+    /// duration, the same braking for the second, so the velocity never jumps. Two robots
+    /// whose segments share their times keep the relative geometry of constant velocity:
+    /// both are the same fraction of the way along at every instant.
+    StopAtWaypoints,
+}
+
+impl Motion {
+    pub fn is_constant(&self) -> bool {
+        *self == Motion::ConstantVelocity
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Motion::ConstantVelocity => "constant-velocity",
+            Motion::StopAtWaypoints => "stop-at-waypoints",
+        }
+    }
 }
 
 impl RobotPlan {
     pub fn new(id: &str, waypoints: Vec<Vec2>, times: Option<Vec<f64>>) -> RobotPlan {
-        RobotPlan { id: id.to_string(), waypoints, times }
+        RobotPlan { id: id.to_string(), waypoints, times, motion: Motion::ConstantVelocity }
+    }
+
+    /// The same path moving as `motion` says between its waypoints.
+    pub fn with_motion(self, motion: Motion) -> RobotPlan {
+        RobotPlan { motion, ..self }
     }
 
     pub fn length(&self) -> f64 {
@@ -173,6 +209,13 @@ impl Plan {
                         "[{}, {}] is not the robot's goal [{}, {}]; a path ends at its goal",
                         last.x, last.y, robot.goal.x, robot.goal.y
                     ),
+                );
+            }
+            if rp.times.is_none() && !rp.motion.is_constant() {
+                // Without times the timing model moves the robot; a motion has nothing to shape.
+                bad(
+                    format!("{entry}.motion"),
+                    format!("is {:?} but the robot has no times; give times, or leave motion out", rp.motion.name()),
                 );
             }
             if let Some(times) = &rp.times {
@@ -361,6 +404,9 @@ mod tests {
             "p.json",
         )
         .unwrap_err();
-        assert!(e.to_string().contains("unknown field `waypoint`, expected one of `id`, `waypoints`, `times`"), "{e}");
+        assert!(
+            e.to_string().contains("unknown field `waypoint`, expected one of `id`, `waypoints`, `times`, `motion`"),
+            "{e}"
+        );
     }
 }

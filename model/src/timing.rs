@@ -8,13 +8,16 @@
 //!   down before corners so that turning needs at most one step of `max_accel`, stop at the
 //!   goal and hold there;
 //! - [`Trajectory::timed`], for plans that carry `times`: constant velocity between
-//!   consecutive waypoints, waiting where a waypoint repeats.
+//!   consecutive waypoints, waiting where a waypoint repeats;
+//! - [`Trajectory::timed_stops`], for timed plans whose robots stop at every waypoint
+//!   ([`Motion::StopAtWaypoints`]): each segment from rest to rest, half accelerating and
+//!   half braking.
 //!
 //! The sound objective samples these trajectories and the simulator's controller tracks
 //! them, so planner and simulator can never disagree on the timing.
 
 use crate::geom::Vec2;
-use crate::plan::RobotPlan;
+use crate::plan::{Motion, RobotPlan};
 use crate::scenario::RobotParams;
 
 /// The timing model's fixed settings. They are constants, not options, because a plan
@@ -73,9 +76,10 @@ impl Trajectory {
 
     /// The trajectory of a plan entry: timed when it has `times`, profiled otherwise.
     pub fn for_plan(rp: &RobotPlan, params: &RobotParams) -> Trajectory {
-        match &rp.times {
-            Some(times) => Trajectory::timed(&rp.waypoints, times),
-            None => Trajectory::profiled(&rp.waypoints, params),
+        match (&rp.times, rp.motion) {
+            (Some(times), Motion::ConstantVelocity) => Trajectory::timed(&rp.waypoints, times),
+            (Some(times), Motion::StopAtWaypoints) => Trajectory::timed_stops(&rp.waypoints, times),
+            (None, _) => Trajectory::profiled(&rp.waypoints, params),
         }
     }
 
@@ -248,6 +252,32 @@ impl Trajectory {
         Trajectory { pieces, start: path[0], end: path[n - 1], end_time: times[n - 1], knot_times: times.to_vec() }
     }
 
+    /// From rest to rest between consecutive waypoints at the given times: on each segment
+    /// of length `l` and duration `T` a constant acceleration `4l/T²` for `T/2`, then the
+    /// same braking, so the robot is the fraction `2u²` (then `1 - 2(1-u)²`) of the way
+    /// along at the fraction `u` of the duration, whatever the segment. Peak speed `2l/T`.
+    /// Before the first time the robot waits at its start. `times` as for [`Self::timed`].
+    pub fn timed_stops(path: &[Vec2], times: &[f64]) -> Trajectory {
+        let n = path.len();
+        let mut pieces = Vec::with_capacity(2 * n);
+        if times[0] > 0.0 {
+            pieces.push(Piece { t0: 0.0, p0: path[0], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
+        }
+        for k in 0..n - 1 {
+            let dt = times[k + 1] - times[k];
+            let d = path[k + 1] - path[k];
+            let len = d.norm();
+            if len > 0.0 && dt > 0.0 {
+                let (dir, a, half) = (d / len, 4.0 * len / (dt * dt), 0.5 * dt);
+                pieces.push(Piece { t0: times[k], p0: path[k], dir, v0: 0.0, a });
+                pieces.push(Piece { t0: times[k] + half, p0: path[k] + d * 0.5, dir, v0: a * half, a: -a });
+            } else {
+                pieces.push(Piece { t0: times[k], p0: path[k], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
+            }
+        }
+        Trajectory { pieces, start: path[0], end: path[n - 1], end_time: times[n - 1], knot_times: times.to_vec() }
+    }
+
     /// Step at which the robot reaches its goal and stops, in the reference.
     pub fn end_time(&self) -> f64 {
         self.end_time
@@ -336,6 +366,37 @@ pub enum DemandKind {
     Accel,
 }
 
+/// What a plan entry's timed path demands beyond `max_speed` and `max_accel`, as it moves
+/// ([`demands`] or [`stop_demands`]); nothing for an untimed one (the timing model keeps
+/// to the limits).
+pub fn plan_demands(rp: &RobotPlan, params: &RobotParams) -> Vec<Demand> {
+    match (&rp.times, rp.motion) {
+        (Some(times), Motion::ConstantVelocity) => demands(&rp.waypoints, times, params),
+        (Some(times), Motion::StopAtWaypoints) => stop_demands(&rp.waypoints, times, params),
+        (None, _) => Vec::new(),
+    }
+}
+
+/// What a path that stops at every waypoint demands beyond the limits: on each segment of
+/// length `l` and duration `T`, the peak speed `2l/T` and the acceleration `4l/T²`.
+pub fn stop_demands(path: &[Vec2], times: &[f64], params: &RobotParams) -> Vec<Demand> {
+    let mut out = Vec::new();
+    for k in 0..path.len().saturating_sub(1) {
+        let (len, dt) = (path[k + 1].dist(path[k]), times[k + 1] - times[k]);
+        if len == 0.0 || dt <= 0.0 {
+            continue;
+        }
+        let (speed, accel) = (2.0 * len / dt, 4.0 * len / (dt * dt));
+        if speed > params.max_speed * (1.0 + 1e-9) {
+            out.push(Demand { segment: k, kind: DemandKind::Speed, required: speed, limit: params.max_speed });
+        }
+        if accel > params.max_accel * (1.0 + 1e-9) {
+            out.push(Demand { segment: k, kind: DemandKind::Accel, required: accel, limit: params.max_accel });
+        }
+    }
+    out
+}
+
 /// What a timed path demands beyond `max_speed` and `max_accel`. Speed is the segment's
 /// length over its duration; acceleration at a waypoint is the change of velocity there
 /// over the mean of the two durations around it (the robot starts and ends at rest).
@@ -381,6 +442,32 @@ mod tests {
     use super::*;
 
     const P: RobotParams = RobotParams { radius: 1.0, max_speed: 1.0, max_accel: 0.5 };
+
+    #[test]
+    fn a_path_that_stops_at_waypoints_is_the_same_fraction_along_on_every_segment() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 3.0)];
+        let times = [1.0, 3.0, 4.0, 6.0];
+        let t = Trajectory::timed_stops(&path, &times);
+        assert_eq!((t.position(0.5), t.state(1.0).1), (path[0], Vec2::ZERO));
+        // A quarter of the way in time is 2 · 0.25² = 1/8 of the way; halfway, half, at
+        // the peak speed 2l/T; three quarters, 1 - 2 · 0.25² = 7/8.
+        for (u, s) in [(0.25, 0.125), (0.5, 0.5), (0.75, 0.875)] {
+            let (p1, p3) = (t.position(1.0 + 2.0 * u), t.position(4.0 + 2.0 * u));
+            assert!((p1.x - s).abs() < 1e-12 && p1.y == 0.0, "{u}: {p1:?}");
+            assert!((p3.y - 3.0 * s).abs() < 1e-12 && p3.x == 1.0, "{u}: {p3:?}");
+        }
+        assert!((t.state(2.0).1.x - 1.0).abs() < 1e-12 && (t.state(5.0).1.y - 3.0).abs() < 1e-12);
+        // At rest at every waypoint and while it waits.
+        for at in [3.0, 3.5, 4.0, 6.0, 9.0] {
+            assert!(t.state(at).1.norm() < 1e-12, "{at}: {:?}", t.state(at));
+        }
+        assert_eq!(t.position(6.0), path[3]);
+        // Peak speed 3 · 2 / 2 = 3 and acceleration 4 · 3 / 4 = 3 on the last segment.
+        let p = RobotParams { radius: 0.5, max_speed: 2.0, max_accel: 2.0 };
+        let d = stop_demands(&path, &times, &p);
+        let got: Vec<_> = d.iter().map(|d| (d.segment, d.kind, d.required)).collect();
+        assert_eq!(got, [(2, DemandKind::Speed, 3.0), (2, DemandKind::Accel, 3.0)]);
+    }
 
     #[test]
     fn straight_path_is_a_trapezoid() {

@@ -33,6 +33,10 @@ pub enum PlanError {
     /// Prioritized planning found no order that fits a robot in.
     #[error("{}", self.describe(OptionNames::Keys))]
     Blocked { robot: String, times: usize, why: String },
+    /// Under the physical rule robots stop on every cell; the solver step is too short
+    /// for that within the robots' limits.
+    #[error("{}", self.describe(OptionNames::Keys))]
+    PhysicalStepTime { step_time: f64, needed: f64, robot: String },
     /// Cancelled, or out of time.
     #[error("planning stopped: {0}")]
     Stopped(#[from] Stop),
@@ -84,6 +88,12 @@ impl PlanError {
                 o("max_wait"),
                 o("retries"),
                 o("margin")
+            ),
+            PlanError::PhysicalStepTime { step_time, needed, robot } => format!(
+                "{} {step_time} is too short for the physical rule: its robots stop on every cell, and robot {robot} needs at least {needed:.3} steps per cell to do so within 80% of its max_speed and max_accel; use {} {} or more",
+                o("step_time"),
+                o("step_time"),
+                (needed * 100.0).ceil() / 100.0
             ),
             other => other.to_string(),
         }

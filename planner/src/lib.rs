@@ -129,6 +129,7 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
                 options.insert("pibt_steps".into(), json!(k));
             }
             if o.physical {
+                check_physical_step_time(scenario, o.step_time)?;
                 options.insert("physical".into(), json!(physical_spacing(scenario)));
             }
             (pibt_plan(scenario, o, req.seed, control)?, None, None)
@@ -136,6 +137,7 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
         PlannerKind::Lacam => {
             options.insert("step_time".into(), json!(o.step_time));
             if o.physical {
+                check_physical_step_time(scenario, o.step_time)?;
                 options.insert("physical".into(), json!(physical_spacing(scenario)));
             }
             let (grid, starts, goals) = grid_cells(scenario, "lacam")?;
@@ -166,7 +168,8 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
                 };
                 options.insert("cut_short".into(), limit);
             }
-            (mapf::plans::timed_plan(scenario, grid, &out.paths, o.step_time).robots, None, None)
+            let paths = physical_timing(scenario, o, out.paths)?;
+            (mapf::plans::timed_plan_moving(scenario, grid, &paths, o.step_time, cell_motion(o)).robots, None, None)
         }
         PlannerKind::Prioritized => {
             options.insert("margin".into(), json!(o.prioritized_margin()));
@@ -187,12 +190,70 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
     })
 }
 
-/// The physical rule's spacing for the scenario, cells: the closest two of its robots may
-/// come, 2 x the largest radius + d_safe, over the cell size.
+/// How far, map units, a robot that stops on every cell may be from its reference under
+/// the physical rule: the rule keeps the references this much further apart for each of
+/// the two robots. The simulator's controller tracks a stop-at-waypoints reference within
+/// its limits far closer than this (the integration tests measure it, and test the rule
+/// against the simulator's clearances).
+pub const PHYSICAL_TRACKING: f64 = 0.01;
+
+/// The physical rule's spacing for the scenario, cells: the closest two of its robots'
+/// references may come, 2 x the largest radius + d_safe, plus the tracking allowance of
+/// each, over the cell size.
 pub fn physical_spacing(scenario: &Scenario) -> f64 {
     let r = scenario.robots.iter().map(|r| r.params.radius).fold(0.0, f64::max);
     let cell = scenario.grid.as_ref().map_or(1.0, |g| g.cell);
-    (2.0 * r + scenario.d_safe) / cell
+    (2.0 * r + scenario.d_safe + 2.0 * PHYSICAL_TRACKING) / cell
+}
+
+/// How the grid planners' robots move from cell to cell: stopping on every cell under the
+/// physical rule (so the rule's geometry holds at every instant, not only at cell
+/// centres), at constant velocity otherwise.
+fn cell_motion(o: &PlanOptions) -> coati_model::Motion {
+    if o.physical { coati_model::Motion::StopAtWaypoints } else { coati_model::Motion::ConstantVelocity }
+}
+
+/// The shortest solver step, steps, in which every robot of the scenario can move a cell
+/// from rest to rest within 80% of its limits (the timing model's headroom: peak speed
+/// 2c/T, acceleration 4c/T²), and the robot that needs the most.
+pub fn physical_step_time(scenario: &Scenario) -> (f64, Option<&str>) {
+    let cell = scenario.grid.as_ref().map_or(1.0, |g| g.cell);
+    let model = timing::TimingModel::DEFAULT;
+    let need = |p: &coati_model::RobotParams| {
+        let by_speed = 2.0 * cell / (model.cruise_fraction * p.max_speed);
+        let by_accel = 2.0 * (cell / (model.accel_fraction * p.max_accel)).sqrt();
+        by_speed.max(by_accel)
+    };
+    scenario.robots.iter().fold((0.0, None), |(t, who), r| {
+        let n = need(&r.params);
+        if n > t { (n, Some(r.id.as_str())) } else { (t, who) }
+    })
+}
+
+/// Under the physical rule, the grid planner's paths timed again so that no handover the
+/// rule forbids happens in one step ([`mapf_grid::physical::retime`]); the paths as they
+/// are otherwise.
+fn physical_timing(
+    scenario: &Scenario,
+    o: &PlanOptions,
+    paths: Vec<Vec<mapf::Cell>>,
+) -> Result<Vec<Vec<mapf::Cell>>, PlanError> {
+    if !o.physical {
+        return Ok(paths);
+    }
+    let spacing = physical_spacing(scenario);
+    let rule = mapf_grid::physical::PhysicalRule::new(spacing)
+        .ok_or_else(|| mapf::MapfError::Spacing { spacing: format!("{spacing:.4}") })?;
+    Ok(mapf_grid::physical::retime(&paths, &rule)?)
+}
+
+fn check_physical_step_time(scenario: &Scenario, step_time: f64) -> Result<(), PlanError> {
+    match physical_step_time(scenario) {
+        (needed, Some(robot)) if step_time < needed => {
+            Err(PlanError::PhysicalStepTime { step_time, needed, robot: robot.to_string() })
+        }
+        _ => Ok(()),
+    }
 }
 
 /// The scenario's grid and the cells of its robots' starts and goals.
@@ -224,7 +285,8 @@ fn pibt_plan(scenario: &Scenario, o: &PlanOptions, seed: u64, control: &Control)
         mapf::MapfError::Stopped(stop) => PlanError::Stopped(stop),
         other => PlanError::Mapf(other),
     })?;
-    Ok(mapf::plans::timed_plan(scenario, grid, &paths, o.step_time).robots)
+    let paths = physical_timing(scenario, o, paths)?;
+    Ok(mapf::plans::timed_plan_moving(scenario, grid, &paths, o.step_time, cell_motion(o)).robots)
 }
 
 /// What COA will allocate, MB, rounded up: three teams per member (current, candidate,

@@ -93,10 +93,7 @@ impl<'a> Execution<'a> {
             let trajectory = Trajectory::for_plan(rp, &r.params);
             let knots = trajectory.knot_times();
             let last_leg = if knots.len() >= 2 { knots[knots.len() - 2] } else { 0.0 };
-            let demands = match &rp.times {
-                Some(times) => timing::demands(&rp.waypoints, times, &r.params),
-                None => Vec::new(),
-            };
+            let demands = timing::plan_demands(rp, &r.params);
             references.push(Reference { last_leg, demands });
             trajectories.push(trajectory);
         }

@@ -96,6 +96,15 @@ pub enum MapfError {
     NoSolutionWithin { iterations: usize, agents: usize, configurations: usize },
     #[error("agent {agent} has an empty path; a path needs at least the agent's start cell")]
     EmptyPath { agent: usize },
+    /// A plan given to be timed again has two agents in one cell.
+    #[error("agents {} and {} are both in cell ({}, {}) from step {step}: the plan is not a valid MAPF plan", agents.0, agents.1, cell.0, cell.1)]
+    Conflict { agents: (usize, usize), cell: Cell, step: usize },
+    /// Agents that rotate (each entering the cell the next one leaves, round a cycle, in one
+    /// step) cannot be timed to keep the physical rule: a closed loop turns somewhere.
+    #[error(
+        "agents {agents:?} (and maybe others) rotate round a cycle in one step; under the physical rule each would have to wait for the next, so no timing keeps them apart"
+    )]
+    Rotation { agents: Vec<usize> },
     #[error("planning stopped: {0}")]
     Stopped(#[from] Stop),
 }

@@ -8,7 +8,7 @@
 use super::{Cell, SolverPlan};
 use crate::geom::Vec2;
 use crate::input::{InputError, Problem};
-use crate::plan::{Plan, RobotPlan};
+use crate::plan::{Motion, Plan, RobotPlan};
 use crate::scenario::{GridSource, Scenario};
 use crate::timing::Trajectory;
 use serde_json::json;
@@ -25,7 +25,25 @@ use serde_json::json;
 /// once its reference is on its last leg, and a path without the hold has its last move as
 /// that leg. So the same cell paths give the same timed plan from every format.
 pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], step_time: f64) -> Plan {
+    timed_plan_moving(scenario, grid, paths, step_time, Motion::ConstantVelocity)
+}
+
+/// [`timed_plan`] with the robots moving as `motion` says between cell centres. With
+/// [`Motion::StopAtWaypoints`] every move is its own segment (a straight run is not merged
+/// into one), so each robot starts and ends every solver step at rest on a cell centre and
+/// all robots that move in the same solver step are the same fraction of the way along at
+/// every instant: the closest two robots come is that of constant velocity
+/// ([`super::check::closest_approach`]), which is what the grid planners' physical rule
+/// reasons about.
+pub fn timed_plan_moving(
+    scenario: &Scenario,
+    grid: &GridSource,
+    paths: &[Vec<Cell>],
+    step_time: f64,
+    motion: Motion,
+) -> Plan {
     let steps = paths.iter().map(Vec::len).max().unwrap_or(0);
+    let merges = |d: Vec2| d == Vec2::ZERO || motion == Motion::ConstantVelocity;
     let robots = scenario
         .robots
         .iter()
@@ -40,7 +58,7 @@ pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], s
                 let step = points.last().map(|&last| p - last);
                 match (stretch, step) {
                     // The same move (or wait) as the step before: the stretch grows.
-                    (Some(d), Some(s)) if d == s => {
+                    (Some(d), Some(s)) if d == s && merges(d) => {
                         let n = points.len();
                         points[n - 1] = p;
                         times[n - 1] = at;
@@ -57,7 +75,7 @@ pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], s
                 points.push(points[0]);
                 times.push(step_time);
             }
-            RobotPlan::new(&r.id, points, Some(times))
+            RobotPlan::new(&r.id, points, Some(times)).with_motion(motion)
         })
         .collect();
     let mut plan = Plan::new(&scenario.name, robots);

@@ -3,6 +3,7 @@
 //! determinism, and the budgets.
 
 use super::{self as lacam, *};
+use crate::mapf_grid::physical::{PhysicalRule, retime};
 use crate::pibt::{self, PibtOptions};
 use coati_model::mapf::check::{self, DEFAULT_FINDING_LIMIT, Motion};
 use coati_model::mapf::{GridMap, sum_of_costs};
@@ -124,8 +125,9 @@ fn lacam_memory_budget_cuts_short_or_refuses() {
     assert!(e.to_string().contains("estimated before planning"), "{e}");
 }
 
-/// Under the physical rule at a spacing of 0.9 cells the plans have no right-angle following,
-/// the one allowed MAPF move that brings centres closer than a cell.
+/// Under the physical rule at a spacing of 0.9 cells LaCAM's plan, timed again by the rule,
+/// has no right-angle following (the one allowed MAPF move that brings centres closer than a
+/// cell), is valid, keeps each agent's cells in order, and costs a few steps more.
 #[test]
 fn lacam_under_the_physical_rule_never_follows_around_a_corner() {
     let m = map(RANDOM_MAP);
@@ -147,5 +149,18 @@ fn lacam_under_the_physical_rule_never_follows_around_a_corner() {
     };
     assert!(turns(&plain.paths) > 0, "the plain plan follows around corners");
     let safe = plan_checked(&m, &starts, &goals, &LacamOptions { seed: 3, physical: Some(0.9), ..Default::default() });
-    assert_eq!(turns(&safe.paths), 0);
+    let rule = PhysicalRule::new(0.9).unwrap();
+    let timed = retime(&safe.paths, &rule).unwrap();
+    assert_eq!(turns(&timed), 0);
+    assert!(check::check(&m, &timed, timed[0].len()).is_valid());
+    let cells = |p: &[Cell]| {
+        let mut c = p.to_vec();
+        c.dedup();
+        c
+    };
+    for (a, (before, after)) in safe.paths.iter().zip(&timed).enumerate() {
+        assert_eq!(cells(before), cells(after), "agent {a}");
+    }
+    let (before, after) = (sum_of_costs(&safe.paths), sum_of_costs(&timed));
+    assert!(after.abs_diff(before) * 20 < before, "sum of costs {before} -> {after}");
 }

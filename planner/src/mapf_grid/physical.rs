@@ -12,8 +12,19 @@
 //! a spacing above a cell is refused (robots waiting on neighbouring cells would already
 //! break it).
 
-use coati_model::mapf::Cell;
+//!
+//! The rule forbids only handovers (one agent entering the cell another leaves, in the same
+//! step), so it is kept by timing rather than by routing: [`retime`] executes a valid MAPF
+//! plan's cell sequences as an Action Dependency Graph would, each agent's next move as early
+//! as its own previous move and the cell's previous occupant allow, and a handover the rule
+//! forbids a step after the occupant's move out has ended. What timing cannot fix is a
+//! rotation (agents each entering the cell the next leaves, round a cycle: a closed loop turns,
+//! so one of its handovers is at a right angle); the planners forbid those under the rule
+//! ([`PhysicalRule::forbids_rotations`]).
+
 use coati_model::mapf::check::{Motion, classify, closest_approach};
+use coati_model::mapf::{Cell, MapfError};
+use std::collections::{BTreeMap, VecDeque};
 
 /// The moves: a wait, then +x, -x, +y, -y.
 pub const MOVES: [(i64, i64); 5] = [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)];
@@ -29,6 +40,8 @@ pub struct PhysicalRule {
     pub spacing: f64,
     /// [offset of b from a][move of a][move of b].
     forbidden: Vec<[[bool; 5]; 5]>,
+    /// Whether any pair is forbidden.
+    any: bool,
 }
 
 fn move_index(d: (i64, i64)) -> Option<usize> {
@@ -57,7 +70,8 @@ impl PhysicalRule {
                 }
             }
         }
-        Some(PhysicalRule { spacing, forbidden })
+        let any = forbidden.iter().any(|o| o.iter().flatten().any(|&f| f));
+        Some(PhysicalRule { spacing, forbidden, any })
     }
 
     fn slot(ox: i64, oy: i64) -> usize {
@@ -80,6 +94,13 @@ impl PhysicalRule {
         }
     }
 
+    /// Whether any handover is forbidden (the spacing is above √2/2), so that a rotation
+    /// could not be timed to keep the rule.
+    #[inline]
+    pub fn forbids_rotations(&self) -> bool {
+        self.any
+    }
+
     /// Every forbidden pair with `a` starting at the origin: (offset of b, move of a, move
     /// of b), for tests and documentation.
     pub fn pairs(&self) -> Vec<((i64, i64), (i64, i64), (i64, i64))> {
@@ -97,6 +118,118 @@ impl PhysicalRule {
         }
         out
     }
+}
+
+/// Each move of an agent's cell sequence: `(agent, index of the cell it leaves)`.
+type MoveId = (usize, usize);
+
+/// `paths` (a valid MAPF plan: one cell per step per agent) timed again so that no two
+/// simultaneous moves break `rule`: each agent visits the same cells in the same order and
+/// every cell's visitors come in the same order, the plan's waits are dropped, each move
+/// starts as soon as the agent's previous move has ended and the cell's previous occupant
+/// has started to leave it, or, where the rule forbids the two moves at once (following at
+/// a right angle), once the occupant's move out has ended. Every path runs to the new
+/// makespan. An error names the agents of a rotation, which no timing can keep apart. A
+/// rule that forbids nothing (spacing up to √2/2) leaves the plan as it is.
+///
+/// The moves' earliest steps are the longest paths of the dependency graph, in topological
+/// order (Kahn); the graph is acyclic unless the plan rotates agents in a step.
+pub fn retime(paths: &[Vec<Cell>], rule: &PhysicalRule) -> Result<Vec<Vec<Cell>>, MapfError> {
+    if !rule.forbids_rotations() {
+        // Nothing to keep apart: the plan as it is.
+        return Ok(paths.to_vec());
+    }
+    // Each agent's cells without its waits, and the step it entered each of them.
+    let mut seqs: Vec<Vec<Cell>> = Vec::with_capacity(paths.len());
+    let mut visits: BTreeMap<Cell, Vec<(usize, usize, usize)>> = BTreeMap::new();
+    for (a, path) in paths.iter().enumerate() {
+        let mut seq: Vec<Cell> = Vec::new();
+        for (t, &c) in path.iter().enumerate() {
+            if seq.last() != Some(&c) {
+                visits.entry(c).or_default().push((t, a, seq.len()));
+                seq.push(c);
+            }
+        }
+        if seq.is_empty() {
+            return Err(MapfError::EmptyPath { agent: a });
+        }
+        seqs.push(seq);
+    }
+    let offset: Vec<usize> = seqs
+        .iter()
+        .scan(0, |acc, s| {
+            let o = *acc;
+            *acc += s.len() - 1;
+            Some(o)
+        })
+        .collect();
+    let moves = offset.last().zip(seqs.last()).map_or(0, |(o, s)| o + s.len() - 1);
+    let id = |(a, k): MoveId| offset[a] + k;
+    // Edges: (from, to, steps after the start of `from` that `to` may start).
+    let mut next: Vec<Vec<(usize, u32)>> = vec![Vec::new(); moves];
+    let mut indegree = vec![0u32; moves];
+    let mut edge = |from: usize, to: usize, lag: u32, next: &mut Vec<Vec<(usize, u32)>>| {
+        next[from].push((to, lag));
+        indegree[to] += 1;
+    };
+    for (a, seq) in seqs.iter().enumerate() {
+        for k in 1..seq.len().saturating_sub(1) {
+            edge(id((a, k - 1)), id((a, k)), 1, &mut next);
+        }
+    }
+    for (&c, order) in visits.iter_mut() {
+        order.sort_unstable();
+        for pair in order.windows(2) {
+            let ((t, i, ki), (_, j, kj)) = (pair[0], pair[1]);
+            if ki + 1 >= seqs[i].len() || kj == 0 {
+                // The earlier visitor never leaves, or the later one started there: the plan
+                // has two agents in one cell.
+                return Err(MapfError::Conflict { agents: (i, j), cell: c, step: t });
+            }
+            let (out, into) = ((c, seqs[i][ki + 1]), (seqs[j][kj - 1], c));
+            edge(id((i, ki)), id((j, kj - 1)), u32::from(rule.forbids(out, into)), &mut next);
+        }
+    }
+    // Earliest starts, in topological order.
+    let mut start = vec![0u32; moves];
+    let mut queue: VecDeque<usize> = (0..moves).filter(|&m| indegree[m] == 0).collect();
+    let mut done = 0;
+    while let Some(m) = queue.pop_front() {
+        done += 1;
+        for &(to, lag) in &next[m] {
+            start[to] = start[to].max(start[m] + lag);
+            indegree[to] -= 1;
+            if indegree[to] == 0 {
+                queue.push_back(to);
+            }
+        }
+    }
+    if done < moves {
+        let mut agents: Vec<usize> =
+            (0..seqs.len()).filter(|&a| (0..seqs[a].len() - 1).any(|k| indegree[id((a, k))] > 0)).collect();
+        agents.truncate(8);
+        return Err(MapfError::Rotation { agents });
+    }
+    // The paths: at each step, the cell of the last move ended by then.
+    let ends: Vec<usize> = (0..seqs.len())
+        .map(|a| if seqs[a].len() > 1 { start[id((a, seqs[a].len() - 2))] as usize + 1 } else { 0 })
+        .collect();
+    let makespan = ends.iter().copied().max().unwrap_or(0);
+    Ok(seqs
+        .iter()
+        .enumerate()
+        .map(|(a, seq)| {
+            let mut path = Vec::with_capacity(makespan + 1);
+            let mut k = 0;
+            for t in 0..=makespan {
+                while k + 1 < seq.len() && start[id((a, k))] as usize + 1 <= t {
+                    k += 1;
+                }
+                path.push(seq[k]);
+            }
+            path
+        })
+        .collect())
 }
 
 #[cfg(test)]
@@ -128,5 +261,42 @@ mod tests {
         assert!(rule.forbids(((0, 0), (1, 0)), ((1, 0), (1, 1))));
         assert!(!rule.forbids(((0, 0), (1, 0)), ((1, 0), (2, 0))), "following straight keeps a cell");
         assert!(!PhysicalRule::new(0.7).unwrap().forbids(((0, 0), (1, 0)), ((1, 0), (1, 1))));
+    }
+
+    /// A follower entering, at a right angle, the cell its leader leaves waits a step; a
+    /// straight follower does not; the plan's own waits are dropped.
+    #[test]
+    fn retiming_delays_only_the_handovers_the_rule_forbids() {
+        let rule = PhysicalRule::new(0.95).unwrap();
+        // B leaves (1, 0) upwards while A enters it from the left: A goes a step later.
+        let turn = vec![vec![(0, 0), (1, 0)], vec![(1, 0), (1, 1)]];
+        assert_eq!(retime(&turn, &rule).unwrap(), [vec![(0, 0), (0, 0), (1, 0)], vec![(1, 0), (1, 1), (1, 1)]]);
+        // Straight: both at once. A wait of the plan before the move is dropped.
+        let straight = vec![vec![(0, 0), (0, 0), (1, 0)], vec![(1, 0), (1, 0), (2, 0)]];
+        assert_eq!(retime(&straight, &rule).unwrap(), [vec![(0, 0), (1, 0)], vec![(1, 0), (2, 0)]]);
+        // A chain: B follows A straight, at once; C enters B's cell at a right angle, a step
+        // after B has left it.
+        let chain = vec![vec![(2, 0), (3, 0)], vec![(1, 0), (2, 0)], vec![(1, 1), (1, 0)]];
+        assert_eq!(
+            retime(&chain, &rule).unwrap(),
+            [vec![(2, 0), (3, 0), (3, 0)], vec![(1, 0), (2, 0), (2, 0)], vec![(1, 1), (1, 1), (1, 0)]]
+        );
+        // Below √2/2 nothing waits.
+        assert_eq!(retime(&turn, &PhysicalRule::new(0.7).unwrap()).unwrap(), turn);
+    }
+
+    /// Four agents rotating round a 2 x 2 block cannot be timed apart; two in one cell are
+    /// not a plan.
+    #[test]
+    fn a_rotation_or_a_conflict_is_refused_by_name() {
+        let rule = PhysicalRule::new(0.95).unwrap();
+        let spin = vec![vec![(0, 0), (1, 0)], vec![(1, 0), (1, 1)], vec![(1, 1), (0, 1)], vec![(0, 1), (0, 0)]];
+        let e = retime(&spin, &rule).unwrap_err();
+        assert_eq!(e, MapfError::Rotation { agents: vec![0, 1, 2, 3] });
+        assert!(e.to_string().contains("rotate round a cycle"), "{e}");
+        // Without the rule's concern (spacing below √2/2) a rotation is timed as it is.
+        assert_eq!(retime(&spin, &PhysicalRule::new(0.5).unwrap()).unwrap(), spin);
+        let clash = vec![vec![(0, 0), (1, 0)], vec![(2, 0), (1, 0)]];
+        assert!(matches!(retime(&clash, &rule), Err(MapfError::Conflict { agents: (0, 1) | (1, 0), .. })));
     }
 }

@@ -31,7 +31,7 @@
 
 use crate::mapf_grid::distance::{Distances, Layout};
 use crate::mapf_grid::graph::{self, Graph, NONE};
-use crate::mapf_grid::physical::{PhysicalRule, REACH};
+use crate::mapf_grid::physical::PhysicalRule;
 use coati_model::control::Control;
 use coati_model::mapf::{Cell, GridMap, MapfError};
 use rand::{Rng, RngExt, SeedableRng};
@@ -111,28 +111,34 @@ impl<'a> Pibt<'a> {
         }
     }
 
-    /// Whether agent `i` moving to `u` would come too close to an agent whose move is
-    /// planned, by the physical rule (always `false` without one).
+    /// Whether agent `i` moving to `u` would close a rotation under the physical rule
+    /// (always `false` without one, or when the rule forbids no handover): following the
+    /// planned moves from `u` (its occupant's next cell, that cell's occupant's next, ...)
+    /// leads back to `i`'s own cell. A rotation is the one thing the rule's timing
+    /// ([`crate::mapf_grid::physical::retime`]) cannot fix; every other handover it forbids
+    /// waits a step there instead, so the planners keep their moves.
     #[inline]
     pub fn too_close(&self, i: usize, u: u32) -> bool {
         let Some(rule) = self.rule else { return false };
-        let v = self.now[i];
-        let (c, cu) = (self.g.cell[v as usize], self.g.cell[u as usize]);
-        for dx in -REACH..=REACH {
-            for dy in -REACH..=REACH {
-                let w = self.g.at(i64::from(c.0) + dx, i64::from(c.1) + dy);
-                if w == NONE {
-                    continue;
-                }
-                let j = self.occ_now[w as usize];
-                if j == NONE || j as usize == i || self.next[j as usize] == NONE {
-                    continue;
-                }
-                let other = (self.g.cell[w as usize], self.g.cell[self.next[j as usize] as usize]);
-                if rule.forbids((c, cu), other) {
-                    return true;
-                }
+        if !rule.forbids_rotations() {
+            return false;
+        }
+        let home = self.now[i];
+        let mut w = u;
+        // Each cell of the chain is another agent's; it ends within n links.
+        for _ in 0..self.now.len() {
+            let k = self.occ_now[w as usize];
+            if k == NONE || k as usize == i {
+                return false;
             }
+            let nk = self.next[k as usize];
+            if nk == NONE || nk == w {
+                return false;
+            }
+            if nk == home {
+                return true;
+            }
+            w = nk;
         }
         false
     }
