@@ -11,6 +11,7 @@ mod drive;
 mod faults;
 mod lorr;
 mod mapf;
+mod physical;
 mod physics_reports;
 mod record;
 mod regress;

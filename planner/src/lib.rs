@@ -192,10 +192,11 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
 
 /// How far, map units, a robot that stops on every cell may be from its reference under
 /// the physical rule: the rule keeps the references this much further apart for each of
-/// the two robots. The simulator's controller tracks a stop-at-waypoints reference within
-/// its limits far closer than this (the integration tests measure it, and test the rule
-/// against the simulator's clearances).
-pub const PHYSICAL_TRACKING: f64 = 0.01;
+/// the two robots. Robots that stop on every cell lag their references alike while they
+/// move, so what separates two of them from the cell geometry is mostly the overshoot where
+/// one stops: the integration tests drive every pair of moves in the simulator and measure
+/// at most 0.034 for a pair (0.017 each) at the shortest step time `--physical` allows.
+pub const PHYSICAL_TRACKING: f64 = 0.02;
 
 /// The physical rule's spacing for the scenario, cells: the closest two of its robots'
 /// references may come, 2 x the largest radius + d_safe, plus the tracking allowance of
