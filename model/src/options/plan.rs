@@ -197,9 +197,11 @@ pub struct PlanOptions {
     /// it again.
     #[cfg_attr(feature = "cli", arg(long))]
     pub lacam_iterations: Option<usize>,
-    /// Grid planners (pibt, lacam): forbid the moves that MAPF allows but that bring two
-    /// robots' centres closer than 2 x radius + d_safe (following around a corner when that
-    /// is above 0.7071 cells), derived from the exact geometry of the moves.
+    /// Grid planners (pibt, lacam): plans clean in physics by construction. The robots stop
+    /// on every cell, and a move that MAPF allows but that brings two robots' centres closer
+    /// than 2 x radius + d_safe (following round a corner, when that is above 0.7071 cells)
+    /// waits a step; the planners never rotate agents. Needs a step time in which the robots
+    /// can stop on every cell.
     #[cfg_attr(feature = "cli", arg(long))]
     pub physical: bool,
     /// The longest a planner may plan, seconds: then COA and LaCAM return their best plan
