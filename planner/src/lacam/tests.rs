@@ -164,3 +164,36 @@ fn lacam_under_the_physical_rule_never_follows_around_a_corner() {
     let (before, after) = (sum_of_costs(&safe.paths), sum_of_costs(&timed));
     assert!(after.abs_diff(before) * 20 < before, "sum of costs {before} -> {after}");
 }
+
+/// PIBT's plans under the rule, timed again, on three instances: valid, and no two agents
+/// make a move pair the rule forbids at any step (the plans before timing do).
+#[test]
+fn retimed_plans_keep_the_rule_at_every_step() {
+    let m = map(RANDOM_MAP);
+    let rule = PhysicalRule::new(0.95).unwrap();
+    let forbidden = |paths: &[Vec<Cell>]| {
+        let mut count = 0;
+        for t in 1..paths[0].len() {
+            for a in 0..paths.len() {
+                for b in 0..paths.len() {
+                    count += usize::from(
+                        a != b && rule.forbids((paths[a][t - 1], paths[a][t]), (paths[b][t - 1], paths[b][t])),
+                    );
+                }
+            }
+        }
+        count
+    };
+    let mut before = 0;
+    for seed in 1..=3 {
+        let (starts, goals) = pibt::random_instance(&m, 60, seed).unwrap();
+        let opts = PibtOptions { seed, physical: Some(0.95), ..Default::default() };
+        let paths = pibt::plan(&m, &starts, &goals, &opts, &Control::NONE).unwrap();
+        let timed = retime(&paths, &rule).unwrap();
+        assert!(check::check(&m, &timed, timed[0].len()).is_valid(), "seed {seed}");
+        assert_eq!(forbidden(&timed), 0, "seed {seed}");
+        assert_eq!(timed.iter().map(|p| *p.last().unwrap()).collect::<Vec<_>>(), goals, "seed {seed}");
+        before += forbidden(&paths);
+    }
+    assert!(before > 0, "the plans before timing follow round corners");
+}
