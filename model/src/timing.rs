@@ -307,6 +307,30 @@ impl Trajectory {
         self.pieces[i - 1].at(t)
     }
 
+    /// [`Self::state`], bit for bit, found from `cursor` (the count of pieces that had
+    /// started at the time of the last call): a later time steps forward from there instead
+    /// of searching every piece, an earlier one searches. The simulator keeps one cursor
+    /// per robot, so a step of 10,000 references costs no binary searches.
+    #[inline]
+    pub fn state_from(&self, t: f64, cursor: &mut usize) -> (Vec2, Vec2) {
+        if t >= self.end_time {
+            return (self.end, Vec2::ZERO);
+        }
+        let mut i = *cursor;
+        if i > self.pieces.len() || (i > 0 && self.pieces[i - 1].t0 > t) {
+            i = self.pieces.partition_point(|p| p.t0 <= t);
+        } else {
+            while i < self.pieces.len() && self.pieces[i].t0 <= t {
+                i += 1;
+            }
+        }
+        *cursor = i;
+        if i == 0 {
+            return (self.start, Vec2::ZERO);
+        }
+        self.pieces[i - 1].at(t)
+    }
+
     pub fn position(&self, t: f64) -> Vec2 {
         self.state(t).0
     }
@@ -500,6 +524,18 @@ mod tests {
         assert!((p.x - 20.0).abs() < 1e-9 && p.y.abs() < 1e-9);
         // |Δv| = v·√2 ≤ 0.5 gives v ≤ 0.3536.
         assert!((v.norm() - 0.5 / 2f64.sqrt()).abs() < 1e-9, "{v:?}");
+    }
+
+    #[test]
+    fn state_from_a_cursor_is_state() {
+        let path = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(4.0, 3.0), Vec2::new(0.0, 3.0)];
+        let t = Trajectory::profiled(&path, &P);
+        let mut cursor = 0;
+        // Forward in small steps, then back, then past the end and back again.
+        let times: Vec<f64> = (0..400).map(|k| k as f64 * 0.05).chain([3.0, 0.0, 1e9, 7.5]).collect();
+        for &at in &times {
+            assert_eq!(t.state_from(at, &mut cursor), t.state(at), "at {at}");
+        }
     }
 
     #[test]

@@ -49,6 +49,9 @@ pub(crate) struct Clocks {
     state: Vec<(Vec2, Vec2)>,
     here: Vec<f64>,
     speed: Vec<f64>,
+    /// Per robot, where in its trajectory its reference was last found
+    /// ([`Trajectory::state_from`]): the next physics step looks from there.
+    cursor: Vec<usize>,
     /// Whether any clock can leave the run's time (delays or `adg`).
     warped: bool,
 }
@@ -70,6 +73,7 @@ impl Clocks {
             state: vec![(Vec2::ZERO, Vec2::ZERO); robots],
             here: vec![0.0; robots],
             speed: vec![0.0; robots],
+            cursor: vec![0; robots],
             warped,
         }
     }
@@ -119,15 +123,15 @@ impl Clocks {
         out: &mut [(Vec2, Vec2)],
     ) {
         if !self.warped {
-            for (o, traj) in out.iter_mut().zip(trajectories) {
-                *o = traj.state(t0);
+            for ((o, traj), cursor) in out.iter_mut().zip(trajectories).zip(&mut self.cursor) {
+                *o = traj.state_from(t0, cursor);
             }
             return;
         }
         // Where everything is at the start of the physics step, before any clock moves.
         for (i, traj) in trajectories.iter().enumerate() {
             self.tau[i] = self.at(i, t0);
-            self.state[i] = traj.state(self.tau[i]);
+            self.state[i] = traj.state_from(self.tau[i], &mut self.cursor[i]);
             self.speed[i] = self.state[i].1.norm() * self.rate[i];
         }
         if let Some(g) = adg {
