@@ -112,3 +112,36 @@ fn hostile_outputs_exit_2_naming_robot_segment_and_character() {
         assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     }
 }
+
+/// The warehouse example (the kit's map with `E` cells, 100 robots, 300 ticks): imported
+/// with the goals where its output ends, executed at one step per tick; the kit's verdict
+/// and physics' as the table of docs/lorr.md gives them.
+#[test]
+fn the_warehouse_output_executes_against_its_imported_problem() {
+    let dir = tempdir();
+    let sc = dir.path().join("warehouse.toml").display().to_string();
+    let output = lorr("fulfill-example_100.output.json");
+    let o = coati(&["import", "lorr", &lorr("fulfill-example_100.json"), "--goals", "from-output", &output, "-o", &sc]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("(100 robots on a 500 x 140 map, 31357 blocked cells as 2292 rectangles)"),
+        "{}",
+        stderr(&o)
+    );
+    let text = std::fs::read_to_string(&sc).unwrap();
+    assert!(text.contains("event_model = \"poisson\""), "{text}");
+    assert_eq!(text.matches("[[robots]]").count(), 100);
+    let report = dir.path().join("warehouse.report.json").display().to_string();
+    let o = coati(&["sim", &sc, "--plan", &output, "--report", &report, "--no-rrd"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["lorr"]["kit"]["error_count"], 0);
+    assert_eq!(r["lorr"]["kit"]["ticks"], 300);
+    assert_eq!(r["lorr"]["kit"]["robots"], 100);
+    assert_eq!(r["lorr"]["physics_pairs"], 0);
+    assert_eq!(r["steps_simulated"], 304);
+    assert_eq!(r["verdict"]["collision_free"], true);
+    assert_eq!(r["verdict"]["margins_ok"], false);
+    let static_clearance = r["min_clearance"]["robot_static"].as_f64().unwrap();
+    assert!((static_clearance - 0.049).abs() < 0.001, "{static_clearance}");
+}
