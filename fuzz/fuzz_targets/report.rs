@@ -5,7 +5,8 @@
 #![no_main]
 
 use coati_validate::Report;
-use coati_validate::regress::{self, Strictness, Results};
+use coati_validate::finding::{self, Status};
+use coati_validate::regress::{self, Results, Strictness};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -19,7 +20,7 @@ fuzz_target!(|data: &[u8]| {
             };
             let same = regress::compare(&report, &report, Strictness::default());
             assert!(same.is_empty(), "a report differs from itself: {same:?}");
-            assert_eq!(regress::status(&same), regress::Status::Pass);
+            assert_eq!(finding::status(&same), Status::Pass);
             let _ = regress::compare(&report, &again, Strictness::default());
             let _ = report.without_timing();
         }

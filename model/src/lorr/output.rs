@@ -183,7 +183,7 @@ impl LorrOutput {
         };
         let Some(list) = list else {
             problems.push(Problem::new(which.key(), "missing; the file has no paths of this kind"));
-            return Err(InputError { source: source.into(), problems });
+            return Err(InputError { source: source.into(), problems: capped(problems) });
         };
         if list.len() != start.len() {
             let message =
@@ -209,12 +209,7 @@ impl LorrOutput {
             }
         }
         let errors = raw.errors.unwrap_or_default().iter().map(kit_error).collect();
-        if problems.len() > MAX_PROBLEMS {
-            let more = problems.len() - MAX_PROBLEMS;
-            problems.truncate(MAX_PROBLEMS);
-            problems.push(Problem::new("", format!("and {more} more problems not shown")));
-        }
-        InputError::check(source, problems)?;
+        InputError::check(source, capped(problems))?;
         Ok(LorrOutput {
             version: raw.version,
             team_size: raw.team_size.map(|n| n as usize),
@@ -230,6 +225,19 @@ impl LorrOutput {
             errors,
         })
     }
+}
+
+/// At most [`MAX_PROBLEMS`] problems, and a last line saying how many more there were
+/// (every error of this reader goes through it: a file whose starts are all malformed and
+/// whose paths are missing has as many problems as robots).
+fn capped(mut problems: Vec<Problem>) -> Vec<Problem> {
+    if problems.len() > MAX_PROBLEMS {
+        let more = problems.len() - MAX_PROBLEMS;
+        problems.truncate(MAX_PROBLEMS);
+        let s = if more == 1 { "" } else { "s" };
+        problems.push(Problem::new("", format!("and {more} more problem{s} not shown")));
+    }
+    problems
 }
 
 fn push(problems: &mut Vec<Problem>, entry: String, message: String) {

@@ -309,3 +309,15 @@ fn a_file_that_drives_every_robot_off_the_map_reports_a_bounded_number_of_proble
         "{e}"
     );
 }
+
+/// Found by fuzzing (`lorr_output`): a file whose starts are all malformed and which has no
+/// paths of the kind asked for returned every start's problem, past the cap.
+#[test]
+fn malformed_starts_and_missing_paths_report_a_bounded_number_of_problems() {
+    let starts: Vec<&str> = vec!["[6,319,14,1]"; 30];
+    let text = format!(r#"{{"start":[{}],"plannerPaths":[]}}"#, starts.join(","));
+    let e = read_output(&text, "starts.json", LorrPaths::Actual, 32, 32).unwrap_err();
+    assert_eq!(e.problems.len(), crate::mapf::MAX_PROBLEMS + 1, "{e}");
+    assert_eq!(e.problems[0].entry, "start[0] (robot 0)", "{e}");
+    assert_eq!(e.problems.last().unwrap().message, "and 11 more problems not shown", "{e}");
+}
