@@ -173,7 +173,7 @@ impl GridMap {
             (
                 'S',
                 counts[2],
-                "free: MovingAI lets agents enter swamp from ordinary ground (EECBS reads them as blocked)",
+                "free: MovingAI lets agents enter swamp from ordinary ground, and the League of Robot Runners' service points are free cells (EECBS reads them as blocked)",
             ),
             ('O', counts[4], "blocked, as MovingAI defines them (LaCAM reads them as free)"),
             (
@@ -358,7 +358,7 @@ mod tests {
             p.warnings,
             vec![
                 "m.map: 1 cell 'G' read as free, as MovingAI defines them (EECBS reads them as blocked)",
-                "m.map: 2 cells 'S' read as free: MovingAI lets agents enter swamp from ordinary ground (EECBS reads them as blocked)",
+                "m.map: 2 cells 'S' read as free: MovingAI lets agents enter swamp from ordinary ground, and the League of Robot Runners' service points are free cells (EECBS reads them as blocked)",
                 "m.map: 1 cell 'O' read as blocked, as MovingAI defines them (LaCAM reads them as free)",
                 "m.map: 2 cells 'W' read as blocked: MovingAI allows moves between water cells only, which a free/blocked grid cannot express (LaCAM reads them as free)",
             ]
