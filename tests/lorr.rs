@@ -128,6 +128,8 @@ fn the_warehouse_output_executes_against_its_imported_problem() {
         "{}",
         stderr(&o)
     );
+    // The map's warning about its 'S' cells, once (the scenario's read-back does not repeat it).
+    assert_eq!(stderr(&o).matches("28144 cells 'S' read as free").count(), 1, "{}", stderr(&o));
     let text = std::fs::read_to_string(&sc).unwrap();
     assert!(text.contains("event_model = \"poisson\""), "{text}");
     assert_eq!(text.matches("[[robots]]").count(), 100);

@@ -129,7 +129,10 @@ fn write_scenario(
     let maps = |_: &str| -> Result<(String, String), String> { Ok((map_source.clone(), g.map_text.to_string())) };
     let source = output.map_or("the scenario".to_string(), |p| p.display().to_string());
     let back = Scenario::parse_with(&text, &source, &maps).map_err(|e| anyhow!("{e}"))?;
-    for w in &back.warnings {
+    // The map's own warnings were said when it was read (`read_map`); the read-back finds
+    // them again and says only what is new.
+    let said = GridMap::parse(g.map_text, &map_source).map(|p| p.warnings).unwrap_or_default();
+    for w in back.warnings.iter().filter(|w| !said.contains(w)) {
         eprintln!("warning: {w}");
     }
     match output {
