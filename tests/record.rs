@@ -211,8 +211,9 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/trace.json")).unwrap()).unwrap();
     let rec = Recording::read(&dir.path().join("out/r.rrd"));
 
-    // Exactly these entities: one per kind of clearance (instances are the robots), one
-    // trail, one set of contact markers, one event log, however many robots and steps.
+    // Exactly these entities: the smallest clearance of each kind, one entity per kind for
+    // the robots that touched (instances are those robots), one trail, one set of contact
+    // markers, one event log, however many robots and steps.
     assert_eq!(
         rec.entities(),
         [
@@ -222,6 +223,7 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
             "/metrics/clearance/dynamic",
             "/metrics/clearance/robot",
             "/metrics/clearance/static",
+            "/metrics/min_clearance",
             "/report",
             "/world",
             "/world/bounds",
@@ -278,8 +280,35 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         let want = trace.steps[step].robots[robot].position;
         assert_eq!((row[robot].x(), row[robot].y()), (want.x as f32, want.y as f32), "R{} at step {step}", robot + 1);
     }
-    // Each kind's clearances: a row per step, instance i robot i's, named after the robot
-    // and the kind, in the robot's colour on the map.
+    // The smallest clearance of each kind over the robots: a row per step, a value per kind.
+    assert_eq!(
+        rec.series_names("/metrics/min_clearance"),
+        ["smallest to robots", "smallest to static", "smallest to dynamic"]
+    );
+    let minima = rec.scalars("/metrics/min_clearance");
+    assert_eq!(minima.len(), trace.steps.len(), "one row per step");
+    for (s, v) in &minima {
+        for (got, kind) in v.iter().zip(Kind::MARGIN) {
+            let want = trace.steps[*s as usize].robots.iter().map(|r| r.clearance[kind]).fold(f64::INFINITY, f64::min);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "smallest {kind:?} at step {s}: {got} vs {want}"
+            );
+        }
+    }
+    // Each kind's clearances of the robots that touched or broke a margin (instance j the
+    // j-th of them in scenario order): a row per step, named after the robot and the kind,
+    // in the robot's colour on the map.
+    let summary = trace.summary.as_ref().unwrap();
+    let chosen = coati_record::robots_with_series(summary);
+    let touched: Vec<usize> = (0..3)
+        .filter(|&i| {
+            let id = &summary.robots[i].id;
+            summary.robots[i].contacts.total() > 0 || summary.margin_episodes.iter().any(|m| &m.robot == id)
+        })
+        .collect();
+    assert_eq!(chosen, touched);
+    assert!(chosen.contains(&0), "R1 touched the circle");
     let map_colors: Vec<rerun::components::Color> =
         rec.all("/world/robots", rerun::Points2D::descriptor_colors().component);
     assert_eq!(map_colors.len(), 3);
@@ -289,21 +318,22 @@ fn a_recording_holds_the_map_the_run_and_the_verdict() {
         ("/metrics/clearance/static", Kind::Static, "static"),
         ("/metrics/clearance/dynamic", Kind::Dynamic, "dynamic"),
     ] {
-        assert_eq!(rec.series_names(path), ["R1", "R2", "R3"].map(|id| format!("{id} to {what}")), "{path}");
+        let ids: Vec<String> = chosen.iter().map(|&i| format!("R{} to {what}", i + 1)).collect();
+        assert_eq!(rec.series_names(path), ids, "{path}");
         let colors: Vec<rerun::components::Color> = rec.all(path, rerun::SeriesLines::descriptor_colors().component);
-        assert_eq!(colors, map_colors, "{path}: the robots' colours, as on the map");
+        assert_eq!(colors, chosen.iter().map(|&i| map_colors[i]).collect::<Vec<_>>(), "{path}: as on the map");
         let widths: Vec<rerun::components::StrokeWidth> =
             rec.all(path, rerun::SeriesLines::descriptor_widths().component);
         assert_eq!(widths.iter().map(|w| w.0.0).collect::<Vec<_>>(), [1.5], "{path}: one width for every line");
         let rows = rec.scalars(path);
         assert_eq!(rows.len(), trace.steps.len(), "{path}: one row per step");
         for (s, v) in &rows {
-            assert_eq!(v.len(), 3, "{path} at step {s}: one value per robot");
-            for (robot, got) in v.iter().enumerate() {
-                // The trace went through JSON, which may cost the last bit.
-                let want = trace.steps[*s as usize].robots[robot].clearance[kind];
+            assert_eq!(v.len(), chosen.len(), "{path} at step {s}: one value per robot that touched");
+            for (got, &robot) in v.iter().zip(&chosen) {
+                // Kept as f32 during the run.
+                let want = trace.steps[*s as usize].robots[robot].clearance[kind] as f32 as f64;
                 assert!(
-                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    (got - want).abs() <= 1e-6 * want.abs().max(1.0),
                     "R{}'s {what} clearance at step {s}: {got} vs {want}",
                     robot + 1
                 );
@@ -411,13 +441,16 @@ fn a_run_longer_than_a_block_continues_every_line() {
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     let rec = Recording::read(&dir.path().join("r.rrd"));
     let block = coati_record::FILE_FLUSH_STEPS as i64;
-    for path in ["/world/robots", "/metrics/clearance/robot", "/metrics/clearance/static"] {
+    for path in ["/world/robots", "/metrics/min_clearance"] {
         let temporal = rec.chunks(path).iter().filter(|c| !c.is_static()).count();
         assert_eq!(temporal, 2, "{path}: a chunk per block");
     }
-    let rows = rec.scalars("/metrics/clearance/static");
-    let got: Vec<i64> = rows.iter().map(|(s, _)| *s).collect();
-    assert_eq!(got, (0..=steps).collect::<Vec<_>>(), "every step once");
+    let temporal = rec.chunks("/metrics/clearance/static").iter().filter(|c| !c.is_static()).count();
+    assert_eq!(temporal, 1, "the robots' own clearances: one chunk at the end of the run");
+    for path in ["/metrics/min_clearance", "/metrics/clearance/static"] {
+        let got: Vec<i64> = rec.scalars(path).iter().map(|(s, _)| *s).collect();
+        assert_eq!(got, (0..=steps).collect::<Vec<_>>(), "{path}: every step once");
+    }
     let d_safe: Vec<i64> = rec.scalars("/metrics/clearance/d_safe").iter().map(|(s, _)| *s).collect();
     assert_eq!(d_safe, [0, block - 1, block, steps], "each block's ends");
     let arrived = rec.scalars("/metrics/arrived");
@@ -491,9 +524,10 @@ fn nothing_of_a_kind_logs_no_clearance_of_that_kind() {
         let values: Vec<rerun::components::Scalar> = rec.all(path, rerun::Scalars::descriptor_scalars().component);
         assert!(values.iter().all(|v| v.0.0.is_finite()), "{path} holds only finite values");
     }
-    let rows = rec.scalars("/metrics/clearance/static");
+    let rows = rec.scalars("/metrics/min_clearance");
     assert_eq!(rows.len(), 21, "steps 0 to 20");
-    assert!(rows.iter().all(|(_, v)| v.len() == 3), "a value per robot");
+    assert!(rows.iter().all(|(_, v)| v.len() == 2), "a value per kind: robots and static");
+    assert_eq!(rec.series_names("/metrics/min_clearance"), ["smallest to robots", "smallest to static"]);
 }
 
 #[test]
@@ -523,5 +557,102 @@ fn a_differential_run_draws_each_heading_from_the_centre_to_the_rim() {
                 "step {step}: {dx} {dy} {h}"
             );
         }
+    }
+}
+
+/// A run of more robots than [`coati_record::DETAILED_UP_TO`] in a row, robot 0 driven into
+/// robot 1 and back, robot 50 through a pillar and back, the others standing still.
+fn many_robots(cols: usize, rows: usize) -> (String, String) {
+    let mut sc = String::from(
+        "name = \"many\"\n[world]\nmin = [0.0, 0.0]\n[robot]\nradius = 0.5\nmax_speed = 1.0\nmax_accel = 1.0\n[safety]\nd_safe = 0.5\n",
+    );
+    sc = sc.replace("min = [0.0, 0.0]\n", &format!("min = [0.0, 0.0]\nmax = [{}.0, {}.0]\n", 4 * cols, 4 * rows));
+    let mut plan = Vec::new();
+    for k in 0..cols * rows {
+        let (x, y) = ((2 + 4 * (k % cols)) as f64, (2 + 4 * (k / cols)) as f64);
+        sc.push_str(&format!("[[robots]]\nid = \"A{k}\"\nstart = [{x:.1}, {y:.1}]\ngoal = [{x:.1}, {y:.1}]\n"));
+        let way = match k {
+            0 => format!("[[{x:.1}, {y:.1}], [{:.1}, {y:.1}], [{x:.1}, {y:.1}]]", x + 4.0),
+            50 => format!("[[{x:.1}, {y:.1}], [{:.1}, {y:.1}], [{x:.1}, {y:.1}]]", x + 2.0),
+            _ => format!("[[{x:.1}, {y:.1}]]"),
+        };
+        plan.push(format!("{{\"id\": \"A{k}\", \"waypoints\": {way}}}"));
+    }
+    sc.push_str("[[static_obstacles]]\nshape = \"circle\"\ncenter = [204.0, 2.0]\nradius = 0.8\n");
+    let plan = format!("{{\"format\": \"coati-plan/1\", \"scenario\": \"many\", \"robots\": [{}]}}", plan.join(",\n"));
+    (sc, plan)
+}
+
+#[test]
+fn a_large_run_holds_the_smallest_clearances_and_series_only_for_the_robots_that_touched() {
+    let dir = tempdir();
+    let (cols, rows) = (100, 12);
+    let n = cols * rows;
+    assert!(n > coati_record::DETAILED_UP_TO);
+    let (text, plan) = many_robots(cols, rows);
+    let scenario = write(dir.path(), "many.toml", &text);
+    let plan = write(dir.path(), "plan.json", &plan);
+    let o = coati_in(dir.path(), &["sim", &scenario, "--plan", &plan, "--rrd", "r.rrd", "--report", "r.json"]);
+    assert_eq!(code(&o), 1, "two contacts: {}", stderr(&o));
+    let report = Report::parse(&std::fs::read_to_string(dir.path().join("r.json")).unwrap(), "r").unwrap();
+    // The robots the report says touched or broke a margin: robots 0 and 1, and 50.
+    let flagged: Vec<String> = report
+        .robots
+        .iter()
+        .filter(|r| r.contacts.total() > 0 || report.events.iter().any(|e| e.kind == "margin_started" && e.a == r.id))
+        .map(|r| r.id.clone())
+        .collect();
+    assert_eq!(flagged, ["A0", "A1", "A50"]);
+
+    let rec = Recording::read(&dir.path().join("r.rrd"));
+    // Exactly k series per kind, named after those robots, plus the kinds' minima.
+    for (path, what) in [("/metrics/clearance/robot", "robots"), ("/metrics/clearance/static", "static")] {
+        let names: Vec<String> = flagged.iter().map(|id| format!("{id} to {what}")).collect();
+        assert_eq!(rec.series_names(path), names, "{path}");
+        let rows = rec.scalars(path);
+        assert_eq!(rows.len() as u64, report.steps_simulated + 1, "{path}: a row per step");
+        assert!(rows.iter().all(|(_, v)| v.len() == 3), "{path}: a value per robot that touched, not per robot");
+    }
+    assert!(!rec.has("/metrics/clearance/dynamic"), "no dynamic obstacles");
+    assert_eq!(rec.series_names("/metrics/min_clearance"), ["smallest to robots", "smallest to static"]);
+    let minima = rec.scalars("/metrics/min_clearance");
+    let lowest = minima.iter().map(|(_, v)| v[0]).fold(f64::INFINITY, f64::min);
+    assert!(lowest < 0.5, "the contact shows in the smallest clearance to robots: {lowest}");
+    let series: usize = rec
+        .entities()
+        .iter()
+        .filter(|p| p.starts_with("/metrics/clearance/") && !p.ends_with("d_safe"))
+        .map(|p| rec.series_names(p).len())
+        .sum();
+    assert_eq!(series, 2 * 3, "k series per kind, for two kinds, among {n} robots");
+
+    // The map of a large run: the robots as dots with their ids on hover, no trails, the
+    // planned paths, starts and goals hidden in the default layout.
+    assert!(!rec.has("/world/trails"));
+    let shown: Vec<rerun::components::ShowLabels> =
+        rec.all("/world/robots", rerun::Points2D::descriptor_show_labels().component);
+    assert_eq!(shown.iter().map(|s| s.0.0).collect::<Vec<_>>(), [false]);
+    let radii: Vec<rerun::components::Radius> = rec.all("/world/robots", rerun::Points2D::descriptor_radii().component);
+    assert!(radii.len() == 1 && radii[0].0.0 < 0.0, "one radius in UI points: {radii:?}");
+    let positions: Vec<(i64, Vec<rerun::components::Position2D>)> =
+        rec.temporal("/world/robots", rerun::Points2D::descriptor_positions().component);
+    assert!(positions.iter().all(|(_, p)| p.len() == n), "every robot every step");
+    for path in ["world/plans", "world/starts", "world/goals"] {
+        let key = format!("/ViewContents/overrides/{path}/visualizers");
+        let hidden: Vec<rerun::components::Visible> = rec
+            .blueprint
+            .iter()
+            .filter(|(p, _)| p.ends_with(&key))
+            .flat_map(|(_, chunks)| chunks)
+            .flat_map(|c| {
+                c.iter_component::<rerun::components::Visible>(
+                    rerun::external::re_sdk_types::blueprint::archetypes::EntityBehavior::descriptor_visible()
+                        .component,
+                )
+                .flat_map(|v| v.to_vec())
+            })
+            .collect();
+        assert_eq!(hidden.len(), 1, "{path} hidden on the map");
+        assert!(!hidden[0].0.0, "{path}");
     }
 }

@@ -1,15 +1,17 @@
 //! The layouts a recording opens on, as chunks of a blueprint store of its own:
 //! [`send_blueprint`] for one run (the map large on the left, showing the trails and
-//! contact markers up to the time cursor; the clearance plot, the event log, the report and
-//! the arrivals on the right), [`send_comparison_blueprint`] for the two sides of a
+//! contact markers up to the time cursor; on the right the smallest clearance of each kind,
+//! the clearances of the robots that touched or broke a margin, the event log, the report
+//! and the arrivals), [`send_comparison_blueprint`] for the two sides of a
 //! comparison pair (the two maps side by side, the two clearance plots under them, the
 //! smallest clearances of both runs in one plot, the comparison, events and reports in tabs).
 
 use crate::error::Fault;
 use crate::out::Out;
-use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, D_SAFE, EVENTS, MIN_CLEARANCE, REPORT, TRAILS};
+use crate::paths::{ARRIVED, CLEARANCE, CONTACTS, D_SAFE, EVENTS, GOALS, MIN_CLEARANCE, PLANS, REPORT, STARTS, TRAILS};
 use crate::side::{COMPARISON, PAIR_APPLICATION_ID, Side};
 use crate::{APPLICATION_ID, TIMELINE};
+use coati_model::Scenario;
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression, RootContainer, RowShare,
     TimelineName, ViewClass, VisibleTimeRange,
@@ -24,23 +26,39 @@ use rerun::external::re_tuid::Tuid;
 use rerun::log::{Chunk, LogMsg, RowId};
 use rerun::{StoreKind, TimePoint, Timeline};
 
-/// The default layout: the map large on the left; on the right the clearance plot
-/// (zoomed on the band around d_safe, legend hidden: names show on hover), the event log,
-/// and the report beside the arrivals.
+/// The default layout: the map large on the left; on the right the smallest clearance of
+/// each kind over the robots with `d_safe`, the clearances of the robots that touched or
+/// broke a margin (both zoomed on the band around d_safe, legends hidden: names show on
+/// hover), the event log, and the report beside the arrivals. A large run's map hides the
+/// planned paths, starts and goals ([`crate::DETAILED_UP_TO`]).
 ///
 /// Built from the blueprint archetypes rather than `rerun::blueprint::Blueprint`, whose
 /// views cannot yet set properties such as a plot's axis range; and as chunks of a
 /// blueprint store directly, rather than through a second stream, whose threads would
 /// outlive it.
-pub(crate) fn send_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
+pub(crate) fn send_blueprint(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
+    let d_safe = scenario.d_safe;
     let mut b = Layout::new(APPLICATION_ID);
-    let map = b.map("map", "")?;
-    let clearance = b.clearance("clearance (surface to surface)", CLEARANCE, d_safe)?;
+    let map = b.map("map", "", crate::detailed(scenario))?;
+    let minima = b.view_of(
+        "TimeSeries",
+        "smallest clearance over the robots: to robots blue, static orange, dynamic green",
+        "/",
+        &[format!("+ {MIN_CLEARANCE}"), format!("+ {D_SAFE}")],
+    )?;
+    b.axis(&minima, d_safe)?;
+    b.log(&format!("{minima}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+    let clearance = b.clearance("clearance of each robot that touched or came within d_safe", CLEARANCE, d_safe)?;
     let events = b.view("TextLog", "events", EVENTS, "$origin/**")?;
     let report = b.view("TextDocument", "report", REPORT, "$origin/**")?;
     let arrived = b.view("TimeSeries", "arrived", ARRIVED, "$origin/**")?;
     let bottom = b.container(ContainerKind::Horizontal, &[&report, &arrived], Some(&[3.0, 2.0]), None)?;
-    let right = b.container(ContainerKind::Vertical, &[&clearance, &events, &bottom], None, Some(&[3.0, 2.0, 2.0]))?;
+    let right = b.container(
+        ContainerKind::Vertical,
+        &[&minima, &clearance, &events, &bottom],
+        None,
+        Some(&[2.0, 2.0, 1.5, 1.5]),
+    )?;
     let root = b.container(ContainerKind::Horizontal, &[&map, &right], Some(&[3.0, 2.0]), None)?;
     b.finish(out, &root)
 }
@@ -50,11 +68,13 @@ pub(crate) fn send_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
 /// each side's clearance plot under its map on the same axis; on the right the smallest
 /// clearance of each kind of both runs in one plot (the baseline's lines faint), and tabs
 /// with the comparison, this run's and the baseline's events and reports.
-pub(crate) fn send_comparison_blueprint(out: &Out, d_safe: f64) -> Result<(), Fault> {
+pub(crate) fn send_comparison_blueprint(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
+    let d_safe = scenario.d_safe;
     let (base, cur) = (Side::Baseline, Side::Current);
     let mut b = Layout::new(PAIR_APPLICATION_ID);
-    let base_map = b.map(base.title(), base.root())?;
-    let cur_map = b.map(cur.title(), cur.root())?;
+    let detailed = crate::detailed(scenario);
+    let base_map = b.map(base.title(), base.root(), detailed)?;
+    let cur_map = b.map(cur.title(), cur.root(), detailed)?;
     let clearance = |side: Side| format!("{}/{CLEARANCE}", side.root());
     let base_plot = b.clearance(&format!("{}: clearance", base.title()), &clearance(base), d_safe)?;
     let cur_plot = b.clearance(&format!("{}: clearance", cur.title()), &clearance(cur), d_safe)?;
@@ -133,8 +153,9 @@ impl Layout {
 
     /// A map of the world under `root` (empty: the recording's own `world`): trails and
     /// contact markers drawn over every step up to the cursor, since each of their rows holds
-    /// only what its step added.
-    fn map(&mut self, name: &str, root: &str) -> Result<String, Fault> {
+    /// only what its step added; unless `detailed`, the planned paths, starts and goals
+    /// hidden (a click in the blueprint panel shows them).
+    fn map(&mut self, name: &str, root: &str, detailed: bool) -> Result<String, Fault> {
         let under = |path: &str| if root.is_empty() { path.to_string() } else { format!("{root}/{path}") };
         let origin = if root.is_empty() { "/".to_string() } else { root.to_string() };
         let map = self.view("2D", name, &origin, &format!("{}/**", under("world")))?;
@@ -147,6 +168,14 @@ impl Layout {
                 &format!("{map}/ViewContents/overrides/{}/visualizers", under(path)),
                 &bpa::VisibleTimeRanges::new([history.clone()]),
             )?;
+        }
+        if !detailed {
+            for path in [PLANS, STARTS, GOALS] {
+                self.log(
+                    &format!("{map}/ViewContents/overrides/{}/visualizers", under(path)),
+                    &bpa::EntityBehavior::new().with_visible(false),
+                )?;
+            }
         }
         Ok(map)
     }

@@ -66,6 +66,7 @@ mod out;
 mod paths;
 mod recorder;
 mod report;
+mod series;
 mod side;
 mod sink;
 mod steps;
@@ -76,6 +77,7 @@ pub use destination::{DEFAULT_VIEWER, Destination, recording_name, viewer_url};
 pub use error::Error;
 pub use recorder::Recorder;
 pub use report::{comparison_markdown, report_markdown};
+pub use series::{KEPT_STEPS, MAX_ROBOT_SERIES, robots_with_series};
 pub use side::{PAIR_APPLICATION_ID, Pair, Side};
 pub use sink::temp_path;
 pub use style::{PALETTE, robot_color};
@@ -86,6 +88,17 @@ use std::time::Duration;
 pub const APPLICATION_ID: &str = "coati";
 /// The sequence timeline.
 pub const TIMELINE: &str = "step";
+/// A run of at most this many robots is drawn in detail: robot ids shown on the map, the
+/// paths driven as trails, the planned paths, starts and goals shown. A larger run's map
+/// shows the map and the robots (ids on hover, planned paths, starts and goals logged but
+/// hidden, no trails), so that its first view is not a hairball and the viewer opens it.
+pub const DETAILED_UP_TO: usize = 1000;
+
+/// Whether a recording of `scenario` is drawn in detail (see [`DETAILED_UP_TO`]).
+pub(crate) fn detailed(scenario: &coati_model::Scenario) -> bool {
+    scenario.robots.len() <= DETAILED_UP_TO
+}
+
 /// Per-step data goes to a file every this many steps (and at the end).
 pub const FILE_FLUSH_STEPS: usize = 256;
 /// Per-step data goes to a live viewer this often, or every [`FILE_FLUSH_STEPS`] steps

@@ -25,28 +25,26 @@ pub(crate) fn log_before_run(out: &Out, scenario: &Scenario, plan: &Plan, side: 
     layout(out, scenario, side)?;
     world(out, scenario)?;
     starts_goals_and_plans(out, scenario, plan)?;
-    series(out, scenario)?;
+    series(out)?;
     step_looks(out, scenario)
 }
 
-/// The blueprint, and on a side of a pair the looks of its smallest clearances.
+/// The blueprint, and the looks of the smallest clearances: one instance per kind, in the
+/// kind's colour; on a side of a pair the baseline's lines faint and thin, this run's full.
 fn layout(out: &Out, scenario: &Scenario, side: Option<Side>) -> Result<(), Fault> {
     match side {
-        None => send_blueprint(out, scenario.d_safe)?,
-        Some(side) => {
-            send_comparison_blueprint(out, scenario.d_safe)?;
-            // One instance per kind; the baseline's lines faint and thin, this run's full.
-            let kinds = paths::clearance_kinds(scenario);
-            let (alpha, width) = if side == Side::Baseline { (100, 1.5) } else { (255, 3.0) };
-            let names = kinds.iter().map(|&k| format!("{}: smallest to {}", side.root(), series_text(k)));
-            let style = SeriesLines::new()
-                .with_names(names)
-                .with_colors(kinds.iter().map(|&k| kind_color(k, alpha)))
-                .with_widths([width]);
-            out.log_static(MIN_CLEARANCE, &style)?;
-        }
+        None => send_blueprint(out, scenario)?,
+        Some(_) => send_comparison_blueprint(out, scenario)?,
     }
-    Ok(())
+    let kinds = paths::clearance_kinds(scenario);
+    let (alpha, width) = if side == Some(Side::Baseline) { (100, 1.5) } else { (255, 2.5) };
+    let prefix = side.map(|s| format!("{}: ", s.root())).unwrap_or_default();
+    let names = kinds.iter().map(|&k| format!("{prefix}smallest to {}", series_text(k)));
+    let style = SeriesLines::new()
+        .with_names(names)
+        .with_colors(kinds.iter().map(|&k| kind_color(k, alpha)))
+        .with_widths([width]);
+    out.log_static(MIN_CLEARANCE, &style)
 }
 
 /// The world's bounds and the static obstacles, labelled by id.
@@ -120,22 +118,18 @@ fn starts_goals_and_plans(out: &Out, scenario: &Scenario, plan: &Plan) -> Result
     let n = scenario.robots.len();
     let colors: Vec<Color> = (0..n).map(robot_color).collect();
     let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
-    out.log_static(
-        STARTS,
-        &Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
-            .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
-            .with_colors(colors.iter().copied())
-            .with_labels(ids.iter().copied())
-            .with_draw_order(25.0),
-    )?;
-    out.log_static(
-        GOALS,
-        &Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
-            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
-            .with_colors((0..n).map(|i| robot_color_alpha(i, 90)))
-            .with_labels(ids.iter().copied())
-            .with_draw_order(24.0),
-    )?;
+    let starts = Points2D::new(scenario.robots.iter().map(|r| xy(r.start)))
+        .with_radii(scenario.robots.iter().map(|r| 0.35 * r.params.radius as f32))
+        .with_colors(colors.iter().copied())
+        .with_labels(ids.iter().copied())
+        .with_draw_order(25.0);
+    out.log_static(STARTS, &labels_on_hover(starts, scenario))?;
+    let goals = Points2D::new(scenario.robots.iter().map(|r| xy(r.goal)))
+        .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
+        .with_colors((0..n).map(|i| robot_color_alpha(i, 90)))
+        .with_labels(ids.iter().copied())
+        .with_draw_order(24.0);
+    out.log_static(GOALS, &labels_on_hover(goals, scenario))?;
     out.log_static(
         PLANS,
         &LineStrips2D::new(
@@ -148,17 +142,9 @@ fn starts_goals_and_plans(out: &Out, scenario: &Scenario, plan: &Plan) -> Result
     Ok(())
 }
 
-/// The looks of the time series: the clearances of each kind, d_safe, the arrivals.
-fn series(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
-    let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
-    let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
-    // One entity per kind, one instance per robot, in the robot's colour; one width for all
-    // (a single value holds for every instance).
-    for kind in paths::clearance_kinds(scenario) {
-        let names = ids.iter().map(|id| format!("{id} to {}", series_text(kind)));
-        let style = SeriesLines::new().with_names(names).with_colors(colors.iter().copied()).with_widths([1.5]);
-        out.log_static(&paths::clearance(kind), &style)?;
-    }
+/// The looks of the time series: d_safe, the arrivals (those of the robots' own clearances
+/// come with them, at the end of the run).
+fn series(out: &Out) -> Result<(), Fault> {
     out.log_static(D_SAFE, &SeriesLines::new().with_names(["d_safe"]).with_colors([rgb(CONTACT)]).with_widths([2.5]))?;
     out.log_static(
         ARRIVED,
@@ -176,13 +162,16 @@ fn series(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
 fn step_looks(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
     let colors: Vec<Color> = (0..scenario.robots.len()).map(robot_color).collect();
     let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
-    out.log_static(
-        TRAILS,
-        &LineStrips2D::update_fields()
-            .with_colors(colors.iter().copied())
-            .with_radii([Radius::new_ui_points(2.0)])
-            .with_draw_order(30.0),
-    )?;
+    let detailed = crate::detailed(scenario);
+    if detailed {
+        out.log_static(
+            TRAILS,
+            &LineStrips2D::update_fields()
+                .with_colors(colors.iter().copied())
+                .with_radii([Radius::new_ui_points(2.0)])
+                .with_draw_order(30.0),
+        )?;
+    }
     out.log_static(
         CONTACTS,
         &Points2D::update_fields()
@@ -190,15 +179,21 @@ fn step_looks(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
             .with_colors([rgb(CONTACT)])
             .with_draw_order(60.0),
     )?;
-    // The disks' looks are static; their positions come every step.
-    out.log_static(
-        ROBOTS,
-        &Points2D::update_fields()
-            .with_radii(scenario.robots.iter().map(|r| r.params.radius as f32))
-            .with_colors(colors.iter().copied())
-            .with_labels(ids.iter().copied())
-            .with_draw_order(50.0),
-    )?;
+    // The disks' looks are static; their positions come every step. A large run's ids show
+    // on hover only.
+    // A large run's map shows the whole map, where a robot's true disk is smaller than a
+    // pixel: its robots are dots of a fixed size on screen.
+    let radii: Vec<Radius> = if detailed {
+        scenario.robots.iter().map(|r| Radius::new_scene_units(r.params.radius as f32)).collect()
+    } else {
+        vec![Radius::new_ui_points(LARGE_RUN_DOT)]
+    };
+    let robots = Points2D::update_fields()
+        .with_radii(radii)
+        .with_colors(colors.iter().copied())
+        .with_labels(ids.iter().copied())
+        .with_draw_order(50.0);
+    out.log_static(ROBOTS, &labels_on_hover(robots, scenario))?;
     let turning: Vec<usize> =
         (0..scenario.robots.len()).filter(|&i| scenario.robots[i].drive.differential().is_some()).collect();
     if !turning.is_empty() {
@@ -227,8 +222,16 @@ fn step_looks(out: &Out, scenario: &Scenario) -> Result<(), Fault> {
     Ok(())
 }
 
+/// The radius of a large run's robots on screen (UI points).
+const LARGE_RUN_DOT: f32 = 1.5;
+
+/// A large run's robot ids show on hover only: ten thousand labels would bury the map.
+fn labels_on_hover(points: Points2D, scenario: &Scenario) -> Points2D {
+    if crate::detailed(scenario) { points } else { points.with_show_labels(false) }
+}
+
 /// What a clearance series is to, in its name: `R1 to robots`, `R1 to static`, `R1 to dynamic`.
-fn series_text(kind: Kind) -> &'static str {
+pub(crate) fn series_text(kind: Kind) -> &'static str {
     match kind {
         Kind::Robot => "robots",
         Kind::Static => "static",

@@ -119,7 +119,7 @@ impl Recorder {
             out: Some(out),
             file,
             destination,
-            steps: Steps::new(scenario, side.is_some()),
+            steps: Steps::new(scenario),
             last_flush: Instant::now(),
             before_run: Some(thread),
         })
@@ -203,8 +203,10 @@ impl Observer for Recorder {
         Ok(())
     }
 
-    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
-        self.flush_steps().map_err(|e| self.failed(e))
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.flush_steps().map_err(|e| self.failed(e))?;
+        let out = self.out.as_ref().expect("the destination lives until close");
+        self.steps.send_series(out, summary).map_err(|e| self.failed(e))
     }
 }
 

@@ -1,28 +1,32 @@
 //! The run as it is recorded: [`Steps`] buffers what every [`StepRecord`] brings (positions,
-//! clearances, arrivals, pieces of trail, contact markers, event entries) and sends it as
-//! columns, one chunk per entity, rather than a message per step and entity.
+//! the smallest clearance of each kind, arrivals, pieces of trail, contact markers, event
+//! entries) and sends it as columns, one chunk per entity, rather than a message per step and
+//! entity. Every robot's own clearances go to the [`History`], which sends those of the
+//! robots that touched or broke a margin once the run has ended.
 
 use crate::TIMELINE;
 use crate::error::Fault;
 use crate::events::EventLog;
 use crate::out::Out;
 use crate::paths::{self, ARRIVED, CONTACTS, D_SAFE, DYNAMIC, HEADINGS, MIN_CLEARANCE, ROBOTS, TRAILS};
+use crate::series::{History, robots_with_series};
 use crate::style::xy;
 use crate::trails::{Markers, Strip, Trails};
-use coati_model::Scenario;
 use coati_model::{Event, Kind, StepRecord};
+use coati_model::{Scenario, Summary};
 use rerun::{LineStrips2D, Points2D, Scalars, TimeColumn};
 
 /// Everything of the steps since the last send.
 pub(crate) struct Steps {
     robots: usize,
     d_safe: f64,
-    /// The kinds whose clearances are recorded, each with its values: a row of one value
-    /// per robot for every step.
-    clearances: Vec<(Kind, Vec<f64>)>,
-    /// For a side of a comparison pair: every step's smallest clearance of each recorded
-    /// kind over the robots, a row of one value per kind.
-    minima: Option<Vec<f64>>,
+    /// The kinds whose clearances are recorded.
+    kinds: Vec<Kind>,
+    /// Every step's smallest clearance of each recorded kind over the robots, a row of one
+    /// value per kind.
+    minima: Vec<f64>,
+    /// Every robot's clearances, until the run has ended.
+    history: History,
     steps: Vec<i64>,
     robot_positions: Vec<[f32; 2]>,
     /// The radius of every differential robot, in scenario order, and the heading lines
@@ -31,21 +35,23 @@ pub(crate) struct Steps {
     headings: Vec<Strip>,
     dynamic_positions: Vec<[f32; 2]>,
     arrived: Arrivals,
-    trails: Trails,
+    /// The pieces of path driven, for a run drawn in detail ([`crate::detailed`]).
+    trails: Option<Trails>,
     markers: Markers,
     events: EventLog,
 }
 
 impl Steps {
-    /// The steps of a run of `scenario`; `minima` also keeps each step's smallest
-    /// clearance of each kind.
-    pub(crate) fn new(scenario: &Scenario, minima: bool) -> Steps {
+    /// The steps of a run of `scenario`.
+    pub(crate) fn new(scenario: &Scenario) -> Steps {
         let robots = scenario.robots.len();
+        let kinds = paths::clearance_kinds(scenario);
         Steps {
             robots,
             d_safe: scenario.d_safe,
-            clearances: paths::clearance_kinds(scenario).into_iter().map(|k| (k, Vec::new())).collect(),
-            minima: minima.then(Vec::new),
+            history: History::new(scenario, kinds.clone()),
+            kinds,
+            minima: Vec::new(),
             steps: Vec::new(),
             robot_positions: Vec::new(),
             turning_radii: scenario
@@ -57,7 +63,7 @@ impl Steps {
             headings: Vec::new(),
             dynamic_positions: Vec::new(),
             arrived: Arrivals::default(),
-            trails: Trails::new(robots),
+            trails: crate::detailed(scenario).then(|| Trails::new(robots)),
             markers: Markers::default(),
             events: EventLog::new(scenario.d_safe),
         }
@@ -77,20 +83,17 @@ impl Steps {
             let rim = p + coati_model::Vec2::new(h.cos(), h.sin()) * radius;
             vec![xy(p), xy(rim)]
         }));
-        for (kind, values) in &mut self.clearances {
-            // A kind is recorded only when the scenario has something of it, and the
-            // simulator's queries are unbounded, so every value is finite; NaN (a gap in
-            // the line) would mark one that is not, keeping each row one value per robot.
-            values.extend(
-                r.robots.iter().map(|s| Some(s.clearance[*kind]).filter(|v| v.is_finite()).unwrap_or(f64::NAN)),
-            );
-            if let Some(minima) = &mut self.minima {
-                let min =
-                    r.robots.iter().map(|s| s.clearance[*kind]).filter(|v| v.is_finite()).fold(f64::NAN, f64::min);
-                minima.push(min);
-            }
+        // A kind is recorded only when the scenario has something of it, and the simulator's
+        // queries are unbounded, so every value is finite; NaN (a gap in the line) would mark
+        // one that is not.
+        for kind in &self.kinds {
+            let min = r.robots.iter().map(|s| s.clearance[*kind]).filter(|v| v.is_finite()).fold(f64::NAN, f64::min);
+            self.minima.push(min);
         }
-        self.trails.visit(step, r.robots.iter().map(|s| s.position));
+        self.history.push(step, r.robots.iter().map(|s| s.clearance), &r.events);
+        if let Some(trails) = &mut self.trails {
+            trails.visit(step, r.robots.iter().map(|s| s.position));
+        }
         self.dynamic_positions.extend(r.dynamic.iter().map(|&p| xy(p)));
         self.arrived.visit(step, r.robots.iter().filter(|s| s.arrived).count());
         for e in &r.events {
@@ -131,14 +134,9 @@ impl Steps {
             let n = dynamic.len() / rows;
             out.send_columns(DYNAMIC, index(), Points2D::update_fields().with_positions(dynamic).columns(per_row(n))?)?;
         }
-        for (kind, values) in &mut self.clearances {
-            let values = std::mem::take(values);
-            out.send_columns(&paths::clearance(*kind), index(), Scalars::new(values).columns(per_row(self.robots))?)?;
-        }
-        if let Some(minima) = &mut self.minima {
-            let values = std::mem::take(minima);
-            let kinds = self.clearances.len();
-            out.send_columns(MIN_CLEARANCE, index(), Scalars::new(values).columns(per_row(kinds))?)?;
+        if !self.kinds.is_empty() {
+            let values = std::mem::take(&mut self.minima);
+            out.send_columns(MIN_CLEARANCE, index(), Scalars::new(values).columns(per_row(self.kinds.len()))?)?;
         }
         // A constant needs only the ends of the block for its line.
         let ends: &[i64] = if first == last { &[first] } else { &[first, last] };
@@ -154,8 +152,8 @@ impl Steps {
             Scalars::new(counts).columns_of_unit_batches()?,
         )?;
 
-        if !self.trails.rows.is_empty() {
-            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = std::mem::take(&mut self.trails.rows).into_iter().unzip();
+        if let Some(trails) = self.trails.as_mut().filter(|t| !t.rows.is_empty()) {
+            let (s, strips): (Vec<i64>, Vec<Vec<Strip>>) = std::mem::take(&mut trails.rows).into_iter().unzip();
             let lengths = std::iter::repeat_n(self.robots, s.len());
             let cols = LineStrips2D::update_fields().with_strips(strips.into_iter().flatten()).columns(lengths)?;
             out.send_columns(TRAILS, [TimeColumn::new_sequence(TIMELINE, s)], cols)?;
@@ -185,6 +183,11 @@ impl Steps {
             out.send_columns(CONTACTS, [TimeColumn::new_sequence(TIMELINE, s)], cols.chain(shown))?;
         }
         self.events.send(out)
+    }
+
+    /// Once the run has ended: the clearances of every robot that touched or broke a margin.
+    pub(crate) fn send_series(&self, out: &Out, summary: &Summary) -> Result<(), Fault> {
+        self.history.send(out, &robots_with_series(summary))
     }
 }
 
