@@ -22,17 +22,21 @@
 //! | `world/trails` | the piece of path each robot drove during the step, one strip per robot; the map shows every row up to the time cursor, so the whole path driven so far | every step someone moved |
 //! | `world/contacts` | a marker where each contact episode began, labelled with the pair and the step; shown from then on | each step one began |
 //! | `events` | the event log: a WARN entry per contact episode; INFO entries at its end, for margins below d_safe (start and end) and arrivals | |
-//! | `metrics/clearance/robot\|static\|dynamic` | every robot's surface-to-surface clearance to the nearest robot, static or dynamic obstacle: one scalar per robot (instance `i` is robot `i`), series named `R1 to robots`… in the robots' colours (absent when the scenario has nothing of that kind) | every step |
+//! | `metrics/min_clearance` | the smallest clearance of each kind over the robots: one scalar per kind the scenario has (robots, static, dynamic), series named `smallest to robots`… (`baseline: smallest to robots` on a side of a pair) | every step |
+//! | `metrics/clearance/robot\|static\|dynamic` | the clearance to the nearest robot, static or dynamic obstacle of each robot that touched something or broke a margin ([`robots_with_series`], at most [`MAX_ROBOT_SERIES`]): one scalar per such robot, series named `R1 to robots`… in the robots' colours (absent when no robot touched, or the scenario has nothing of that kind) | every step, sent when the run has ended |
 //! | `metrics/clearance/d_safe` | the threshold, a line through the first and last step of each block | |
 //! | `metrics/arrived` | how many robots have arrived, a stepped line | where it changes, and at the last step |
 //! | `report` | verdict and totals of the validation report (markdown) | static, at the end |
 //!
 //! Instances are in scenario order (robot `i` is instance `i` of `world/robots`,
-//! `world/trails`, `world/plans` and of each clearance entity). Each robot has one colour
+//! `world/trails` and `world/plans`; instance `j` of a clearance entity is the `j`-th robot
+//! that touched). Each robot has one colour
 //! ([`PALETTE`], by scenario order) for its disk, markers, paths and clearance lines. A
 //! default blueprint comes with the recording: the map large on the left (trails and
-//! contact markers over every step up to the cursor); clearance plot, event log, report and
-//! arrivals on the right.
+//! contact markers over every step up to the cursor); the smallest clearances, the
+//! clearances of the robots that touched, the event log, report and arrivals on the right.
+//! A run of more than [`DETAILED_UP_TO`] robots is drawn as the map and the robots: dots,
+//! ids on hover, no trails, planned paths, starts and goals hidden.
 //!
 //! Per-step data, event-log entries and contact markers included, is buffered and sent as
 //! columns, one chunk per entity, every [`FILE_FLUSH_STEPS`] steps (and at the end; a live
@@ -40,7 +44,7 @@
 //! chunk and per entity (encoding each chunk, and the file's footer, which indexes every
 //! chunk and every entity's components), so the layout keeps both few and independent of
 //! the number of robots, contacts and steps: a clearance entity per kind whose instances
-//! are the robots, one trail and one marker entity whose rows hold only what a step added,
+//! are the robots that touched, one trail and one marker entity whose rows hold only what a step added,
 //! one event log; a constant (`d_safe`) is two rows, not one per step.
 //!
 //! A file is written through a temporary name beside it ([`temp_path`]) and renamed when
@@ -52,7 +56,8 @@
 //! recorder dropped without it removes its file.
 //!
 //! Modules: `recorder` (the observer's life), `steps` (what each step brings, sent as
-//! columns), `trails` (what stays on the map: driven paths, contact markers), `events` (the
+//! columns), `series` (which clearance series, and every robot's clearances kept until the
+//! run has ended), `trails` (what stays on the map: driven paths, contact markers), `events` (the
 //! event log), `map` (everything known before the run), `blueprint` (the layout), `report`
 //! (the report as markdown), `out` (where chunks go: the file's encoder or a viewer's
 //! stream), `sink` (the file), `paths` (every entity path), `destination`, `style`, `error`.
