@@ -97,7 +97,7 @@ pub const TIMELINE: &str = "step";
 /// paths driven as trails, the planned paths, starts and goals shown. A larger run's map
 /// shows the map and the robots (ids on hover, planned paths, starts and goals logged but
 /// hidden, no trails), so that its first view is not a hairball and the viewer opens it.
-pub const DETAILED_UP_TO: usize = 1000;
+pub const DETAILED_UP_TO: usize = 500;
 
 /// Whether a recording of `scenario` is drawn in detail (see [`DETAILED_UP_TO`]).
 pub(crate) fn detailed(scenario: &coati_model::Scenario) -> bool {
