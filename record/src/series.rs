@@ -25,7 +25,8 @@ pub const MAX_ROBOT_SERIES: usize = 64;
 const HISTORY_BUDGET: usize = 32 << 20;
 
 /// Past the budget, a robot with no contact and no margin event so far keeps only its last
-/// this many steps (a robot with one keeps all of them).
+/// this many steps (a robot with one keeps all of them, and the budget grows when they fill
+/// it).
 pub const KEPT_STEPS: usize = 256;
 
 /// The robots, by index in scenario order, whose own clearance series a recording holds:
@@ -120,6 +121,11 @@ impl History {
         }
         if self.held > self.budget {
             self.forget();
+            // What the marked robots hold is never forgotten: once it fills half the budget,
+            // the budget grows with it, so that forgetting does not come back every step.
+            if self.held > self.budget / 2 {
+                self.budget = 2 * self.held;
+            }
         }
     }
 
@@ -277,5 +283,7 @@ mod tests {
         assert_eq!(h.robots[0].values.last(), Some(&((steps - 1) as f32)));
         assert!(h.robots[2].values[0].is_nan(), "nothing of that kind in reach: a gap");
         assert_eq!(h.held, h.robots.iter().map(|k| k.values.len()).sum::<usize>());
+        assert!(h.budget > 2 * 3 * KEPT_STEPS, "B's steps filled the budget, which grew: {}", h.budget);
+        assert!(h.held <= h.budget);
     }
 }
