@@ -160,7 +160,7 @@ pub struct RecordOpts {
 }
 
 /// A plan file of any format `coati sim` reads, and how to read it.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone)]
 pub struct PlanFile {
     /// Plan file, from any planner: coati-plan/1 (JSON), a LaCAM result file, an EECBS
     /// paths file or a League of Robot Runners output (told apart by their content).
@@ -188,7 +188,7 @@ pub struct ThreadsOpt {
     pub threads: Option<usize>,
 }
 
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone)]
 pub struct SimArgs {
     /// Scenario file (format v1, TOML).
     pub scenario: PathBuf,
@@ -220,7 +220,7 @@ pub struct SimArgs {
     pub record: RecordOpts,
 }
 
-#[derive(Args, Debug)]
+#[derive(Args, Debug, Clone)]
 pub struct RobustArgs {
     /// Scenario file (format v1, TOML).
     pub scenario: PathBuf,

@@ -32,6 +32,28 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
     Ok(scenario)
 }
 
+/// The delay model of `--delay-from FILE` (or a suite's `delay_from`): a League of Robot
+/// Runners problem's `delayConfig` (a JSON file), or the `[lorr.delay]` a scenario imported
+/// from one keeps (any other file, read as a scenario with its map).
+pub fn load_delay_from(path: &Path) -> Result<coati_model::lorr::DelayConfig> {
+    let text = read_text(path)?;
+    let source = path.display().to_string();
+    if text.trim_start().starts_with('{') {
+        let problem = coati_model::lorr::LorrProblem::parse(&text, &source).map_err(|e| anyhow!("{e}"))?;
+        return problem.delay.ok_or_else(|| {
+            anyhow!(
+                "{source}: delayConfig: missing; --delay-from takes a LoRR problem with a delayConfig (or a scenario imported from one)"
+            )
+        });
+    }
+    let scenario = load_scenario(path)?;
+    scenario.lorr.and_then(|l| l.delay).ok_or_else(|| {
+        anyhow!(
+            "{source}: lorr.delay: missing; --delay-from takes a scenario imported from a LoRR problem with a delayConfig (coati import lorr keeps it as [lorr.delay]), or the problem file itself"
+        )
+    })
+}
+
 /// Reads a plan in `format` (detected from the content when `None`) and checks that it fits
 /// `scenario` ([`coati_model::read_plan`]). Returns the plan and the file's bytes (whose
 /// digest the report carries).

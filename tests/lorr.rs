@@ -112,3 +112,153 @@ fn hostile_outputs_exit_2_naming_robot_segment_and_character() {
         assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     }
 }
+
+/// `coati robust --delay-from`: the maze output under its problem's own delays (bernoulli
+/// 0.0003 per robot per tick, gaussian 5 to 12 ticks), from the problem file and from the
+/// scenario that keeps them; the same seed gives the same report bytes, the model and the
+/// seed are in it, and the worst trial repeats alone under `coati sim`.
+#[test]
+fn robust_draws_the_problems_own_delays_deterministically() {
+    let dir = tempdir();
+    let output = lorr("maze-example_40.output.json");
+    let robust = |from: &str, name: &str| {
+        let report = dir.path().join(name).display().to_string();
+        let o = coati(&[
+            "robust",
+            &lorr("maze.toml"),
+            "--plan",
+            &output,
+            "--trials",
+            "6",
+            "--seed",
+            "3",
+            "--delay-from",
+            from,
+            "--max-risk",
+            "1",
+            "--report",
+            &report,
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        (stdout(&o), std::fs::read_to_string(&report).unwrap())
+    };
+    let (out, a) = robust(&lorr("maze-example_40.json"), "a.json");
+    let (_, b) = robust(&lorr("maze-example_40.json"), "b.json");
+    assert_eq!(a, b, "the same seed, the same bytes");
+    assert!(
+        out.contains("LoRR delays from ")
+            && out.contains(
+                "maze-example_40.json: bernoulli p 0.0003 per robot per tick, gaussian durations of 5 to 12 ticks (mean 8.5, deviation 1.54)"
+            ),
+        "{out}"
+    );
+    let r: serde_json::Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(r["seed"], 3);
+    assert_eq!(r["trials"], 6);
+    assert_eq!(r["lorr_delay"]["min_delay"], 5);
+    assert_eq!(r["lorr_delay"]["max_delay"], 12);
+    assert_eq!(r["lorr_delay"]["event_model"], "bernoulli");
+    assert_eq!(r["lorr_delay"]["p_delay"], 0.0003);
+    assert_eq!(r["lorr_delay"]["duration_model"], "gaussian");
+    assert_eq!(r["noise"]["delay_from"], lorr("maze-example_40.json"));
+    // The ideal run touches nothing; some trial is delayed (2.4 delays expected per trial).
+    assert_eq!(r["ideal"]["contacts"]["robot_robot"], 0);
+    let worst = &r["worst_trial"];
+    assert_ne!(worst["digest"], r["ideal"]["digest"]);
+    // The scenario imported from the problem keeps the same model: the same trials.
+    let (_, c) = robust(&lorr("maze.toml"), "c.json");
+    let from_scenario = c.replace(&lorr("maze.toml").replace('\\', "\\\\"), &lorr("maze-example_40.json"));
+    assert_eq!(from_scenario, a);
+    // The worst trial alone.
+    let report = dir.path().join("worst.json").display().to_string();
+    let index = worst["index"].to_string();
+    let o = coati(&[
+        "sim",
+        &lorr("maze.toml"),
+        "--plan",
+        &output,
+        "--delay-from",
+        &lorr("maze-example_40.json"),
+        "--trial",
+        &index,
+        "--seed",
+        "3",
+        "--no-rrd",
+        "--report",
+        &report,
+    ]);
+    assert!(code(&o) <= 1, "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(s["trace_digest"], worst["digest"]);
+    assert_eq!(s["execution"]["lorr_delay"]["max_delay"], 12);
+}
+
+/// A bad delayConfig, or a file without one: exit 2 naming the file, the key and the fix.
+#[test]
+fn a_bad_delay_config_exits_2_naming_file_key_and_fix() {
+    let dir = tempdir();
+    let problem = std::fs::read_to_string(lorr("maze-example_40.json")).unwrap();
+    let cases = [
+        (
+            "model.json",
+            problem.replace("\"bernoulli\"", "\"weibull\""),
+            "delayConfig.eventModel: unknown model \"weibull\"; the kit's are \"bernoulli\" and \"poisson\"",
+        ),
+        (
+            "range.json",
+            problem.replace("\"minDelay\": 5", "\"minDelay\": 20"),
+            "delayConfig.maxDelay: is 12, below minDelay 20; make maxDelay at least minDelay",
+        ),
+        (
+            "negative.json",
+            problem.replace("\"minDelay\": 5", "\"minDelay\": -5"),
+            "delayConfig.minDelay: must be a whole number of ticks of at least 1, got -5; give 1 or more",
+        ),
+        (
+            "p.json",
+            problem.replace("\"pDelay\": 0.0003", "\"pDelay\": -0.1"),
+            "delayConfig.pDelay: must be from 0 to 1, got -0.1; give a probability per robot per tick",
+        ),
+        (
+            "ratio.json",
+            problem.replace("\"gaussMeanRatio\": 0.5", "\"gaussMeanRatio\": 1.5"),
+            "delayConfig.gaussMeanRatio: is 1.5; a gaussian mean must lie in the span: give 0 to 1",
+        ),
+    ];
+    for (name, text, message) in cases {
+        let file = write(dir.path(), name, &text);
+        let o = coati(&[
+            "robust",
+            &lorr("maze.toml"),
+            "--plan",
+            &lorr("maze-example_40.output.json"),
+            "--trials",
+            "2",
+            "--delay-from",
+            &file,
+        ]);
+        assert_eq!(code(&o), 2, "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(&file) && err.contains(message), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // A scenario that keeps no delay model.
+    let minimal = root().join("scenarios/minimal.toml").display().to_string();
+    let o = coati(&[
+        "robust",
+        &lorr("maze.toml"),
+        "--plan",
+        &lorr("maze-example_40.output.json"),
+        "--trials",
+        "2",
+        "--delay-from",
+        &minimal,
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o)
+            .contains("minimal.toml: lorr.delay: missing; --delay-from takes a scenario imported from a LoRR problem"),
+        "{}",
+        stderr(&o)
+    );
+}

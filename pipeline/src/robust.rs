@@ -29,7 +29,8 @@ pub fn header(
 ) -> Result<RobustHeader, SimError> {
     let ideal = exec.run_ideal(&mut [], control)?;
     let mut header = RobustHeader::new(exec.scenario(), plan, digest(plan_bytes), exec.options());
-    header.noise = *exec.noise();
+    header.noise = exec.noise().clone();
+    header.lorr_delay = exec.noise().lorr_delay;
     header.seed = batch.seed;
     header.trials = batch.trials;
     header.max_risk = batch.max_risk;
@@ -82,7 +83,7 @@ pub fn delay_sweep(
                 points.push((p, done.contact));
                 continue;
             }
-            let noise = NoiseOptions { delay: Some(Delay { probability: p, ..delay }), ..*inputs.noise };
+            let noise = NoiseOptions { delay: Some(Delay { probability: p, ..delay }), ..inputs.noise.clone() };
             let at = Inputs { sim: &sim, noise: &noise, ..inputs };
             points.push((p, report(at, batch, control)?.contact));
         }

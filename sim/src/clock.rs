@@ -1,7 +1,8 @@
 //! Each robot's reference clock: the plan time its reference trajectory is at.
 //!
-//! In the ideal run every clock is the run's own time. A delay (`noise.rs`) stops a robot's
-//! clock: the reference slows at the timing model's acceleration (0.8 × `max_accel`, so the
+//! In the ideal run every clock is the run's own time. A LoRR delay (`kit_delay.rs`) holds
+//! a robot's clock over a window of run time where its plan moves ([`Clocks::hold`]). A
+//! delay (`noise.rs`) stops a robot's clock: the reference slows at the timing model's acceleration (0.8 × `max_accel`, so the
 //! controller keeps headroom), stands for the drawn number of steps, and speeds up again
 //! at that rate. Under the `adg` policy a clock may not enter a piece of the Action
 //! Dependency Graph (`adg.rs`) before the pieces it waits for are done; the reference
@@ -39,6 +40,9 @@ pub(crate) struct Clocks {
     /// Plan time per unit of run time during the last physics step (1: as planned).
     rate: Vec<f64>,
     stop: Vec<Stop>,
+    /// Each robot's last LoRR delay (`kit_delay.rs`), a window `[from, until)` of run time
+    /// in which its reference does not advance where the plan moves it.
+    held: Vec<(f64, f64)>,
     /// Under `adg`: each robot's first piece that may not start yet, and its current piece.
     blocked: Vec<usize>,
     current: Vec<usize>,
@@ -64,6 +68,7 @@ impl Clocks {
             now: vec![0.0; robots],
             rate: vec![1.0; robots],
             stop: vec![Stop::Going; robots],
+            held: vec![(0.0, 0.0); robots],
             blocked: vec![0; robots],
             current: vec![0; robots],
             tau: vec![0.0; robots],
@@ -83,6 +88,14 @@ impl Clocks {
     /// to drive waits for anyone (else holding at its goal would skip a wait).
     pub(crate) fn may_arrive(&self, i: usize, adg: Option<&Adg>) -> bool {
         adg.is_none_or(|g| self.blocked[i] >= g.pieces(i).len())
+    }
+
+    /// A LoRR delay of robot `i` over run time `[from, until)`: while a physics step starts
+    /// within it, the robot's reference slows to a stand (at the timing model's rate) where
+    /// the plan moves it, and runs on as planned where the plan holds it still (the kit's
+    /// delayed robot waits, and a wait it was to make is made), then goes on at that rate.
+    pub(crate) fn hold(&mut self, i: usize, from: f64, until: f64) {
+        self.held[i] = (from, until);
     }
 
     /// The delays drawn for a step that starts at run time `t`: each robot whose reference
@@ -148,9 +161,11 @@ impl Clocks {
             let a = braking(scenario, i);
             // The change of rate that changes the reference's speed by `a` per step.
             let change = if speed > MOVING { a * dt / speed } else { f64::INFINITY };
+            let (from, until) = self.held[i];
+            let held = t0 >= from - 1e-9 && t0 < until - 1e-9 && speed > MOVING;
             let mut rate = match self.stop[i] {
-                Stop::Going => (self.rate[i] + change).min(1.0),
-                Stop::Braking { .. } | Stop::Standing { .. } => (self.rate[i] - change).max(0.0),
+                Stop::Going if !held => (self.rate[i] + change).min(1.0),
+                _ => (self.rate[i] - change).max(0.0),
             };
             if let Some(g) = adg {
                 let pieces = g.pieces(i);
@@ -218,4 +233,53 @@ impl Clocks {
 /// How fast a reference slows down and speeds up: the timing model's acceleration.
 fn braking(scenario: &Scenario, i: usize) -> f64 {
     TimingModel::DEFAULT.accel_fraction * scenario.robots[i].params.max_accel
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::{path, robot, scenario};
+
+    /// The plan time of one robot's clock at every step up to `steps`, held over `hold`.
+    fn clock(hold: Option<(f64, f64)>, steps: usize) -> Vec<f64> {
+        let sc = scenario([30.0, 10.0], 0.5, 0.1, &robot("R1", [5.0, 5.0], [15.0, 5.0]));
+        // Waits at its start until plan time 5, then drives 10 units in 10 steps.
+        let rp = path("R1", &[[5.0, 5.0], [5.0, 5.0], [15.0, 5.0]], Some(vec![0.0, 5.0, 15.0]));
+        let trajectories = vec![Trajectory::for_plan(&rp, &sc.robots[0].params)];
+        let mut c = Clocks::new(1, true);
+        if let Some((from, until)) = hold {
+            c.hold(0, from, until);
+        }
+        let substeps = 10;
+        let dt = 1.0 / substeps as f64;
+        let mut out = vec![(Vec2::ZERO, Vec2::ZERO)];
+        let mut at = vec![0.0];
+        for step in 0..steps {
+            for j in 0..substeps {
+                c.physics_step(&sc, &trajectories, None, step as f64 + j as f64 * dt, dt, &mut out);
+            }
+            at.push(c.at(0, (step + 1) as f64));
+        }
+        at
+    }
+
+    #[test]
+    fn a_lorr_hold_makes_the_planned_wait_and_stops_the_clock_where_the_plan_moves() {
+        let free = clock(None, 30);
+        assert!(free.iter().enumerate().all(|(t, &c)| (c - t as f64).abs() < 1e-9), "{free:?}");
+        // Held from run time 2 to 12: the wait (to plan time 5) is made on time, then the
+        // reference brakes (at 0.8 × 0.5 from 1 unit per step: 1.25 steps of plan time) and
+        // stands until 12, then speeds up again (losing another 1.25).
+        let held = clock(Some((2.0, 12.0)), 30);
+        for t in 0..=5 {
+            assert!((held[t] - t as f64).abs() < 1e-9, "step {t}: {}", held[t]);
+        }
+        let stood = held[12];
+        assert!(stood > 5.0 && stood < 6.5, "{held:?}");
+        assert!((held[9] - stood).abs() < 1e-9, "standing from step 9 on: {held:?}");
+        // Back to the planned rate: 30 - 12 steps later, 1.25 lost to speeding up again.
+        let d = held[30] - held[29];
+        assert!((d - 1.0).abs() < 1e-9, "{d}");
+        assert!((held[30] - (stood + 18.0 - 1.25)).abs() < 0.1, "{held:?}");
+    }
 }

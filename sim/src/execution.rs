@@ -71,6 +71,8 @@ pub struct Execution<'a> {
     pub(crate) references: Vec<Reference>,
     pub(crate) trajectories: Vec<Trajectory>,
     pub(crate) adg: Option<Adg>,
+    /// Run time of one tick of the plan (its solver step), for `delay_from`'s delays.
+    pub(crate) tick: f64,
 }
 
 impl<'a> Execution<'a> {
@@ -84,6 +86,14 @@ impl<'a> Execution<'a> {
     ) -> Result<Execution<'a>, SimError> {
         opts.validate()?;
         noise.validate()?;
+        if let Some(file) = &noise.delay_from
+            && noise.lorr_delay.is_none()
+        {
+            return Err(SimError::Option(coati_model::OptionError::new(
+                "delay_from",
+                format!("{file} was not read into a delay model; read its delayConfig (or [lorr.delay]) first"),
+            )));
+        }
         check_scenario(scenario)?;
         plan.check(scenario, "plan")?;
         let ordered = plan.ordered(scenario);
@@ -107,7 +117,8 @@ impl<'a> Execution<'a> {
             };
             Adg::build(scenario, &trajectories, places)
         });
-        Ok(Execution { scenario, opts: *opts, noise: *noise, references, trajectories, adg })
+        let tick = coati_model::mapf::plans::step_time_of(plan);
+        Ok(Execution { scenario, opts: *opts, noise: noise.clone(), references, trajectories, adg, tick })
     }
 
     pub fn scenario(&self) -> &Scenario {

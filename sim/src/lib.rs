@@ -32,6 +32,7 @@ mod digest;
 pub mod drive;
 mod error;
 mod execution;
+mod kit_delay;
 mod measure;
 mod noise;
 mod run;

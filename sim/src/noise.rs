@@ -17,6 +17,8 @@
 //!   for how long.
 //! - `actuation` (model 3): at the start of every step, per robot, a Gaussian pair (Box–
 //!   Muller with libm's `log`, `cos` and `sin`, the same bits on every platform).
+//! - `delay_from` (model 4): the League of Robot Runners' delays, tick by tick
+//!   (`kit_delay.rs`).
 
 use coati_model::options::Delay;
 #[cfg(test)]
@@ -60,7 +62,7 @@ pub(crate) struct TrialNoise {
 }
 
 /// The generator of model `model` of `trial`.
-fn stream(trial: Trial, model: u128) -> ChaCha8Rng {
+pub(crate) fn stream(trial: Trial, model: u128) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(trial.seed);
     rng.set_stream(trial.index);
     rng.set_word_pos(model << 64);
@@ -202,6 +204,7 @@ mod tests {
             actuation_noise: 0.1,
             obstacle_jitter: Some(Jitter { steps: 4.0, speed: 0.2 }),
             start_noise: 1.5,
+            ..Default::default()
         };
         let trial = Trial { seed: 7, index: 3 };
         let (mut a, mut b) = (TrialNoise::draw(&sc, &all, trial), TrialNoise::draw(&sc, &all, trial));

@@ -12,6 +12,7 @@ use crate::digest::TraceDigest;
 use crate::drive;
 use crate::error::SimError;
 use crate::execution::{Execution, default_max_steps};
+use crate::kit_delay::KitDelays;
 use crate::measure::{self, StepMotion};
 use crate::noise::TrialNoise;
 use crate::world::{self, Body, Collisions, World};
@@ -40,6 +41,9 @@ pub(crate) struct Run<'a> {
     scenario: &'a Scenario,
     opts: SimOptions,
     noise: TrialNoise,
+    /// `delay_from`'s delays, drawn tick by tick, and the events of the last tick drawn.
+    kit: Option<KitDelays>,
+    kit_events: Vec<(usize, u32)>,
     clocks: Clocks,
     /// The references of the current physics step, and the stops and actuation errors
     /// drawn for the current step.
@@ -70,6 +74,7 @@ impl<'a> Run<'a> {
     pub(crate) fn new(exec: &'a Execution<'a>, noise: &NoiseOptions, trial: Trial) -> Run<'a> {
         let (scenario, opts) = (exec.scenario, &exec.opts);
         let dt = 1.0 / opts.substeps as f64;
+        let lorr_delay = noise.lorr_delay;
         let noise = TrialNoise::draw(scenario, noise, trial);
         let world =
             World::new(scenario, dt, opts.density, &noise.starts, noise.dynamics.iter().map(|m| m.position_at(0.0)));
@@ -90,12 +95,17 @@ impl<'a> Run<'a> {
         let dynamic_end = noise.dynamics.iter().map(|m| m.arrival_time()).fold(0.0, f64::max);
         let max_steps = opts.max_steps.unwrap_or_else(|| default_max_steps(&exec.trajectories, dynamic_end));
         let n = scenario.robots.len();
-        let warped = noise.delay().is_some() || exec.adg.is_some();
+        let kit = lorr_delay
+            .filter(|d| d.p_delay > 0.0)
+            .map(|d| KitDelays::new(d, n, exec.tick, crate::noise::stream(trial, 4)));
+        let warped = noise.delay().is_some() || exec.adg.is_some() || kit.is_some();
         Run {
             exec,
             scenario,
             opts: *opts,
             noise,
+            kit,
+            kit_events: Vec::new(),
             clocks: Clocks::new(n, warped),
             references: vec![(Vec2::ZERO, Vec2::ZERO); n],
             stops: vec![None; n],
@@ -168,6 +178,10 @@ impl<'a> Run<'a> {
             self.clocks.start_step((step - 1) as f64, &self.stops, self.opts.substeps, &self.exec.trajectories, |i| {
                 robots[i].arrival_step.is_some()
             });
+        }
+        if let Some(kit) = self.kit.as_mut() {
+            let clocks = &mut self.clocks;
+            kit.before(step as f64, &mut self.kit_events, |i, from, until| clocks.hold(i, from, until));
         }
         let actuated = self.noise.actuated();
         if actuated {

@@ -77,6 +77,7 @@ fn a_trial_repeats_alone_and_differs_from_the_next() {
         actuation_noise: 0.05,
         obstacle_jitter: Some("3:0.1".parse().unwrap()),
         start_noise: 0.3,
+        ..Default::default()
     };
     for opts in [SimOptions::default(), adg()] {
         let digest = |index: u64| {

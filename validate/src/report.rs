@@ -150,6 +150,9 @@ pub struct ExecutionInfo {
     pub trial: Option<Trial>,
     #[serde(default)]
     pub noise: NoiseOptions,
+    /// The delay model `noise.delay_from` was read into (`--delay-from`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lorr_delay: Option<coati_model::lorr::DelayConfig>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -371,7 +374,12 @@ impl Report {
     /// (another policy, or a trial with noise).
     pub fn executed(self, options: &SimOptions, trial: Option<Trial>, noise: &NoiseOptions) -> Report {
         let ideal = options.policy == coati_model::Policy::Time && !noise.any();
-        let execution = (!ideal).then_some(ExecutionInfo { options: *options, trial, noise: *noise });
+        let execution = (!ideal).then_some(ExecutionInfo {
+            options: *options,
+            trial,
+            noise: noise.clone(),
+            lorr_delay: noise.lorr_delay,
+        });
         Report { execution, ..self }
     }
 

@@ -101,6 +101,10 @@ pub struct RobustHeader {
     pub robot_ids: Vec<String>,
     pub options: SimOptions,
     pub noise: NoiseOptions,
+    /// The delay model `noise.delay_from` was read into (`--delay-from`): what the trials'
+    /// LoRR delays were drawn from (from `seed`, not the problem's own seed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lorr_delay: Option<coati_model::lorr::DelayConfig>,
     /// The seed of the noise: trial k draws from (seed, k).
     pub seed: u64,
     /// Trials of the whole batch (every shard).
@@ -121,6 +125,7 @@ impl RobustHeader {
             robot_ids: scenario.robots.iter().map(|r| r.id.clone()).collect(),
             options: *options,
             noise: NoiseOptions::default(),
+            lorr_delay: None,
             seed: 0,
             trials: 0,
             max_risk: 0.0,
@@ -455,7 +460,10 @@ pub fn compare(baseline: &RobustReport, current: &RobustReport) -> Vec<Finding> 
         }
     }
     let (bh, ch) = (&baseline.header, &current.header);
-    if (bh.trials, bh.seed, bh.noise, bh.options) != (ch.trials, ch.seed, ch.noise, ch.options) {
+    // The noise as written (a header read back has no `noise.lorr_delay`; its model is
+    // `lorr_delay`).
+    let noise = |h: &RobustHeader| (NoiseOptions { lorr_delay: None, ..h.noise.clone() }, h.lorr_delay);
+    if (bh.trials, bh.seed, noise(bh), bh.options) != (ch.trials, ch.seed, noise(ch), ch.options) {
         found.push(Finding {
             kind: FindingKind::Change,
             message: "robust: the trials, seed, noise or options differ from the baseline's".into(),
@@ -504,6 +512,7 @@ mod tests {
             robot_ids: vec!["R1".into()],
             options: SimOptions::default(),
             noise: NoiseOptions::default(),
+            lorr_delay: None,
             seed: 1,
             trials: 100,
             max_risk: 0.0,

@@ -202,8 +202,8 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<SuiteRun>, InputError> {
                 continue;
             }
         };
-        if e.plan.is_some() && (e.seeds != default_seeds() || e.trials.is_some()) {
-            let message = "a run of a plan file has no seeds or trials (its plan is given); remove them";
+        if e.plan.is_some() && e.seeds != default_seeds() {
+            let message = "a run of a plan file has no seeds (its plan is given; the noise of its trials takes seed 1); remove them";
             problems.push(Problem::new(entry.clone(), message));
             continue;
         }
@@ -307,9 +307,16 @@ mod tests {
         let seeds = text.replace("name =", "seeds = [1, 2]\nname =");
         let e = parse(&seeds, "s.toml").unwrap_err().to_string();
         assert!(
-            e.contains("run[0]: a run of a plan file has no seeds or trials (its plan is given); remove them"),
+            e.contains("run[0]: a run of a plan file has no seeds (its plan is given; the noise of its trials takes seed 1); remove them"),
             "{e}"
         );
+        // Its trials, under delays drawn as a LoRR problem says (the binary reads the file).
+        let delayed =
+            text.replace("options = { step_time = 3.0 }", "trials = 20\noptions = { delay_from = \"lorr/p.json\" }");
+        let runs = parse(&delayed, "s.toml").unwrap();
+        assert_eq!((runs[0].trials, runs[0].seed), (Some(20), 1));
+        assert_eq!(runs[0].options.noise.delay_from.as_deref(), Some("lorr/p.json"));
+        assert_eq!(runs[0].options.noise.lorr_delay, None);
         let neither = text.replace("plan = \"lorr/out.json\"\n", "");
         let e = parse(&neither, "s.toml").unwrap_err().to_string();
         assert!(e.contains("run[0].planner: missing: name a planner (coa, astar, thetastar, prioritized, pibt, lacam) or a plan file (`plan`)"), "{e}");
@@ -382,7 +389,7 @@ mod tests {
         let e = pairs(&[("gain", "2")]).unwrap_err();
         assert!(
             e.to_string().starts_with(
-                "gain: unknown option; the options are actuation_noise, arrival_tolerance, delay, distance_weight"
+                "gain: unknown option; the options are actuation_noise, arrival_tolerance, delay, delay_from, distance_weight"
             ),
             "{e}"
         );

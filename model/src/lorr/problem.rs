@@ -127,7 +127,7 @@ fn read_delay(d: RawDelay, problems: &mut Vec<Problem>) -> Option<DelayConfig> {
     let ticks = |key: &str, v: Option<i64>, bad: &mut dyn FnMut(&str, String)| match v {
         Some(n) if (1..=u32::MAX as i64).contains(&n) => Some(n as u32),
         Some(n) => {
-            bad(key, format!("must be a whole number of ticks of at least 1, got {n}"));
+            bad(key, format!("must be a whole number of ticks of at least 1, got {n}; give 1 or more"));
             None
         }
         None => {
@@ -140,7 +140,7 @@ fn read_delay(d: RawDelay, problems: &mut Vec<Problem>) -> Option<DelayConfig> {
     if let (Some(lo), Some(hi)) = (min_delay, max_delay)
         && hi < lo
     {
-        bad("maxDelay", format!("is {hi}, below minDelay {lo}"));
+        bad("maxDelay", format!("is {hi}, below minDelay {lo}; make maxDelay at least minDelay"));
     }
     let seed = match d.seed {
         Some(s) if (0..=u32::MAX as i64).contains(&s) => Some(s as u64),
@@ -167,7 +167,7 @@ fn read_delay(d: RawDelay, problems: &mut Vec<Problem>) -> Option<DelayConfig> {
     let p_delay = match d.p_delay {
         Some(p) if (0.0..=1.0).contains(&p) => Some(p),
         Some(p) => {
-            bad("pDelay", format!("must be from 0 to 1, got {p}"));
+            bad("pDelay", format!("must be from 0 to 1, got {p}; give a probability per robot per tick"));
             None
         }
         None => {
@@ -179,8 +179,16 @@ fn read_delay(d: RawDelay, problems: &mut Vec<Problem>) -> Option<DelayConfig> {
         if let Some(x) = v
             && !(x.is_finite() && x >= 0.0)
         {
-            bad(key, format!("must not be negative, got {x}"));
+            bad(key, format!("must not be negative, got {x}; give a ratio of the span maxDelay - minDelay"));
         }
+    }
+    // The kit refuses a gaussian mean outside the span.
+    if duration_model == Some(DurationModel::Gaussian)
+        && let Some(x) = d.gauss_mean_ratio
+        && x.is_finite()
+        && x > 1.0
+    {
+        bad("gaussMeanRatio", format!("is {x}; a gaussian mean must lie in the span: give 0 to 1"));
     }
     let ok = |x: Option<f64>| x.filter(|x| x.is_finite() && *x >= 0.0);
     Some(DelayConfig {

@@ -136,7 +136,7 @@ string_form!(Jitter);
 /// The noise of robust trials, each model off by default and drawn anew for every trial.
 /// Defined once, like [`super::SimOptions`]: the command line (`--delay 0.02:1-5`) and
 /// suite files (`delay = "0.02:1-5"`) read this struct.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseOptions {
@@ -158,6 +158,20 @@ pub struct NoiseOptions {
     /// touching anything. 0: off.
     #[cfg_attr(feature = "cli", arg(long, value_name = "R", default_value_t = 0.0))]
     pub start_noise: f64,
+    /// FILE: delays drawn as a League of Robot Runners problem's delayConfig says (its
+    /// problem JSON, or a scenario imported from one, which keeps it as [lorr.delay]): at
+    /// every tick (a solver step of the plan) each robot not in a delay starts one
+    /// (bernoulli or poisson events) of a drawn number of ticks (uniform or gaussian,
+    /// within minDelay-maxDelay); while in it, its reference does not advance where the
+    /// plan moves it.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "FILE"))]
+    pub delay_from: Option<String>,
+    /// The delay model read from `delay_from`, filled in by whoever reads files (the
+    /// binary); never read from or written to a suite or report under this key (a robust
+    /// report's header records it as `lorr_delay`).
+    #[cfg_attr(feature = "cli", arg(skip))]
+    #[serde(skip)]
+    pub lorr_delay: Option<crate::lorr::DelayConfig>,
 }
 
 impl NoiseOptions {
@@ -175,6 +189,12 @@ impl NoiseOptions {
                 format!("must be a non-negative number (a fraction of max_speed), got {}", self.actuation_noise),
             ));
         }
+        if self.delay_from.as_deref().is_some_and(|f| f.trim().is_empty()) {
+            return Err(OptionError::new(
+                "delay_from",
+                "is empty; give a LoRR problem file (or a scenario imported from one)",
+            ));
+        }
         if !(self.start_noise.is_finite() && self.start_noise >= 0.0) {
             return Err(OptionError::new(
                 "start_noise",
@@ -190,6 +210,8 @@ impl NoiseOptions {
             || self.actuation_noise > 0.0
             || self.obstacle_jitter.is_some_and(|j| j.steps > 0.0 || j.speed > 0.0)
             || self.start_noise > 0.0
+            || self.delay_from.is_some()
+            || self.lorr_delay.is_some_and(|d| d.p_delay > 0.0)
     }
 }
 

@@ -327,7 +327,22 @@ fn read_lorr_delay(r: &mut Reader, v: &super::reader::Value) -> Option<DelayConf
     let gauss_std_ratio = ratio("gauss_std_ratio", r);
     let (min_delay, max_delay) = (min_delay?, max_delay?);
     if max_delay < min_delay {
-        r.problem(Some(at), "lorr.delay", format!("max_delay {max_delay} is below min_delay {min_delay}"));
+        r.problem(
+            Some(at),
+            "lorr.delay",
+            format!("max_delay {max_delay} is below min_delay {min_delay}; make max_delay at least min_delay"),
+        );
+        return None;
+    }
+    if duration_model == Some(DurationModel::Gaussian)
+        && let Some(x) = gauss_mean_ratio
+        && x > 1.0
+    {
+        r.problem(
+            Some(at),
+            "lorr.delay.gauss_mean_ratio",
+            format!("is {x}; a gaussian mean must lie in the span: give 0 to 1"),
+        );
         return None;
     }
     Some(DelayConfig {

@@ -46,7 +46,12 @@ pub(super) fn prepare(
     let mut scenarios: Vec<Scenario> = Vec::new();
     let mut scenario_index: BTreeMap<String, usize> = BTreeMap::new();
     let mut prepared = Vec::new();
-    for run in chosen {
+    for mut run in chosen {
+        if let Some(file) = &run.options.noise.delay_from {
+            let model = files::load_delay_from(&suite_dir.join(file))
+                .with_context(|| format!("{source}: run {} ({}): options.delay_from", run.index, run.id))?;
+            run.options.noise.lorr_delay = Some(model);
+        }
         let context = || format!("{source}: run {} ({})", run.index, run.id);
         let idx = match scenario_index.get(&run.scenario) {
             Some(&i) => i,
