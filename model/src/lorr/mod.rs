@@ -9,10 +9,13 @@
 //! - [`replay`] replays the actions under the kit's rules into a cell per robot per tick;
 //! - [`meta`] is what a scenario keeps of the problem (its `[lorr]` table).
 //!
-//! The cell paths of the replay become a plan through [`crate::mapf::plans::timed_plan`],
-//! the same function that times a LaCAM or EECBS plan: one tick is `step_time` steps, a
-//! robot is at the cell the kit's state gives at every tick (a Forward moves it in the tick
-//! its counter completes; a rotation keeps it in place).
+//! The replay becomes a plan through [`timed_plan`]: one tick is `step_time` steps, and a
+//! robot is where the kit puts it at every tick: at its cell's centre, or `c /
+//! agentMaxCounter` of a cell along its facing while a forward is under way with counter
+//! `c` (so a forward of `agentMaxCounter` ticks drives one cell at an even pace across
+//! them; a rotation keeps the robot in place). It is timed by the function that times a
+//! LaCAM or EECBS plan ([`crate::mapf::plans::timed_points`]), so with one tick per action
+//! and no turns the same cell paths give the same plan from every format.
 
 pub mod meta;
 pub mod output;
@@ -157,13 +160,54 @@ pub fn read_plan(
         }
     }
     InputError::check(source, problems)?;
-    let cell_paths = r.replay.cell_paths();
-    let mut plan = plans::timed_plan(scenario, grid, &cell_paths, step_time);
+    let mut plan = timed_plan(scenario, grid, &r.replay, step_time);
     plan.planner = Some("lorr".into());
     plan.options.insert("format".into(), serde_json::json!("lorr"));
     let verdict = verdict(&r);
     plan.options.insert(PLAN_OPTION.into(), serde_json::to_value(&verdict).unwrap_or_default());
     Ok(plan)
+}
+
+/// Where the kit puts a robot in state `s`: its cell's centre, moved `forward /
+/// agent_max_counter` of a cell along its facing while a forward is under way.
+pub fn position(grid: &crate::scenario::GridSource, s: &TickState, agent_max_counter: u32) -> crate::geom::Vec2 {
+    let c = grid.center(s.cell);
+    if s.forward == 0 || agent_max_counter == 0 {
+        return c;
+    }
+    let f = s.forward as f64 / agent_max_counter as f64 * grid.cell;
+    let (dx, dy) = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)][s.orientation as usize % 4];
+    crate::geom::Vec2::new(c.x + dx * f, c.y + dy * f)
+}
+
+/// The timed plan of a replay: each robot where the kit puts it ([`position`]) at every
+/// tick, tick `t` at time `t · step_time`. Its robots may be between cells at a tick, so
+/// the plan says that its MAPF view counts each robot in the cell it last stood on
+/// ([`plans::cell_paths`]): the kit's cells.
+///
+/// A forward still under way when the file ends completes after its last tick, in a cell
+/// the run never reaches: its ticks (the last `agentMaxCounter - 1` at most) are left out,
+/// the robot staying at its cell, where the run ends and the scenario's goal is
+/// ([`path_end_goals`]).
+pub fn timed_plan(scenario: &Scenario, grid: &crate::scenario::GridSource, replay: &Replay, step_time: f64) -> Plan {
+    let max = replay.agent_max_counter;
+    let points: Vec<Vec<crate::geom::Vec2>> = replay
+        .robots
+        .iter()
+        .map(|states| {
+            let unfinished = states.iter().rev().take_while(|s| s.forward > 0).count();
+            let done = states.len() - unfinished;
+            let at = |(t, s): (usize, &TickState)| {
+                if t < done { position(grid, s, max) } else { grid.center(s.cell) }
+            };
+            states.iter().enumerate().map(at).collect()
+        })
+        .collect();
+    let mut plan = plans::timed_points(scenario, &points, step_time);
+    if max > 1 {
+        plan.options.insert(plans::MAPF_CELLS.into(), serde_json::json!(plans::COMPLETED));
+    }
+    plan
 }
 
 fn verdict(r: &Replayed) -> KitVerdict {

@@ -2,14 +2,18 @@
 //! and its actions, under the kit's rules (the 2026 Start-Kit's action model):
 //!
 //! - a Forward, Clockwise or Counter-clockwise tick advances the robot's counter; when the
-//!   counter reaches `agentMaxCounter` it restarts from 0 and the action of that tick takes
-//!   effect (one cell forward along the facing, or a quarter turn), so `F 6` is two cells;
+//!   counter reaches `agentMaxCounter` it restarts from 0 and the action takes effect (one
+//!   cell forward along the facing, or a quarter turn), so `F 6` is two cells;
+//! - the action that takes effect is the one under way: once a counter has started, a tick
+//!   of another acting letter carries that action on (the kit's "only a wait can pause
+//!   it"), so `F 1,R 2` is one cell forward, not a turn;
 //! - a Wait (or a planner Timeout) leaves the counter as it is: it pauses the action;
 //! - facings are 0 east (+col), 1 south (+row), 2 west, 3 north; Clockwise adds one.
 //!
-//! The cell changes at the tick the counter completes, as the kit's state does (its own
-//! collision check interpolates the square between the two cells; coati's timed plan goes
-//! through cell centres, one tick per `step_time` steps, see [`crate::mapf::plans`]).
+//! The cell changes at the tick the counter completes, as the kit's state does; while a
+//! forward is under way with counter c, the kit puts the robot `c / agentMaxCounter` of a
+//! cell along its facing ([`TickState::forward`]), and so does coati's timed plan
+//! ([`super::timed_plan`]). A rotation moves nothing.
 //!
 //! What the file says twice and contradicts (segment snapshots against the replay, a start
 //! facing written twice, segment ticks against the actions before them) is counted and
@@ -20,21 +24,27 @@ use super::paths::{Action, PathForm};
 use crate::input::{InputError, Problem};
 use crate::mapf::{Cell, Problems};
 
-/// The most robot-ticks a replay holds (12 bytes each): 10,000 robots for 10,000 ticks.
+/// The most robot-ticks a replay holds (16 bytes each): 10,000 robots for 10,000 ticks.
 pub const MAX_STATES: u64 = 100_000_000;
 
-/// A robot's state at a tick: its cell `(col, row)` and its facing.
+/// A robot's state at a tick: its cell `(col, row)`, its facing, and how far a forward under
+/// way has come.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct TickState {
     pub cell: Cell,
     /// 0 east (+col), 1 south (+row), 2 west, 3 north.
     pub orientation: u8,
+    /// The counter of a forward under way (0 when none): the robot is `forward /
+    /// agentMaxCounter` of a cell from `cell` along its facing, as the kit places it.
+    pub forward: u32,
 }
 
 /// Every robot's state at every tick, `robots[i][t]` for t = 0 ..= ticks.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Replay {
     pub ticks: usize,
+    /// Ticks one action takes (the file's `agentMaxCounter`).
+    pub agent_max_counter: u32,
     pub robots: Vec<Vec<TickState>>,
     /// What the file contradicts or leaves unusual, each said once with its count.
     pub notes: Vec<String>,
@@ -87,7 +97,8 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
             problems.push(None, format!("start[{i}] (robot {i})"), message);
             continue;
         }
-        let mut state = TickState { cell: (start.col as u32, start.row as u32), orientation: start.orientation };
+        let mut state =
+            TickState { cell: (start.col as u32, start.row as u32), orientation: start.orientation, forward: 0 };
         let mut counter = 0u32;
         let mut acting: Option<Action> = None;
         let mut states = Vec::with_capacity(ticks + 1);
@@ -114,15 +125,22 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
             }
             for _ in 0..run.ticks {
                 if run.action.acts() {
-                    if counter > 0 && acting.is_some_and(|a| a != run.action) {
-                        tally.switches += 1;
-                    }
-                    acting = Some(run.action);
+                    // The action under way, if any, is the one the tick carries on.
+                    let action = match acting {
+                        Some(a) if counter > 0 => {
+                            tally.switches += (a != run.action) as usize;
+                            a
+                        }
+                        _ => run.action,
+                    };
+                    acting = Some(action);
                     counter += 1;
+                    state.forward = if action == Action::Forward { counter } else { 0 };
                     if counter == max {
                         counter = 0;
                         acting = None;
-                        match step(state, run.action, width, height) {
+                        state.forward = 0;
+                        match step(state, action, width, height) {
                             Some(next) => state = next,
                             None => {
                                 let entry = format!("{entry}, segment {}", run.segment);
@@ -160,7 +178,7 @@ pub fn replay(out: &LorrOutput, width: u32, height: u32, source: &str) -> Result
     }
     problems.finish(source)?;
     let notes = notes(out, &tally, ticks);
-    Ok(Replay { ticks, robots, notes })
+    Ok(Replay { ticks, agent_max_counter: max, robots, notes })
 }
 
 /// The state after the action of a completing tick, or `None` off the map.
@@ -214,7 +232,7 @@ fn notes(out: &LorrOutput, t: &Tally, ticks: usize) -> Vec<String> {
     }
     if t.switches > 0 {
         notes.push(format!(
-            "{} action{} while another is under way (its counter not yet complete); as in the kit, the counter carries on and the action of the completing tick takes effect",
+            "{} action{} while another is under way (its counter not yet complete); as in the kit, the action under way carries on to its end",
             t.switches,
             plural(t.switches, " begins", "s begin")
         ));

@@ -20,8 +20,12 @@ fn scenario_of(map: GridMap, pairs: &[(Cell, Cell)]) -> Scenario {
 
 /// An independent replay, written from the format's rules alone: each path string expanded
 /// into one letter per tick, then a counter per robot that the acting letters advance and
-/// that completes at `max` (W and T leave it). Returns (row, col, facing) per tick.
-fn rules_replay(start: (i64, i64, i64), path: &str, max: u32, ticks: usize) -> Vec<(i64, i64, i64)> {
+/// that completes at `max` (W and T leave it); once started, the action is the one that
+/// began (the kit's rule: only a wait pauses it). Returns (row, col, facing, counter of a
+/// forward under way) per tick.
+type Rules = (i64, i64, i64, i64);
+
+fn rules_replay(start: (i64, i64, i64), path: &str, max: u32, ticks: usize) -> Vec<Rules> {
     let mut letters = Vec::new();
     if path.starts_with('[') {
         for segment in path.split('[').filter(|s| !s.is_empty()) {
@@ -36,13 +40,17 @@ fn rules_replay(start: (i64, i64, i64), path: &str, max: u32, ticks: usize) -> V
     }
     let (mut row, mut col, mut facing) = start;
     let mut counter = 0;
-    let mut out = vec![start];
+    let mut acting = b'W';
+    let mut out = vec![(start.0, start.1, start.2, 0)];
     for a in letters {
         if matches!(a, b'F' | b'R' | b'C') {
+            if counter == 0 {
+                acting = a;
+            }
             counter += 1;
             if counter == max {
                 counter = 0;
-                match a {
+                match acting {
                     b'F' => {
                         let (dr, dc) = [(0, 1), (1, 0), (0, -1), (-1, 0)][facing as usize];
                         row += dr;
@@ -53,7 +61,8 @@ fn rules_replay(start: (i64, i64, i64), path: &str, max: u32, ticks: usize) -> V
                 }
             }
         }
-        out.push((row, col, facing));
+        let forward = if counter > 0 && acting == b'F' { counter as i64 } else { 0 };
+        out.push((row, col, facing, forward));
     }
     while out.len() < ticks + 1 {
         out.push(*out.last().unwrap());
@@ -66,12 +75,12 @@ fn facing_of(s: &str) -> i64 {
 }
 
 /// Every robot's state at every tick of `text`'s `key` paths, by [`rules_replay`].
-fn rules_replay_file(text: &str, key: &str) -> Vec<Vec<(i64, i64, i64)>> {
+fn rules_replay_file(text: &str, key: &str) -> Vec<Vec<Rules>> {
     let v: serde_json::Value = serde_json::from_str(text).unwrap();
     let max = v.get("agentMaxCounter").and_then(|m| m.as_u64()).unwrap_or(1) as u32;
     let paths = v[key].as_array().unwrap();
     let starts = v["start"].as_array().unwrap();
-    let mut all: Vec<Vec<(i64, i64, i64)>> = starts
+    let mut all: Vec<Vec<Rules>> = starts
         .iter()
         .zip(paths)
         .map(|(s, p)| {
@@ -87,11 +96,19 @@ fn rules_replay_file(text: &str, key: &str) -> Vec<Vec<(i64, i64, i64)>> {
     all
 }
 
-fn replay_states(r: &Replay) -> Vec<Vec<(i64, i64, i64)>> {
+fn replay_states(r: &Replay) -> Vec<Vec<Rules>> {
     r.robots
         .iter()
-        .map(|s| s.iter().map(|t| (t.cell.1 as i64, t.cell.0 as i64, t.orientation as i64)).collect())
+        .map(|s| s.iter().map(|t| (t.cell.1 as i64, t.cell.0 as i64, t.orientation as i64, t.forward as i64)).collect())
         .collect()
+}
+
+/// Where the rules put a robot on cells of 1: its cell's centre, `forward / max` of a cell
+/// along its facing during a forward (the kit's interpolated location).
+fn rules_position(&(row, col, facing, forward): &Rules, max: u32) -> crate::geom::Vec2 {
+    let f = forward as f64 / max as f64;
+    let (dr, dc) = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)][facing as usize];
+    crate::geom::Vec2::new(col as f64 + 0.5 + dc * f, row as f64 + 0.5 + dr * f)
 }
 
 #[test]
@@ -132,16 +149,33 @@ fn read_plan_of_maze() -> KitVerdict {
     let sc = scenario_of(maze(), &pairs);
     let plan = read_plan(OUTPUT, "out.json", &sc, LorrPaths::Actual, 2.0).unwrap();
     plan.check(&sc, "out.json").unwrap();
-    // The plan passes through the replayed cells at their ticks, two steps per tick.
-    let grid = sc.grid.as_ref().unwrap();
-    let ordered = plan.ordered(&sc);
-    for (i, rp) in ordered.iter().enumerate() {
-        let t = crate::Trajectory::for_plan(rp, &sc.robots[i].params);
-        for tick in [0usize, 9, 57, 100, 200] {
-            let p = t.position(tick as f64 * 2.0);
-            assert_eq!(grid.cell_at(p), Some(r.replay.robots[i][tick].cell), "robot {i} tick {tick}");
+    // Every robot is where the independent replay puts it at every tick, two steps per
+    // tick, a forward under way included: 1/3 of a cell per tick of its 3.
+    let mut expected = rules_replay_file(OUTPUT, "actualPaths");
+    // A forward still under way at the last tick never completes in the file: the robot
+    // stays at its cell (the scenario's goal) for those ticks.
+    let mut unfinished = 0;
+    for states in &mut expected {
+        for s in states.iter_mut().rev().take_while(|s| s.3 > 0) {
+            s.3 = 0;
+            unfinished += 1;
         }
     }
+    assert!(unfinished > 0 && unfinished < 80, "{unfinished}");
+    let ordered = plan.ordered(&sc);
+    let mut within = 0;
+    for (i, rp) in ordered.iter().enumerate() {
+        let t = crate::Trajectory::for_plan(rp, &sc.robots[i].params);
+        for (tick, state) in expected[i].iter().enumerate() {
+            let (p, want) = (t.position(tick as f64 * 2.0), rules_position(state, 3));
+            assert!(p.dist(want) < 1e-9, "robot {i} tick {tick}: {p:?}, the rules say {want:?} ({state:?})");
+            within += (state.3 > 0) as usize;
+        }
+    }
+    assert!(within > 1000, "robot-ticks within a forward: {within}");
+    // The report's MAPF view counts each robot in the kit's cell (the one it last stood on).
+    assert_eq!(plan.options.get(crate::mapf::plans::MAPF_CELLS), Some(&serde_json::json!("completed")));
+    assert_eq!(crate::mapf::plans::cell_paths(&sc, &plan), Some(r.replay.cell_paths()));
     KitVerdict::of(&plan).unwrap()
 }
 
@@ -151,13 +185,13 @@ fn the_older_one_string_form_and_a_start_written_twice() {
         "actualPaths":["F,F,R,F","W,F,C,F"],"plannerPaths":["F,F,R,F","W,F,C,F"],
         "errors":[[0,1,3,"incorrect vector size"]],"numPlannerErrors":1,"makespan":4}"#;
     let r = read_output(text, "old.json", LorrPaths::Actual, 4, 3).unwrap();
-    let rows: Vec<Vec<(i64, i64, i64)>> = replay_states(&r.replay);
+    let rows: Vec<Vec<Rules>> = replay_states(&r.replay);
     assert_eq!(rows, rules_replay_file(text, "actualPaths"));
     assert_eq!(
         rows,
         vec![
-            vec![(0, 0, 0), (0, 1, 0), (0, 2, 0), (0, 2, 1), (1, 2, 1)],
-            vec![(0, 2, 1), (0, 2, 1), (1, 2, 1), (1, 2, 0), (1, 3, 0)]
+            vec![(0, 0, 0, 0), (0, 1, 0, 0), (0, 2, 0, 0), (0, 2, 1, 0), (1, 2, 1, 0)],
+            vec![(0, 2, 1, 0), (0, 2, 1, 0), (1, 2, 1, 0), (1, 2, 0, 0), (1, 3, 0, 0)]
         ]
     );
     assert_eq!(
@@ -189,14 +223,79 @@ fn contradictions_are_counted_once_and_the_replay_goes_on() {
             "1 of 2 robots' first segment snapshot differs from their start; the replay begins at the start",
             "1 of 2 later segment snapshots (1 of 2 robots) disagree with the replayed actions (this kit version writes each robot's first snapshot in every segment); the replay follows the actions",
             "1 segment starts at a tick other than the ticks of the actions before it; the replay follows the actions",
-            "1 action begins while another is under way (its counter not yet complete); as in the kit, the counter carries on and the action of the completing tick takes effect",
+            "1 action begins while another is under way (its counter not yet complete); as in the kit, the action under way carries on to its end",
             "1 of 2 robots' paths end before tick 6; they hold their last state to the end",
             "the file's makespan is 9 ticks but its actualPaths cover 6",
             "the file's teamSize is 3 but it has 2 paths",
         ]
     );
-    // F then R with a counter of 2: the R completes the action, so robot 1 turns in place.
-    assert_eq!(r.replay.robots[1][2], TickState { cell: (0, 1), orientation: 1 });
+    // F then R with a counter of 2: the forward under way carries on (the kit's rule), so
+    // robot 1 is half a cell on at tick 1 and one cell east at tick 2, facing east still.
+    assert_eq!(r.replay.robots[1][1], TickState { cell: (0, 1), orientation: 0, forward: 1 });
+    assert_eq!(r.replay.robots[1][2], TickState { cell: (1, 1), orientation: 0, forward: 0 });
+}
+
+/// A forward of counter k moves 1/k of a cell per tick, a wait within it holds the robot
+/// where it is, a rotation moves nothing; the timed plan is at those positions at every
+/// tick (three steps per tick), and its MAPF view counts the robot in the cell it left.
+#[test]
+fn a_forward_of_counter_k_moves_one_kth_of_a_cell_per_tick() {
+    let text = r#"{"actionModel":"MAPF_T","agentMaxCounter":4,"start":[[1,0,"E"]],
+        "actualPaths":["[(0,1,0,0,0):(F 2,W 2,F 2,R 4,F 4)]"]}"#;
+    let r = read_output(text, "k.json", LorrPaths::Actual, 6, 4).unwrap();
+    let sc = scenario_of(
+        GridMap::parse(
+            "type octile
+height 4
+width 6
+map
+......
+......
+......
+......
+",
+            "m",
+        )
+        .unwrap()
+        .map,
+        &[((0, 1), (1, 2))],
+    );
+    let plan = read_plan(text, "k.json", &sc, LorrPaths::Actual, 3.0).unwrap();
+    let t = crate::Trajectory::for_plan(&plan.robots[0], &sc.robots[0].params);
+    let at = |tick: f64| {
+        let p = t.position(tick * 3.0);
+        ((p.x * 1e9).round() / 1e9, (p.y * 1e9).round() / 1e9)
+    };
+    // Ticks 0-2: a quarter of a cell east per tick; 2-4: waits, held at half a cell;
+    // 4-6: the forward completes at col 1; 6-10: a quarter turn in place (to face south);
+    // 10-14: a quarter of a cell south per tick.
+    let want = [
+        (0.5, 1.5),
+        (0.75, 1.5),
+        (1.0, 1.5),
+        (1.0, 1.5),
+        (1.0, 1.5),
+        (1.25, 1.5),
+        (1.5, 1.5),
+        (1.5, 1.5),
+        (1.5, 1.5),
+        (1.5, 1.5),
+        (1.5, 1.5),
+        (1.5, 1.75),
+        (1.5, 2.0),
+        (1.5, 2.25),
+        (1.5, 2.5),
+    ];
+    for (tick, &w) in want.iter().enumerate() {
+        assert_eq!(at(tick as f64), w, "tick {tick}");
+    }
+    // Between ticks the motion is even: half way through tick 0, an eighth of a cell.
+    assert_eq!(at(0.5), (0.625, 1.5));
+    let cells: Vec<Cell> = crate::mapf::plans::cell_paths(&sc, &plan).unwrap().remove(0);
+    let kit: Vec<Cell> = r.replay.robots[0].iter().map(|s| s.cell).collect();
+    assert_eq!(cells, kit);
+    assert_eq!(&cells[..7], &[(0, 1), (0, 1), (0, 1), (0, 1), (0, 1), (0, 1), (1, 1)]);
+    assert_eq!(cells[14], (1, 2));
 }
 
 #[test]

@@ -25,6 +25,15 @@ use serde_json::json;
 /// once its reference is on its last leg, and a path without the hold has its last move as
 /// that leg. So the same cell paths give the same timed plan from every format.
 pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], step_time: f64) -> Plan {
+    let points: Vec<Vec<Vec2>> = paths.iter().map(|p| p.iter().map(|&c| grid.center(c)).collect()).collect();
+    timed_points(scenario, &points, step_time)
+}
+
+/// The timed plan of `paths` given as points, one per solver step per robot (solver step
+/// `t` at time `t · step_time`), each path held at its last point to the makespan: what
+/// [`timed_plan`] does with cell centres, and the LoRR reader with the kit's positions
+/// within a forward ([`crate::lorr::timed_plan`]).
+pub fn timed_points(scenario: &Scenario, paths: &[Vec<Vec2>], step_time: f64) -> Plan {
     let steps = paths.iter().map(Vec::len).max().unwrap_or(0);
     let robots = scenario
         .robots
@@ -35,8 +44,8 @@ pub fn timed_plan(scenario: &Scenario, grid: &GridSource, paths: &[Vec<Cell>], s
             // The per-step move of the stretch that ends at the last point, if it can grow.
             let mut stretch: Option<Vec2> = None;
             let held = path.last().map(|&last| std::iter::repeat_n(last, steps - path.len()));
-            for (t, cell) in path.iter().copied().chain(held.into_iter().flatten()).enumerate() {
-                let (p, at) = (grid.center(cell), t as f64 * step_time);
+            for (t, p) in path.iter().copied().chain(held.into_iter().flatten()).enumerate() {
+                let at = t as f64 * step_time;
                 let step = points.last().map(|&last| p - last);
                 match (stretch, step) {
                     // The same move (or wait) as the step before: the stretch grows.
@@ -137,11 +146,21 @@ pub fn step_time_of(plan: &Plan) -> f64 {
     plan.options.get("step_time").and_then(|v| v.as_f64()).filter(|t| *t > 0.0).unwrap_or(1.0)
 }
 
+/// The plan option of a plan whose robots may be between cells at a solver step, each
+/// counted in the cell it last stood on until it reaches the next (a LoRR output, whose
+/// forwards move across their ticks): `"mapf_cells": "completed"`.
+pub const MAPF_CELLS: &str = "mapf_cells";
+pub const COMPLETED: &str = "completed";
+
 /// The grid paths of `plan` on `scenario`, if every robot stands on a cell centre at every
 /// solver step until the last one arrives (a plan from a MAPF solver or PIBT); else `None`.
+/// A plan with `"mapf_cells": "completed"` may have a robot between the centres of its cell
+/// and a neighbour's (on the line between them) at a step: it is in the cell it last stood
+/// on, as the kit's state keeps a robot's cell until its forward completes.
 pub fn cell_paths(scenario: &Scenario, plan: &Plan) -> Option<Vec<Vec<Cell>>> {
     let grid = scenario.grid.as_ref()?;
     let step_time = step_time_of(plan);
+    let completed = plan.options.get(MAPF_CELLS).and_then(|v| v.as_str()) == Some(COMPLETED);
     let ordered = plan.ordered(scenario);
     let trajectories: Vec<Trajectory> =
         scenario.robots.iter().zip(&ordered).map(|(r, rp)| Trajectory::for_plan(rp, &r.params)).collect();
@@ -149,8 +168,28 @@ pub fn cell_paths(scenario: &Scenario, plan: &Plan) -> Option<Vec<Vec<Cell>>> {
     let steps = (end / step_time - 1e-9).ceil().max(0.0) as usize;
     trajectories
         .iter()
-        .map(|t| (0..=steps).map(|k| grid.cell_at(t.position(k as f64 * step_time))).collect::<Option<Vec<Cell>>>())
+        .map(|t| {
+            let mut last: Option<Cell> = None;
+            (0..=steps)
+                .map(|k| {
+                    let p = t.position(k as f64 * step_time);
+                    let cell = grid.cell_at(p).or_else(|| last.filter(|&c| completed && between(grid, c, p)))?;
+                    last = Some(cell);
+                    Some(cell)
+                })
+                .collect::<Option<Vec<Cell>>>()
+        })
         .collect()
+}
+
+/// Whether `p` lies strictly between the centre of `cell` and that of one of its four
+/// neighbours, on the line joining them (within a thousandth of a cell).
+fn between(grid: &GridSource, cell: Cell, p: Vec2) -> bool {
+    let c = grid.center(cell);
+    let (dx, dy) = ((p.x - c.x) / grid.cell, (p.y - c.y) / grid.cell);
+    let tol = 1e-3;
+    let along = |a: f64, b: f64| b.abs() <= tol && a.abs() > tol && a.abs() < 1.0 - tol;
+    along(dx, dy) || along(dy, dx)
 }
 
 #[cfg(test)]
