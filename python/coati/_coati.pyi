@@ -214,6 +214,7 @@ def sim(
     actuation_noise: float = 0.0,
     obstacle_jitter: Optional[Union[str, float]] = None,
     start_noise: float = 0.0,
+    delay_from: Optional[str] = None,
 ) -> Report:
     """Executes ``plan`` in physics and validates it, as ``coati sim`` does; with a noise
     model on (or ``trial``) the run is trial ``trial`` of ``coati robust`` with ``seed``.
@@ -236,6 +237,7 @@ def robust(
     actuation_noise: float = 0.0,
     obstacle_jitter: Optional[Union[str, float]] = None,
     start_noise: float = 0.0,
+    delay_from: Optional[str] = None,
 ) -> RobustReport:
     """Executes ``plan`` ``trials`` times, each trial with its own noise from (``seed``,
     index), as ``coati robust`` does: how likely is a contact?"""
