@@ -42,6 +42,20 @@ pub fn timed_plan_moving(
     step_time: f64,
     motion: Motion,
 ) -> Plan {
+    let points: Vec<Vec<Vec2>> = paths.iter().map(|p| p.iter().map(|&c| grid.center(c)).collect()).collect();
+    timed_points_moving(scenario, &points, step_time, motion)
+}
+
+/// The timed plan of `paths` given as points, one per solver step per robot (solver step
+/// `t` at time `t · step_time`), each path held at its last point to the makespan: what
+/// [`timed_plan`] does with cell centres, and the LoRR reader with the kit's positions
+/// within a forward ([`crate::lorr::timed_plan`]).
+pub fn timed_points(scenario: &Scenario, paths: &[Vec<Vec2>], step_time: f64) -> Plan {
+    timed_points_moving(scenario, paths, step_time, Motion::ConstantVelocity)
+}
+
+/// [`timed_points`] with the robots moving as `motion` says between the points.
+fn timed_points_moving(scenario: &Scenario, paths: &[Vec<Vec2>], step_time: f64, motion: Motion) -> Plan {
     let steps = paths.iter().map(Vec::len).max().unwrap_or(0);
     let merges = |d: Vec2| d == Vec2::ZERO || motion == Motion::ConstantVelocity;
     let robots = scenario
@@ -53,8 +67,8 @@ pub fn timed_plan_moving(
             // The per-step move of the stretch that ends at the last point, if it can grow.
             let mut stretch: Option<Vec2> = None;
             let held = path.last().map(|&last| std::iter::repeat_n(last, steps - path.len()));
-            for (t, cell) in path.iter().copied().chain(held.into_iter().flatten()).enumerate() {
-                let (p, at) = (grid.center(cell), t as f64 * step_time);
+            for (t, p) in path.iter().copied().chain(held.into_iter().flatten()).enumerate() {
+                let at = t as f64 * step_time;
                 let step = points.last().map(|&last| p - last);
                 match (stretch, step) {
                     // The same move (or wait) as the step before: the stretch grows.
@@ -155,11 +169,21 @@ pub fn step_time_of(plan: &Plan) -> f64 {
     plan.options.get("step_time").and_then(|v| v.as_f64()).filter(|t| *t > 0.0).unwrap_or(1.0)
 }
 
+/// The plan option of a plan whose robots may be between cells at a solver step, each
+/// counted in the cell it last stood on until it reaches the next (a LoRR output, whose
+/// forwards move across their ticks): `"mapf_cells": "completed"`.
+pub const MAPF_CELLS: &str = "mapf_cells";
+pub const COMPLETED: &str = "completed";
+
 /// The grid paths of `plan` on `scenario`, if every robot stands on a cell centre at every
 /// solver step until the last one arrives (a plan from a MAPF solver or PIBT); else `None`.
+/// A plan with `"mapf_cells": "completed"` may have a robot between the centres of its cell
+/// and a neighbour's (on the line between them) at a step: it is in the cell it last stood
+/// on, as the kit's state keeps a robot's cell until its forward completes.
 pub fn cell_paths(scenario: &Scenario, plan: &Plan) -> Option<Vec<Vec<Cell>>> {
     let grid = scenario.grid.as_ref()?;
     let step_time = step_time_of(plan);
+    let completed = plan.options.get(MAPF_CELLS).and_then(|v| v.as_str()) == Some(COMPLETED);
     let ordered = plan.ordered(scenario);
     let trajectories: Vec<Trajectory> =
         scenario.robots.iter().zip(&ordered).map(|(r, rp)| Trajectory::for_plan(rp, &r.params)).collect();
@@ -167,8 +191,28 @@ pub fn cell_paths(scenario: &Scenario, plan: &Plan) -> Option<Vec<Vec<Cell>>> {
     let steps = (end / step_time - 1e-9).ceil().max(0.0) as usize;
     trajectories
         .iter()
-        .map(|t| (0..=steps).map(|k| grid.cell_at(t.position(k as f64 * step_time))).collect::<Option<Vec<Cell>>>())
+        .map(|t| {
+            let mut last: Option<Cell> = None;
+            (0..=steps)
+                .map(|k| {
+                    let p = t.position(k as f64 * step_time);
+                    let cell = grid.cell_at(p).or_else(|| last.filter(|&c| completed && between(grid, c, p)))?;
+                    last = Some(cell);
+                    Some(cell)
+                })
+                .collect::<Option<Vec<Cell>>>()
+        })
         .collect()
+}
+
+/// Whether `p` lies strictly between the centre of `cell` and that of one of its four
+/// neighbours, on the line joining them (within a thousandth of a cell).
+fn between(grid: &GridSource, cell: Cell, p: Vec2) -> bool {
+    let c = grid.center(cell);
+    let (dx, dy) = ((p.x - c.x) / grid.cell, (p.y - c.y) / grid.cell);
+    let tol = 1e-3;
+    let along = |a: f64, b: f64| b.abs() <= tol && a.abs() > tol && a.abs() < 1.0 - tol;
+    along(dx, dy) || along(dy, dx)
 }
 
 #[cfg(test)]
