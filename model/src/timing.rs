@@ -237,19 +237,7 @@ impl Trajectory {
     /// Constant velocity between consecutive waypoints at the given times; before the first
     /// time the robot waits at its start. `times` must be increasing, one per waypoint.
     pub fn timed(path: &[Vec2], times: &[f64]) -> Trajectory {
-        let n = path.len();
-        let mut pieces = Vec::with_capacity(n);
-        if times[0] > 0.0 {
-            pieces.push(Piece { t0: 0.0, p0: path[0], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
-        }
-        for k in 0..n - 1 {
-            let dt = times[k + 1] - times[k];
-            let d = path[k + 1] - path[k];
-            let len = d.norm();
-            let (dir, v0) = if len > 0.0 && dt > 0.0 { (d / len, len / dt) } else { (Vec2::ZERO, 0.0) };
-            pieces.push(Piece { t0: times[k], p0: path[k], dir, v0, a: 0.0 });
-        }
-        Trajectory { pieces, start: path[0], end: path[n - 1], end_time: times[n - 1], knot_times: times.to_vec() }
+        Trajectory::timed_moving(path, times, Motion::ConstantVelocity)
     }
 
     /// From rest to rest between consecutive waypoints at the given times: on each segment
@@ -258,6 +246,10 @@ impl Trajectory {
     /// along at the fraction `u` of the duration, whatever the segment. Peak speed `2l/T`.
     /// Before the first time the robot waits at its start. `times` as for [`Self::timed`].
     pub fn timed_stops(path: &[Vec2], times: &[f64]) -> Trajectory {
+        Trajectory::timed_moving(path, times, Motion::StopAtWaypoints)
+    }
+
+    fn timed_moving(path: &[Vec2], times: &[f64], motion: Motion) -> Trajectory {
         let n = path.len();
         let mut pieces = Vec::with_capacity(2 * n);
         if times[0] > 0.0 {
@@ -267,12 +259,18 @@ impl Trajectory {
             let dt = times[k + 1] - times[k];
             let d = path[k + 1] - path[k];
             let len = d.norm();
-            if len > 0.0 && dt > 0.0 {
-                let (dir, a, half) = (d / len, 4.0 * len / (dt * dt), 0.5 * dt);
-                pieces.push(Piece { t0: times[k], p0: path[k], dir, v0: 0.0, a });
-                pieces.push(Piece { t0: times[k] + half, p0: path[k] + d * 0.5, dir, v0: a * half, a: -a });
-            } else {
+            if !(len > 0.0 && dt > 0.0) {
                 pieces.push(Piece { t0: times[k], p0: path[k], dir: Vec2::ZERO, v0: 0.0, a: 0.0 });
+                continue;
+            }
+            let dir = d / len;
+            match motion {
+                Motion::ConstantVelocity => pieces.push(Piece { t0: times[k], p0: path[k], dir, v0: len / dt, a: 0.0 }),
+                Motion::StopAtWaypoints => {
+                    let (a, half) = (4.0 * len / (dt * dt), 0.5 * dt);
+                    pieces.push(Piece { t0: times[k], p0: path[k], dir, v0: 0.0, a });
+                    pieces.push(Piece { t0: times[k] + half, p0: path[k] + d * 0.5, dir, v0: a * half, a: -a });
+                }
             }
         }
         Trajectory { pieces, start: path[0], end: path[n - 1], end_time: times[n - 1], knot_times: times.to_vec() }
