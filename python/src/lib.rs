@@ -11,6 +11,7 @@
 //!   checks for Ctrl-C, so `KeyboardInterrupt` comes within a tenth of a second.
 //! - [`scenario`], [`plan`], [`sim`] (with [`trace`]), [`robust`]: the API.
 
+mod delays;
 mod errors;
 mod files;
 mod interrupt;

@@ -5,7 +5,7 @@
 use crate::options::{self, Takes};
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
-use crate::{errors, interrupt};
+use crate::{delays, errors, interrupt};
 use coati_pipeline::Inputs;
 use coati_pipeline::robust::{self as batch, Batch};
 use coati_validate::robust::RobustReport;
@@ -85,7 +85,8 @@ pub fn robust(
         ("policy", Some(toml::Value::String(policy.to_string()))),
         ("delay", delay.map(|d| toml::Value::String(d.to_string()))),
     ];
-    let o = options::read("robust", Takes::Execution, options, &extra)?;
+    let mut o = options::read("robust", Takes::Execution, options, &extra)?;
+    delays::read(py, &mut o.noise)?;
     let inputs = Inputs {
         scenario: &scenario.scenario,
         plan: &plan.plan,

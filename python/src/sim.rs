@@ -5,7 +5,7 @@ use crate::options::{self, Takes};
 use crate::plan::PyPlan;
 use crate::scenario::PyScenario;
 use crate::trace::{Arrays, PyTrace};
-use crate::{errors, interrupt};
+use crate::{delays, errors, interrupt};
 use coati_model::{Observer, Trial};
 use coati_pipeline::{Inputs, execute_trial};
 use coati_validate::Report;
@@ -133,7 +133,8 @@ pub fn sim(
     #[pyo3(from_py_with = options::whole::seed)] seed: u64,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let o = options::read("sim", Takes::Execution, options, &[])?;
+    let mut o = options::read("sim", Takes::Execution, options, &[])?;
+    delays::read(py, &mut o.noise)?;
     let (s, p) = (&scenario.scenario, &plan.plan);
     let trial = (trial.is_some() || o.noise.any()).then(|| Trial { seed, index: trial.unwrap_or(0) });
     let inputs = Inputs { scenario: s, plan: p, plan_bytes: &plan.bytes, sim: &o.sim, noise: &o.noise };

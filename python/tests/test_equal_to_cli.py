@@ -105,3 +105,15 @@ def test_imported_lorr_scenario_is_the_cli_scenario(cli, tmp_path):
     assert first.robots == [f"A{k}" for k in range(5)] and first.name == "maze-example_40-a5"
     with pytest.raises(coati.InputError, match=r"^goals: use \"first-task\""):
         coati.import_lorr(problem, goals="last-task")
+
+
+def test_robust_under_a_lorr_problems_delays_is_the_cli_report(cli, tmp_path):
+    lorr = SCENARIOS / "lorr"
+    s = coati.load_scenario(lorr / "maze.toml")
+    output, problem = lorr / "maze-example_40.output.json", lorr / "maze-example_40.json"
+    r = coati.robust(s, coati.read_plan(output, s), trials=20, seed=3, max_risk=1.0, delay_from=str(problem))
+    out = tmp_path / "robust.json"
+    cli("robust", lorr / "maze.toml", "--plan", output, "--trials", 20, "--seed", 3, "--delay-from", problem,
+        "--max-risk", 1.0, "--report", out)
+    assert r.to_json() == out.read_text()
+    assert r.to_dict()["noise"]["delay_from"] == str(problem)
