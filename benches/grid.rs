@@ -7,11 +7,14 @@
 //! `cargo bench --bench grid`. Each benchmark checks its answer on every iteration.
 
 use coati_model::mapf::{GridMap, SolverFormat, plans, solvers};
-use coati_model::{Control, GridSource, Plan, RobotParams, Scenario, SimOptions, Trajectory, Vec2};
+use coati_model::{Control, GridSource, Plan, RobotParams, Scenario, SimOptions, Trajectory};
 use coati_planner::pibt;
 use coati_sim::simulate;
 use criterion::{BatchSize, Criterion, SamplingMode, criterion_group, criterion_main};
 use rapier2d::prelude::*;
+
+mod bare;
+use bare::v;
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::Duration;
@@ -135,32 +138,14 @@ enum Layout {
 /// The robots of `sc` as plain rapier disks driven along their trajectories, the grid's
 /// obstacles laid out as `layout` says, and a BVH over the obstacles for nearest queries.
 struct Bare {
-    world: PhysicsWorld,
-    bodies: Vec<RigidBodyHandle>,
+    robots: bare::Robots,
     statics: Bvh,
-    time: f32,
-}
-
-fn v(p: Vec2) -> Vector {
-    Vector::new(p.x as f32, p.y as f32)
 }
 
 impl Bare {
     fn new(sc: &Scenario, layout: Layout) -> Bare {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = 0.1;
-        let bodies = sc
-            .robots
-            .iter()
-            .map(|r| {
-                let body = RigidBodyBuilder::dynamic().translation(v(r.start)).lock_rotations().can_sleep(false);
-                let collider = ColliderBuilder::ball(r.params.radius as f32)
-                    .friction(0.0)
-                    .active_events(ActiveEvents::COLLISION_EVENTS);
-                world.insert(body, collider).0
-            })
-            .collect();
+        let mut robots = bare::Robots::new(sc);
+        let world = &mut robots.world;
         let grid = sc.grid.as_ref().expect("a grid scenario");
         let rects: Vec<(Vector, Vector)> = sc
             .static_obstacles
@@ -195,34 +180,23 @@ impl Bare {
         for (id, aabb) in leaves {
             statics.insert(aabb, id as u32);
         }
-        Bare { world, bodies, statics, time: 0.0 }
+        Bare { robots, statics }
     }
 
-    /// `substeps` physics steps, each body's velocity set to its trajectory's plus a
-    /// correction toward its reference position (what a tracking controller does).
     fn run(&mut self, trajectories: &[Trajectory], substeps: u64) -> f64 {
-        let dt = self.world.integration_parameters.dt;
-        for _ in 0..substeps {
-            self.time += dt;
-            for (&h, t) in self.bodies.iter().zip(trajectories) {
-                let (p, vel) = t.state(self.time as f64);
-                let rb = &mut self.world.bodies[h];
-                let correction = (v(p) - rb.translation()) * 2.0;
-                rb.set_linvel(v(vel) + correction, true);
-            }
-            self.world.step();
-        }
-        self.bodies.iter().map(|&h| self.world.bodies[h].translation().x as f64).sum()
+        self.robots.run(trajectories, substeps)
     }
 
     /// The distance from every robot's centre to the nearest obstacle surface, summed.
     fn nearest(&self) -> f64 {
-        let broad = self.world.query_pipeline_with_filter(QueryFilter::default());
+        let world = &self.robots.world;
+        let broad = world.query_pipeline_with_filter(QueryFilter::default());
         let query = QueryPipeline { bvh: &self.statics, ..broad };
-        self.bodies
+        self.robots
+            .bodies
             .iter()
             .map(|&h| {
-                let c = self.world.bodies[h].translation();
+                let c = world.bodies[h].translation();
                 query.project_point(c, Real::MAX, false).map_or(0.0, |(_, p)| (p.point - c).length() as f64)
             })
             .sum()

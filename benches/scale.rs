@@ -31,6 +31,8 @@ use coati_model::{Control, GridSource, Plan, PlanFormat, RobotParams, Scenario, 
 use coati_sim::simulate;
 use criterion::{BatchSize, Criterion, SamplingMode, criterion_group, criterion_main};
 use rapier2d::prelude::*;
+
+mod bare;
 use std::collections::{BTreeMap, BTreeSet};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -180,58 +182,24 @@ fn reading(c: &mut Criterion) {
     g.finish();
 }
 
-/// The robots of `sc` as plain rapier disks driven along their trajectories, and the grid's
-/// merged rectangles as cuboids: the bodies and colliders of a run, without coati.
-struct Bare {
-    world: PhysicsWorld,
-    bodies: Vec<RigidBodyHandle>,
-    time: f32,
-}
-
-fn v(p: coati_model::Vec2) -> Vector {
-    Vector::new(p.x as f32, p.y as f32)
-}
+/// The bare world: the robots, and the map's obstacles as the rectangles coati merges them
+/// into.
+struct Bare(bare::Robots);
 
 impl Bare {
     fn new(sc: &Scenario) -> Bare {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = 0.1;
-        let bodies = sc
-            .robots
-            .iter()
-            .map(|r| {
-                let body = RigidBodyBuilder::dynamic().translation(v(r.start)).lock_rotations().can_sleep(false);
-                let collider = ColliderBuilder::ball(r.params.radius as f32)
-                    .friction(0.0)
-                    .active_events(ActiveEvents::COLLISION_EVENTS);
-                world.insert(body, collider).0
-            })
-            .collect();
+        let mut robots = bare::Robots::new(sc);
         for o in &sc.static_obstacles {
             if let coati_model::Shape::Rect { min, max } = o.shape {
-                let (c, h) = (v((min + max) * 0.5), v((max - min) * 0.5));
-                world.insert_collider(ColliderBuilder::cuboid(h.x, h.y).translation(c), None);
+                let (c, h) = (bare::v((min + max) * 0.5), bare::v((max - min) * 0.5));
+                robots.world.insert_collider(ColliderBuilder::cuboid(h.x, h.y).translation(c), None);
             }
         }
-        Bare { world, bodies, time: 0.0 }
+        Bare(robots)
     }
 
-    /// `substeps` physics steps, each body's velocity set to its trajectory's plus a
-    /// correction toward its reference position (what a tracking controller does).
     fn run(&mut self, trajectories: &[Trajectory], substeps: u64) -> f64 {
-        let dt = self.world.integration_parameters.dt;
-        for _ in 0..substeps {
-            self.time += dt;
-            for (&h, t) in self.bodies.iter().zip(trajectories) {
-                let (p, vel) = t.state(self.time as f64);
-                let rb = &mut self.world.bodies[h];
-                let correction = (v(p) - rb.translation()) * 2.0;
-                rb.set_linvel(v(vel) + correction, true);
-            }
-            self.world.step();
-        }
-        self.bodies.iter().map(|&h| self.world.bodies[h].translation().x as f64).sum()
+        self.0.run(trajectories, substeps)
     }
 }
 
