@@ -36,22 +36,15 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
 /// Runners problem's `delayConfig` (a JSON file), or the `[lorr.delay]` a scenario imported
 /// from one keeps (any other file, read as a scenario with its map).
 pub fn load_delay_from(path: &Path) -> Result<coati_model::lorr::DelayConfig> {
+    use coati_model::lorr;
     let text = read_text(path)?;
     let source = path.display().to_string();
-    if text.trim_start().starts_with('{') {
-        let problem = coati_model::lorr::LorrProblem::parse(&text, &source).map_err(|e| anyhow!("{e}"))?;
-        return problem.delay.ok_or_else(|| {
-            anyhow!(
-                "{source}: delayConfig: missing; --delay-from takes a LoRR problem with a delayConfig (or a scenario imported from one)"
-            )
-        });
-    }
-    let scenario = load_scenario(path)?;
-    scenario.lorr.and_then(|l| l.delay).ok_or_else(|| {
-        anyhow!(
-            "{source}: lorr.delay: missing; --delay-from takes a scenario imported from a LoRR problem with a delayConfig (coati import lorr keeps it as [lorr.delay]), or the problem file itself"
-        )
-    })
+    let delay = if lorr::is_problem_text(&text) {
+        lorr::problem_delay(&text, &source, "--delay-from")
+    } else {
+        lorr::scenario_delay(load_scenario(path)?, &source, "--delay-from")
+    };
+    delay.map_err(|e| anyhow!("{e}"))
 }
 
 /// Reads a plan in `format` (detected from the content when `None`) and checks that it fits

@@ -4,7 +4,7 @@
 
 use crate::{errors, files, scenario};
 use coati_model::NoiseOptions;
-use coati_model::lorr::{DelayConfig, LorrProblem};
+use coati_model::lorr::{self, DelayConfig};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
@@ -19,18 +19,10 @@ pub fn read(py: Python<'_>, noise: &mut NoiseOptions) -> PyResult<()> {
 fn delay_of(py: Python<'_>, file: &str) -> PyResult<DelayConfig> {
     let path = PathBuf::from(file);
     let text = files::read_text(&path)?;
-    if text.trim_start().starts_with('{') {
-        let problem = LorrProblem::parse(&text, file).map_err(|e| errors::input(e.to_string()))?;
-        return problem.delay.ok_or_else(|| {
-            errors::input(format!(
-                "{file}: delayConfig: missing; delay_from takes a LoRR problem with a delayConfig (or a scenario imported from one)"
-            ))
-        });
-    }
-    let s = scenario::load_scenario(py, path)?;
-    s.scenario.lorr.and_then(|l| l.delay).ok_or_else(|| {
-        errors::input(format!(
-            "{file}: lorr.delay: missing; delay_from takes a scenario imported from a LoRR problem with a delayConfig (coati import lorr keeps it as [lorr.delay]), or the problem file itself"
-        ))
-    })
+    let delay = if lorr::is_problem_text(&text) {
+        lorr::problem_delay(&text, file, "delay_from")
+    } else {
+        lorr::scenario_delay(scenario::load_scenario(py, path)?.scenario, file, "delay_from")
+    };
+    delay.map_err(errors::input)
 }

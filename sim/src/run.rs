@@ -475,15 +475,16 @@ impl Execution<'_> {
     ) -> Result<Summary, SimError> {
         let small = self.scenario.robots.len() < PARALLEL_FROM_ROBOTS;
         let inline = rayon::current_num_threads() == 1 || (rayon::current_thread_index().is_none() && !small);
-        if inline {
+        let summary = if inline {
             let mut publish = |record: &StepRecord| observers.iter_mut().try_for_each(|o| o.step(record));
-            let summary = self.steps(noise, trial, control, &mut publish)?;
-            for o in observers.iter_mut() {
-                o.finish(&summary).map_err(SimError::Observer)?;
-            }
-            return Ok(summary);
+            self.steps(noise, trial, control, &mut publish)?
+        } else {
+            self.execute_aside(noise, trial, observers, control)?
+        };
+        for o in observers.iter_mut() {
+            o.finish(&summary).map_err(SimError::Observer)?;
         }
-        self.execute_aside(noise, trial, observers, control)
+        Ok(summary)
     }
 
     /// A run of fewer than [`PARALLEL_FROM_ROBOTS`] robots, or a run on a worker of a thread
@@ -492,7 +493,8 @@ impl Execution<'_> {
     /// is inside a step (every run of the batch would wait for a pass queued behind the
     /// others). So the run steps on a thread of its own, in a pool of one thread, where
     /// rapier and the per-robot work run inline; this thread, blocked meanwhile, hands its
-    /// records to the observers. The run is the same as anywhere else, bit for bit.
+    /// records to the observers (their `finish` is the caller's). The run is the same as
+    /// anywhere else, bit for bit.
     fn execute_aside(
         &self,
         noise: &NoiseOptions,
@@ -527,11 +529,7 @@ impl Execution<'_> {
             if let Some(e) = failed {
                 return Err(SimError::Observer(e));
             }
-            let summary = summary?;
-            for o in observers.iter_mut() {
-                o.finish(&summary).map_err(SimError::Observer)?;
-            }
-            Ok(summary)
+            summary
         })
     }
 

@@ -104,6 +104,32 @@ pub struct Replayed {
     pub replay: Replay,
 }
 
+/// A delay model's file (`coati robust --delay-from FILE`, the package's `delay_from`) is a
+/// LoRR problem when its text is JSON ([`problem_delay`] reads its `delayConfig`), else a
+/// scenario imported from one ([`scenario_delay`] takes its `[lorr.delay]`). The model reads
+/// no files: the command line and the package read them and call these.
+pub fn is_problem_text(text: &str) -> bool {
+    text.trim_start().starts_with('{')
+}
+
+/// The `delayConfig` of the problem `text` (the file `source`); `option` names the option in
+/// the message when it has none.
+pub fn problem_delay(text: &str, source: &str, option: &str) -> Result<DelayConfig, String> {
+    let problem = LorrProblem::parse(text, source).map_err(|e| e.to_string())?;
+    problem.delay.ok_or_else(|| {
+        format!("{source}: delayConfig: missing; {option} takes a LoRR problem with a delayConfig (or a scenario imported from one)")
+    })
+}
+
+/// The `[lorr.delay]` of `scenario` (read from the file `source`), as [`problem_delay`].
+pub fn scenario_delay(scenario: Scenario, source: &str, option: &str) -> Result<DelayConfig, String> {
+    scenario.lorr.and_then(|l| l.delay).ok_or_else(|| {
+        format!(
+            "{source}: lorr.delay: missing; {option} takes a scenario imported from a LoRR problem with a delayConfig (coati import lorr keeps it as [lorr.delay]), or the problem file itself"
+        )
+    })
+}
+
 /// Reads the output file `source` (its text `text`) and replays its `which` paths on a map
 /// of `width` x `height` cells.
 pub fn read_output(
