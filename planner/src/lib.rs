@@ -146,6 +146,7 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
                 iterations: o.lacam_iterations,
                 max_memory_mb: o.max_memory,
                 physical: o.physical.then(|| physical_spacing(scenario)),
+                refine: o.lacam_refine,
             };
             let out = lacam::plan(&grid.map, &starts, &goals, &opts, control).map_err(|e| match e {
                 mapf::MapfError::Stopped(stop) => PlanError::Stopped(stop),
@@ -160,6 +161,28 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
             options.insert("lower_bound".into(), json!(out.lower_bound));
             if let Some(k) = o.lacam_iterations {
                 options.insert("lacam_iterations".into(), json!(k));
+            }
+            if let Some(k) = o.lacam_refine {
+                options.insert("lacam_refine".into(), json!(k));
+            }
+            options.insert("searched_cost".into(), json!(out.searched_cost));
+            if let Some(r) = &out.refine {
+                // The refined solution's sum of costs (before any timing by the physical rule).
+                let mut refine = json!({
+                    "sum_of_costs": mapf::sum_of_costs(&out.paths),
+                    "iterations": r.iterations,
+                    "improved": r.improved,
+                    "expansions": r.expansions,
+                    "optimal": r.optimal,
+                });
+                if let Some(by) = r.cut_short {
+                    let limit = match by {
+                        lacam::CutShort::TimeLimit => json!({"by": by.name(), "time_limit": o.time_limit}),
+                        lacam::CutShort::Memory => json!({"by": by.name(), "max_memory": o.max_memory}),
+                    };
+                    refine["cut_short"] = limit;
+                }
+                options.insert("refine".into(), refine);
             }
             if let Some(by) = out.cut_short {
                 let limit = match by {

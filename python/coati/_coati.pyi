@@ -190,6 +190,7 @@ def plan(
     step_time: float = 1.0,
     pibt_steps: Optional[int] = None,
     lacam_iterations: Optional[int] = None,
+    lacam_refine: Optional[int] = None,
     physical: bool = False,
     time_limit: float = 3600.0,
 ) -> Plan:

@@ -197,6 +197,13 @@ pub struct PlanOptions {
     /// it again.
     #[cfg_attr(feature = "cli", arg(long))]
     pub lacam_iterations: Option<usize>,
+    /// LaCAM: groups of agents the refinement after the search plans again, each by
+    /// space-time A* around the others, keeping new paths that cost no more [default: until
+    /// 20,000,000 A* expansions (about 2 s on a core), 20,000 groups at most, or until every
+    /// agent's cost is its distance; 0: no refinement]. A plan cut short by the time limit
+    /// records the groups done, which make it again.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub lacam_refine: Option<usize>,
     /// Grid planners (pibt, lacam): plans clean in physics by construction. The robots stop
     /// on every cell, and a move that MAPF allows but that brings two robots' centres closer
     /// than 2 x radius + d_safe (following round a corner, when that is above 0.7071 cells)
@@ -249,6 +256,7 @@ impl Default for PlanOptions {
             step_time: 1.0,
             pibt_steps: None,
             lacam_iterations: None,
+            lacam_refine: None,
             physical: false,
             time_limit: 3600.0,
         }
@@ -342,7 +350,7 @@ mod tests {
     fn keys_come_from_the_struct_and_values_read_by_them() {
         let keys = keys_of::<PlanOptions>();
         assert!(keys.contains(&"line_noise".to_string()) && keys.contains(&"randomness".to_string()), "{keys:?}");
-        assert_eq!(keys.len(), 21);
+        assert_eq!(keys.len(), 22);
         let o: PlanOptions =
             serde_json::from_str(r#"{"objective": "paper", "randomness": "per-coati", "margin": 1, "waypoints": 4}"#)
                 .unwrap();

@@ -29,6 +29,7 @@
 use crate::mapf_grid::distance::Distances;
 use crate::mapf_grid::graph::{self, Graph, NONE};
 use crate::mapf_grid::physical::PhysicalRule;
+use crate::mapf_grid::refine::{self, RefineOptions};
 use crate::pibt::Pibt;
 use coati_model::control::{Control, Stop};
 use coati_model::mapf::{Cell, GridMap, MapfError};
@@ -41,23 +42,27 @@ use std::collections::{HashMap, VecDeque};
 pub struct LacamOptions {
     /// Seeds PIBT's shuffles, the low-level search's order and the restarts.
     pub seed: u64,
-    /// High-level iterations to run; `None`: until a solution is found, then on until
-    /// iterations × agents reaches [`DEFAULT_WORK`] or [`DEFAULT_MAX_ITERATIONS`] (or the
-    /// search is exhausted).
+    /// High-level iterations to run; `None`: until a solution is found, then, when the
+    /// refinement is off (`refine: Some(0)`), on until iterations × agents reaches
+    /// [`DEFAULT_WORK`] or [`DEFAULT_MAX_ITERATIONS`] (or the search is exhausted).
     pub iterations: Option<usize>,
     /// The memory the search may hold, MB (10^6 bytes).
     pub max_memory_mb: u64,
     /// The physical rule's spacing, cells, as in [`crate::pibt::PibtOptions::physical`].
     pub physical: Option<f64>,
+    /// Groups of agents the refinement plans again after the search
+    /// ([`crate::mapf_grid::refine`]); `None`: its default budget, `Some(0)`: none.
+    pub refine: Option<usize>,
 }
 
 impl Default for LacamOptions {
     fn default() -> Self {
-        LacamOptions { seed: 0, iterations: None, max_memory_mb: 4096, physical: None }
+        LacamOptions { seed: 0, iterations: None, max_memory_mb: 4096, physical: None, refine: None }
     }
 }
 
-/// The default refinement budget, agent moves generated: iterations × agents, at most
+/// The default budget of LaCAM*'s search after its first solution when the refinement is
+/// off, agent moves generated: iterations × agents, at most
 /// [`DEFAULT_MAX_ITERATIONS`] iterations (an iteration has a cost of its own whatever the
 /// number of agents). About a second on one 2 GHz core.
 pub const DEFAULT_WORK: usize = 2_000_000;
@@ -102,6 +107,26 @@ pub struct Outcome {
     pub lower_bound: u64,
     /// High-level nodes (distinct configurations) made.
     pub nodes: usize,
+    /// The search's solution's sum of costs, before the refinement.
+    pub searched_cost: u64,
+    /// What the refinement did; `None` when it did not run (given no groups, or a time
+    /// limit or memory budget that stopped the search).
+    pub refine: Option<RefineSummary>,
+}
+
+/// What the refinement after the search did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefineSummary {
+    /// Groups planned again: given as [`LacamOptions::refine`], they make the same paths.
+    pub iterations: usize,
+    /// Groups whose new paths cost less.
+    pub improved: usize,
+    /// Space-time A* expansions made.
+    pub expansions: u64,
+    /// `Some` when the deadline or the memory budget stopped it.
+    pub cut_short: Option<CutShort>,
+    /// Every agent's cost is its distance: the solution is optimal.
+    pub optimal: bool,
 }
 
 /// A low-level node: the constraints (agent, cell) of the agents first in the order.
@@ -316,7 +341,10 @@ pub fn plan(
     let root = s.node(&mut p, start.clone(), NONE, config_hash(&start))?;
     s.open.push_front(root);
     let budget = opts.iterations;
-    let default_stop = DEFAULT_WORK.div_ceil(n.max(1)).min(DEFAULT_MAX_ITERATIONS);
+    // The default budget: with the refinement, which improves a solution much faster than
+    // more search does, the first solution; without it, LaCAM*'s search on after it.
+    let default_stop =
+        if opts.refine == Some(0) { DEFAULT_WORK.div_ceil(n.max(1)).min(DEFAULT_MAX_ITERATIONS) } else { 0 };
     let mut iterations = 0usize;
     let mut first_solution = 0usize;
     let mut cut_short = None;
@@ -435,21 +463,68 @@ pub fn plan(
         at = s.nodes[at as usize].parent;
     }
     chain.reverse();
-    let mut paths: Vec<Vec<Cell>> = (0..n).map(|_| Vec::with_capacity(chain.len())).collect();
+    let mut paths: Vec<Vec<u32>> = (0..n).map(|_| Vec::with_capacity(chain.len())).collect();
     for &id in &chain {
         for (path, &v) in paths.iter_mut().zip(s.nodes[id as usize].config.iter()) {
-            path.push(g.cell[v as usize]);
+            path.push(v);
         }
     }
+    let sum_of_loss = s.nodes[s.goal_node as usize].g;
+    let nodes = s.nodes.len();
+    drop(s);
+    let mut paths: Vec<Vec<u32>> = paths.iter().zip(&goal).map(|(p, &t)| refine::trimmed(p, t)).collect();
+    let searched_cost: u64 = paths.iter().map(|p| refine::cost(p) as u64).sum();
+    let mut summary = None;
+    if cut_short.is_none() && opts.refine != Some(0) {
+        let refine_opts = RefineOptions {
+            seed: opts.seed,
+            iterations: opts.refine,
+            group: refine::DEFAULT_GROUP,
+            no_rotations: rule.as_ref().is_some_and(PhysicalRule::forbids_rotations),
+        };
+        // The tables of who is where when: a few words per step of every path.
+        let steps: u64 = paths.iter().map(|p| p.len() as u64).sum();
+        let needed = fixed + p.dist.bytes() + steps * refine::BYTES_PER_STEP + g.free() as u64 * 32;
+        if needed > limit_bytes {
+            summary = Some(RefineSummary {
+                iterations: 0,
+                improved: 0,
+                expansions: 0,
+                cut_short: Some(CutShort::Memory),
+                optimal: false,
+            });
+        } else {
+            let r = refine::refine(&g, &mut p.dist, &start, &goal, paths, &refine_opts, control)?;
+            summary = Some(RefineSummary {
+                iterations: r.iterations,
+                improved: r.improved,
+                expansions: r.expansions,
+                cut_short: r.cut_short.then_some(CutShort::TimeLimit),
+                optimal: r.optimal,
+            });
+            paths = r.paths;
+        }
+    }
+    let makespan = paths.iter().map(|p| p.len()).max().unwrap_or(1);
+    let paths = paths
+        .iter()
+        .map(|p| {
+            let mut cells: Vec<Cell> = p.iter().map(|&v| g.cell[v as usize]).collect();
+            cells.resize(makespan, cells[cells.len() - 1]);
+            cells
+        })
+        .collect();
     Ok(Outcome {
         paths,
         iterations,
         first_solution,
         cut_short,
         optimal: exhausted,
-        sum_of_loss: s.nodes[s.goal_node as usize].g,
+        sum_of_loss,
         lower_bound,
-        nodes: s.nodes.len(),
+        nodes,
+        searched_cost,
+        refine: summary,
     })
 }
 

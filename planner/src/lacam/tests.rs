@@ -39,7 +39,8 @@ fn lacam_solves_the_corridor_pibt_livelocks_in_optimally() {
         Err(MapfError::StepLimit { .. })
     ));
     for seed in 0..4 {
-        let out = plan_checked(&m, &starts, &goals, &LacamOptions { seed, ..Default::default() });
+        // The search alone, without the refinement, on after its first solution.
+        let out = plan_checked(&m, &starts, &goals, &LacamOptions { seed, refine: Some(0), ..Default::default() });
         assert!(out.optimal, "seed {seed}: the search ends on so small an instance");
         assert_eq!((sum_of_costs(&out.paths), out.sum_of_loss, out.lower_bound), (11, 11, 8), "seed {seed}");
         assert_eq!(out.cut_short, None);
@@ -77,10 +78,11 @@ fn lacam_solves_the_instances_pibt_fails() {
         let m = map(text);
         for k in 0..instances {
             let (starts, goals) = pibt::random_instance(&m, agents, k).unwrap();
-            let opts = LacamOptions { seed: k, iterations: Some(2000), ..Default::default() };
+            let opts = LacamOptions { seed: k, iterations: Some(2000), refine: Some(20), ..Default::default() };
             let out = plan_checked(&m, &starts, &goals, &opts);
             let soc = sum_of_costs(&out.paths) as u64;
-            assert!(soc >= out.lower_bound && out.sum_of_loss <= soc, "{soc} {}", out.lower_bound);
+            assert!(soc >= out.lower_bound && out.sum_of_loss <= out.searched_cost, "{soc} {}", out.lower_bound);
+            assert!(soc <= out.searched_cost, "the refinement never raises the cost: {soc} {}", out.searched_cost);
             match pibt::plan(&m, &starts, &goals, &PibtOptions { seed: k, ..Default::default() }, &Control::NONE) {
                 Ok(_) => {}
                 Err(MapfError::StepLimit { .. }) => pibt_failed += 1,
@@ -117,7 +119,7 @@ fn lacam_is_deterministic_and_its_iterations_make_the_plan_again() {
 fn lacam_memory_budget_cuts_short_or_refuses() {
     let m = map(WAREHOUSE_MAP);
     let (starts, goals) = pibt::random_instance(&m, 200, 1).unwrap();
-    let opts = LacamOptions { seed: 1, max_memory_mb: 40, ..Default::default() };
+    let opts = LacamOptions { seed: 1, max_memory_mb: 40, refine: Some(0), ..Default::default() };
     let out = plan_checked(&m, &starts, &goals, &opts);
     assert_eq!(out.cut_short, Some(CutShort::Memory));
     let e = lacam::plan(&m, &starts, &goals, &LacamOptions { max_memory_mb: 1, ..opts }, &Control::NONE).unwrap_err();
@@ -196,4 +198,42 @@ fn retimed_plans_keep_the_rule_at_every_step() {
         before += forbidden(&paths);
     }
     assert!(before > 0, "the plans before timing follow round corners");
+}
+
+/// The refinement after the search, on 150 agents of the random sample map: its plan is
+/// valid, costs well below the search's (4,352 to 3,516 in 300 groups), is made
+/// again by the same seed and groups, and no refinement leaves the search's plan.
+#[test]
+fn refinement_lowers_the_search_cost_and_is_deterministic() {
+    let m = map(RANDOM_MAP);
+    let (starts, goals) = pibt::random_instance(&m, 150, 5).unwrap();
+    let opts = LacamOptions { seed: 5, refine: Some(300), ..Default::default() };
+    let a = plan_checked(&m, &starts, &goals, &opts);
+    assert_eq!(a, plan_checked(&m, &starts, &goals, &opts));
+    let r = a.refine.clone().expect("the refinement ran");
+    assert_eq!((r.iterations, r.cut_short), (300, None));
+    let soc = sum_of_costs(&a.paths) as u64;
+    assert_eq!((a.searched_cost, soc), (4352, 3516));
+    assert!(soc >= a.lower_bound);
+    // The same search without the refinement (which would otherwise search on).
+    let none =
+        plan_checked(&m, &starts, &goals, &LacamOptions { refine: Some(0), iterations: Some(a.iterations), ..opts });
+    assert_eq!((sum_of_costs(&none.paths) as u64, none.refine), (a.searched_cost, None));
+    assert_ne!(plan_checked(&m, &starts, &goals, &LacamOptions { seed: 6, ..opts }).paths, a.paths);
+}
+
+/// Under the physical rule the refinement plans no rotation: the refined plans of dense
+/// instances are timed by the rule without an error, valid, and cheaper than the search's.
+#[test]
+fn refined_plans_under_the_physical_rule_can_be_timed() {
+    let m = map(RANDOM_MAP);
+    let rule = PhysicalRule::new(0.9).unwrap();
+    for seed in 1..=3 {
+        let (starts, goals) = pibt::random_instance(&m, 200, seed).unwrap();
+        let opts = LacamOptions { seed, physical: Some(0.9), refine: Some(200), ..Default::default() };
+        let out = plan_checked(&m, &starts, &goals, &opts);
+        assert!((sum_of_costs(&out.paths) as u64) < out.searched_cost, "seed {seed}");
+        let timed = retime(&out.paths, &rule).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(check::check(&m, &timed, DEFAULT_FINDING_LIMIT).is_valid(), "seed {seed}");
+    }
 }
