@@ -36,3 +36,40 @@ fn a_time_limited_coa_plan_is_made_again_by_the_iterations_it_records() {
     expected.options.insert("cut_short".into(), cut.options["cut_short"].clone());
     assert_eq!(cut, expected, "the same plan but for the record of the cut");
 }
+
+/// LaCAM whose refinement is cut short by the time limit returns its plan so far and records
+/// the groups it did in `refine`: planning again with those groups and no time limit gives
+/// the same plan.
+#[test]
+fn a_time_limited_lacam_plan_is_made_again_by_the_groups_it_records() {
+    let text = include_str!("../../scenarios/mapf/random-32-32-10.map");
+    let map = mapf::GridMap::parse(text, "random-32-32-10.map").unwrap_or_else(|e| panic!("{e}")).map;
+    let (starts, goals) = pibt::random_instance(&map, 150, 2).unwrap();
+    let pairs: Vec<_> = starts.into_iter().zip(goals).collect();
+    let grid = coati_model::GridSource { path: "random-32-32-10.map".into(), cell: 1.0, map, rects: 0 };
+    let params = coati_model::RobotParams { radius: 0.3, max_speed: 1.5, max_accel: 2.0 };
+    let sc = Scenario::on_grid("r150".into(), String::new(), grid, params, 0.1, &pairs);
+    // A hundred million groups never finish in half a second; the search takes milliseconds.
+    let options = PlanOptions { lacam_refine: Some(100_000_000), time_limit: 0.5, ..PlanOptions::default() };
+    let req = PlanRequest { planner: PlannerKind::Lacam, seed: 2, options };
+    let control = Control::NONE.with_deadline(Some(req.options.deadline()));
+    let cut = plan(&sc, &req, &control).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!cut.options.contains_key("cut_short"), "the search itself ended: {:?}", cut.options);
+    let refine = &cut.options["refine"];
+    assert_eq!(refine["cut_short"], json!({"by": "time_limit", "time_limit": 0.5}));
+    let done = refine["iterations"].as_u64().unwrap() as usize;
+    assert!(done > 0 && done < 100_000_000, "{done}");
+    let searched = cut.options["searched_cost"].as_u64().unwrap();
+    assert!(refine["sum_of_costs"].as_u64().unwrap() < searched, "{refine}");
+
+    let again = PlanRequest {
+        options: PlanOptions { lacam_refine: Some(done), time_limit: 3600.0, ..req.options.clone() },
+        ..req.clone()
+    };
+    let full = plan(&sc, &again, &Control::NONE).unwrap_or_else(|e| panic!("{e}"));
+    assert!(full.options["refine"].get("cut_short").is_none());
+    let mut expected = full.clone();
+    expected.options.insert("refine".into(), refine.clone());
+    expected.options.insert("lacam_refine".into(), json!(100_000_000));
+    assert_eq!(cut, expected, "the same plan but for the record of the cut");
+}

@@ -191,10 +191,10 @@ pub struct PlanOptions {
     /// distance from a start to its goal, plus the map's width and height].
     #[cfg_attr(feature = "cli", arg(long))]
     pub pibt_steps: Option<usize>,
-    /// LaCAM: high-level iterations to run [default: until a solution is found, then on
-    /// until iterations x agents reaches 2,000,000 (10,000 iterations at most), or until the search proves its solution
-    /// optimal]. A plan cut short by the time limit records the iterations done, which make
-    /// it again.
+    /// LaCAM: high-level iterations to run [default: until a solution is found; with
+    /// `--lacam-refine 0`, then on until iterations x agents reaches 2,000,000 (10,000
+    /// iterations at most), or until the search proves its solution optimal]. A plan cut
+    /// short by the time limit records the iterations done, which make it again.
     #[cfg_attr(feature = "cli", arg(long))]
     pub lacam_iterations: Option<usize>,
     /// LaCAM: groups of agents the refinement after the search plans again, each by

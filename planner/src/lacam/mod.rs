@@ -480,11 +480,12 @@ pub fn plan(
             seed: opts.seed,
             iterations: opts.refine,
             group: refine::DEFAULT_GROUP,
-            no_rotations: rule.as_ref().is_some_and(PhysicalRule::forbids_rotations),
+            rule: rule.as_ref(),
         };
         // The tables of who is where when: a few words per step of every path.
         let steps: u64 = paths.iter().map(|p| p.len() as u64).sum();
-        let needed = fixed + p.dist.bytes() + steps * refine::BYTES_PER_STEP + g.free() as u64 * 32;
+        let needed =
+            fixed + p.dist.bytes() + steps * refine::BYTES_PER_STEP + g.free() as u64 * 32 + refine::SEARCH_BYTES;
         if needed > limit_bytes {
             summary = Some(RefineSummary {
                 iterations: 0,

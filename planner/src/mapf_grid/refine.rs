@@ -18,14 +18,17 @@
 //! - **random**: agents drawn uniformly.
 //!
 //! What it guarantees: every path stays valid (no vertex or swap conflict with any other,
-//! and, with `no_rotations`, no cycle of agents handing cells on in one step), the sum of
-//! costs never rises, and the same paths, seed and iterations give the same result. An
-//! agent's cost is the step at which it reaches its goal for good, as in
-//! [`coati_model::mapf`]. When every agent's cost is its distance, the solution is optimal
-//! and refinement stops.
+//! and, under a physical rule that forbids handovers, no cycle of agents handing cells on
+//! in one step), the sum of
+//! costs never rises, and the same paths, seed and iterations give the same result. The
+//! deadline stops it between groups or within one, whose old paths then stay; the groups
+//! done, given as the budget, make the same paths again. An agent's cost is the step at
+//! which it reaches its goal for good, as in [`coati_model::mapf`]. When every agent's cost
+//! is its distance, the solution is optimal and refinement stops.
 
 use crate::mapf_grid::distance::Distances;
 use crate::mapf_grid::graph::{Graph, NONE};
+use crate::mapf_grid::physical::PhysicalRule;
 use coati_model::control::{Control, Stop};
 use coati_model::mapf::MapfError;
 use rand::{Rng, RngExt, SeedableRng};
@@ -36,16 +39,17 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 /// The refiner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RefineOptions {
+pub struct RefineOptions<'a> {
     pub seed: u64,
     /// Groups to plan again; `None`: until [`DEFAULT_WORK`] A* expansions have been made, at
     /// most [`DEFAULT_MAX_ITERATIONS`] groups.
     pub iterations: Option<usize>,
     /// Agents per group.
     pub group: usize,
-    /// Forbid rotations (cycles of agents handing cells on in one step), as the physical
-    /// rule does.
-    pub no_rotations: bool,
+    /// The physical rule: when it forbids handovers, no rotation (a cycle of agents handing
+    /// cells on in one step) is planned, which its timing could not keep apart. The
+    /// handovers it forbids are left to that timing, as the planners leave them.
+    pub rule: Option<&'a PhysicalRule>,
 }
 
 /// The default budget, space-time A* expansions: about a second on one core.
@@ -59,6 +63,9 @@ const SEARCH_LIMIT: usize = 200_000;
 /// What the tables of who is where hold per step of a path, bytes, at most: a hashed entry
 /// (key, agent and the table's slack) and a visit.
 pub const BYTES_PER_STEP: u64 = 64;
+/// What one agent's search may hold at most, bytes: its nodes (up to five children of each
+/// expansion) and its closed set.
+pub const SEARCH_BYTES: u64 = SEARCH_LIMIT as u64 * (5 * 16 + 16);
 /// Groups after which an agent may be the delayed one again.
 const TABU: usize = 16;
 
@@ -190,6 +197,7 @@ struct Query<'a> {
     paths: &'a [Vec<u32>],
     /// Cell → the agent whose goal it is, or `NONE`.
     goal_of: &'a [u32],
+    /// Forbid rotations.
     no_rotations: bool,
 }
 
@@ -413,9 +421,9 @@ impl Refiner<'_> {
         group
     }
 
-    /// Plans `group` again; keeps the new paths when they cost no more. The cost saved, and
-    /// the expansions made.
-    /// `None` when the deadline passed while planning the group (the old paths are back).
+    /// Plans `group` again; keeps the new paths when they cost no more. The cost saved and
+    /// the expansions made; `None` when the deadline passed while planning the group (the
+    /// old paths are back).
     fn replan(
         &mut self,
         dist: &mut Distances,
@@ -544,6 +552,7 @@ pub fn refine(
         *a = usize::MAX - TABU; // never yet
     }
     let size = opts.group.clamp(1, n.max(1));
+    let no_rotations = opts.rule.is_some_and(PhysicalRule::forbids_rotations);
     let mut out =
         Refined { paths: Vec::new(), iterations: 0, improved: 0, expansions: 0, cut_short: false, optimal: false };
     loop {
@@ -575,7 +584,7 @@ pub fn refine(
             // No delayed agent left outside the tabu: a random group instead.
             group = r.random_group(size);
         }
-        let Some((saved, expansions)) = r.replan(dist, &mut group, opts.no_rotations, control)? else {
+        let Some((saved, expansions)) = r.replan(dist, &mut group, no_rotations, control)? else {
             out.cut_short = true;
             break;
         };
@@ -619,7 +628,7 @@ mod tests {
         let (start, goal) = (vec![0, 4], vec![2, 4]);
         let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
         let paths = vec![vec![0, 0, 0, 1, 2], vec![4]];
-        let opts = RefineOptions { seed: 1, iterations: Some(10), group: 2, no_rotations: false };
+        let opts = RefineOptions { seed: 1, iterations: Some(10), group: 2, rule: None };
         let r = refine(&g, &mut dist, &start, &goal, paths, &opts, &Control::NONE).unwrap();
         assert_eq!(r.paths, vec![vec![0, 1, 2], vec![4]]);
         assert!(r.optimal);
@@ -634,7 +643,7 @@ mod tests {
         let (start, goal) = (vec![0, 4], vec![2, 4]);
         let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
         let paths = vec![vec![0, 0, 0, 1, 2], vec![4]];
-        let opts = RefineOptions { seed: 1, iterations: None, group: 2, no_rotations: false };
+        let opts = RefineOptions { seed: 1, iterations: None, group: 2, rule: None };
         let control = Control::NONE.with_deadline(Some(std::time::Instant::now()));
         let r = refine(&g, &mut dist, &start, &goal, paths.clone(), &opts, &control).unwrap();
         assert_eq!((r.paths, r.iterations, r.cut_short), (paths, 0, true));
@@ -658,12 +667,12 @@ mod tests {
         let rule = crate::mapf_grid::physical::PhysicalRule::new(0.9).unwrap();
         assert!(crate::mapf_grid::physical::retime(&cells(&slow), &rule).is_ok());
         let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
-        let opts = RefineOptions { seed: 1, iterations: Some(50), group: 4, no_rotations: false };
+        let opts = RefineOptions { seed: 1, iterations: Some(50), group: 4, rule: None };
         let r = refine(&g, &mut dist, &start, &goal, slow.clone(), &opts, &Control::NONE).unwrap();
         assert_eq!(r.paths, vec![vec![0, 1], vec![1, 4], vec![4, 3], vec![3, 0]]);
         assert!(r.optimal);
         assert!(matches!(crate::mapf_grid::physical::retime(&cells(&r.paths), &rule), Err(MapfError::Rotation { .. })));
-        let opts = RefineOptions { no_rotations: true, ..opts };
+        let opts = RefineOptions { rule: Some(&rule), ..opts };
         let r = refine(&g, &mut dist, &start, &goal, slow.clone(), &opts, &Control::NONE).unwrap();
         let soc: usize = r.paths.iter().map(|p| cost(p)).sum();
         assert!(soc > 4 && soc <= 6, "{:?}", r.paths);
