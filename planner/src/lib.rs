@@ -165,6 +165,11 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
             if let Some(k) = o.lacam_refine {
                 options.insert("lacam_refine".into(), json!(k));
             }
+            // What stopped the search or the refinement, with the limit.
+            let cut_record = |by: lacam::CutShort| match by {
+                lacam::CutShort::TimeLimit => json!({"by": by.name(), "time_limit": o.time_limit}),
+                lacam::CutShort::Memory => json!({"by": by.name(), "max_memory": o.max_memory}),
+            };
             options.insert("searched_cost".into(), json!(out.searched_cost));
             if let Some(r) = &out.refine {
                 // The refined solution's sum of costs (before any timing by the physical rule).
@@ -176,20 +181,12 @@ pub fn plan(scenario: &Scenario, req: &PlanRequest, control: &Control) -> Result
                     "optimal": r.optimal,
                 });
                 if let Some(by) = r.cut_short {
-                    let limit = match by {
-                        lacam::CutShort::TimeLimit => json!({"by": by.name(), "time_limit": o.time_limit}),
-                        lacam::CutShort::Memory => json!({"by": by.name(), "max_memory": o.max_memory}),
-                    };
-                    refine["cut_short"] = limit;
+                    refine["cut_short"] = cut_record(by);
                 }
                 options.insert("refine".into(), refine);
             }
             if let Some(by) = out.cut_short {
-                let limit = match by {
-                    lacam::CutShort::TimeLimit => json!({"by": by.name(), "time_limit": o.time_limit}),
-                    lacam::CutShort::Memory => json!({"by": by.name(), "max_memory": o.max_memory}),
-                };
-                options.insert("cut_short".into(), limit);
+                options.insert("cut_short".into(), cut_record(by));
             }
             let paths = physical_timing(scenario, o, out.paths)?;
             (mapf::plans::timed_plan_moving(scenario, grid, &paths, o.step_time, cell_motion(o)).robots, None, None)
