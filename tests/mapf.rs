@@ -204,3 +204,43 @@ fn pibt_needs_a_grid_and_gen_places_robots_on_a_map() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("--robots:"), "{}", stderr(&o));
 }
+
+/// `coati plan --planner lacam` with a time limit that ends the refinement says so and names
+/// what makes the plan again; given that budget and no limit, the plan's paths are the same.
+#[test]
+fn a_time_limited_lacam_plan_says_what_makes_it_again() {
+    let dir = tempdir();
+    let sc = scenario("random-32-32-10-a150");
+    let (cut, full) = (dir.path().join("cut.json"), dir.path().join("full.json"));
+    let o = coati(&[
+        "plan",
+        sc.to_str().unwrap(),
+        "--planner",
+        "lacam",
+        "--time-limit",
+        "0.5",
+        "--lacam-refine",
+        "100000000",
+        "-o",
+        cut.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    let line = out.lines().find(|l| l.contains("reached in the refinement")).unwrap_or_else(|| panic!("{out}"));
+    let groups: usize =
+        line.split("--lacam-refine ").nth(1).and_then(|r| r.split(' ').next()).unwrap().parse().unwrap();
+    assert!(line.starts_with("the time limit of 0.5 s reached in the refinement after "), "{line}");
+    let o = coati(&[
+        "plan",
+        sc.to_str().unwrap(),
+        "--planner",
+        "lacam",
+        "--lacam-refine",
+        &groups.to_string(),
+        "-o",
+        full.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let robots = |p: &std::path::Path| report(p)["robots"].clone();
+    assert_eq!(robots(&cut), robots(&full));
+}

@@ -58,13 +58,34 @@ pub fn run(args: &PlanArgs) -> Result<Outcome> {
     Ok(Outcome::Clean)
 }
 
-/// What to say when a time limit cut the planner short (the plan records it).
+/// What to say when a time limit or the memory budget cut the planner short (the plan
+/// records it, with what makes the plan again): COA's iterations, LaCAM's search or its
+/// refinement.
 pub fn time_limit_note(plan: &Plan) -> Option<String> {
-    let cut = plan.options.get("cut_short")?;
-    let done = plan.options.get("iterations")?;
+    let o = &plan.options;
+    let limit = |cut: &serde_json::Value| match cut["by"].as_str() {
+        Some("max_memory") => format!("the memory budget of {} MB", cut["max_memory"]),
+        _ => format!("the time limit of {} s", cut["time_limit"]),
+    };
+    if let Some(cut) = o.get("cut_short") {
+        let done = o.get("iterations")?;
+        return Some(match cut.get("iterations_asked") {
+            Some(asked) => format!(
+                "{} reached after {done} of {asked} iterations: this is COA's best plan so far, and --iterations {done} makes it again",
+                limit(cut)
+            ),
+            None => format!(
+                "{} reached in LaCAM's search after {done} iterations: this is its best solution so far, and --lacam-iterations {done} makes it again",
+                limit(cut)
+            ),
+        });
+    }
+    let refine = o.get("refine")?;
+    let cut = refine.get("cut_short")?;
+    let done = &refine["iterations"];
     Some(format!(
-        "time limit of {} s reached after {done} of {} iterations: this is COA's best plan so far, and --iterations {done} makes it again",
-        cut["time_limit"], cut["iterations_asked"]
+        "{} reached in the refinement after {done} groups: --lacam-refine {done} makes this plan again",
+        limit(cut)
     ))
 }
 
