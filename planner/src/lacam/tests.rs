@@ -201,7 +201,7 @@ fn retimed_plans_keep_the_rule_at_every_step() {
 }
 
 /// The refinement after the search, on 150 agents of the random sample map: its plan is
-/// valid, costs well below the search's (4,352 to 3,516 in 300 groups), is made
+/// valid, costs well below the search's (4,352 to 3,447 in 300 groups), is made
 /// again by the same seed and groups, and no refinement leaves the search's plan.
 #[test]
 fn refinement_lowers_the_search_cost_and_is_deterministic() {
@@ -213,7 +213,7 @@ fn refinement_lowers_the_search_cost_and_is_deterministic() {
     let r = a.refine.clone().expect("the refinement ran");
     assert_eq!((r.iterations, r.cut_short), (300, None));
     let soc = sum_of_costs(&a.paths) as u64;
-    assert_eq!((a.searched_cost, soc), (4352, 3516));
+    assert_eq!((a.searched_cost, soc), (4352, 3447));
     assert!(soc >= a.lower_bound);
     // The same search without the refinement (which would otherwise search on).
     let none =

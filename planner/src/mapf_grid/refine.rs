@@ -325,8 +325,8 @@ struct Refiner<'a> {
     rng: ChaCha8Rng,
     /// Cells where three or more ways meet (every cell when there is none).
     crossings: Vec<u32>,
-    /// Group number at which each agent was last the delayed one.
-    last_delayed: Vec<usize>,
+    /// The group from which each agent may be the delayed one again.
+    eligible_from: Vec<usize>,
     weights: [f64; 3],
 }
 
@@ -346,10 +346,10 @@ impl Refiner<'_> {
         let mut group = Vec::with_capacity(size);
         let n = self.paths.len();
         let pick = (0..n)
-            .filter(|&a| self.delay(a) > 0 && iteration >= self.last_delayed[a].saturating_add(TABU))
+            .filter(|&a| self.delay(a) > 0 && iteration >= self.eligible_from[a])
             .max_by_key(|&a| (self.delay(a), Reverse(a)));
         let Some(a) = pick else { return Ok(group) };
-        self.last_delayed[a] = iteration;
+        self.eligible_from[a] = iteration + TABU;
         group.push(a as u32);
         // Its shortest route, ties broken at random, and who is on it as it would pass.
         let mut route = vec![self.start[a]];
@@ -545,12 +545,9 @@ pub fn refine(
         astar: Astar::default(),
         rng: ChaCha8Rng::seed_from_u64(opts.seed ^ 0x4c4e_5300),
         crossings,
-        last_delayed: vec![0; n],
+        eligible_from: vec![0; n],
         weights: [1.0; 3],
     };
-    for a in &mut r.last_delayed {
-        *a = usize::MAX - TABU; // never yet
-    }
     let size = opts.group.clamp(1, n.max(1));
     let no_rotations = opts.rule.is_some_and(PhysicalRule::forbids_rotations);
     let mut out =
