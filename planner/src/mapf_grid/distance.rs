@@ -22,11 +22,10 @@
 //! size, measured on a sample of agents, does; the tables' bytes are counted as they grow, and a search that would pass the budget stops planning with
 //! [`MapfError::Memory`], which names the estimate.
 
-use super::graph::{Graph, NONE};
+use super::graph::{CellHashing, Graph, NONE};
 use coati_model::mapf::MapfError;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, VecDeque};
-use std::hash::{BuildHasherDefault, Hasher};
 
 /// A stored distance: `UNSEEN` until the search labels the cell.
 trait Slot: Copy + Eq {
@@ -94,26 +93,7 @@ impl<S: Slot> Bfs<S> {
     }
 }
 
-/// A multiplicative hash of a cell number: the keys are small integers chosen by the map,
-/// not by an adversary, and the standard SipHash would cost more than the search step.
-#[derive(Default, Clone, Copy)]
-struct CellHash(u64);
-
-impl Hasher for CellHash {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(0x517c_c1b7_2722_0a95);
-        }
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.0 = (u64::from(x) ^ 0x9e37_79b9).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-}
-
-type CellMap = HashMap<u32, u32, BuildHasherDefault<CellHash>>;
+type CellMap = HashMap<u32, u32, CellHashing>;
 
 /// The closed mark of a stored distance (`g << 1 | CLOSED`).
 const CLOSED: u32 = 1;

@@ -3,6 +3,32 @@
 
 use coati_model::mapf::{Cell, GridMap, MapfError};
 
+/// A multiplicative hash of a cell number, or of a cell and a step in one `u64`: the keys
+/// are small integers chosen by the map, not by an adversary, and the standard SipHash
+/// would cost more than the search step.
+#[derive(Default, Clone, Copy)]
+pub struct CellHash(u64);
+
+impl std::hash::Hasher for CellHash {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.0 = (u64::from(x) ^ 0x9e37_79b9).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (x ^ (x >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+/// Hash maps and sets keyed by cells.
+pub type CellHashing = std::hash::BuildHasherDefault<CellHash>;
+
 /// "No cell": the free numbers are below it.
 pub const NONE: u32 = u32::MAX;
 

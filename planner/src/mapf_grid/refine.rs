@@ -27,7 +27,7 @@
 //! is its distance, the solution is optimal and refinement stops.
 
 use crate::mapf_grid::distance::Distances;
-use crate::mapf_grid::graph::{Graph, NONE};
+use crate::mapf_grid::graph::{CellHashing, Graph, NONE};
 use crate::mapf_grid::physical::PhysicalRule;
 use coati_model::control::{Control, Stop};
 use coati_model::mapf::MapfError;
@@ -35,7 +35,6 @@ use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet, VecDeque};
-use std::hash::{BuildHasherDefault, Hasher};
 
 /// The refiner's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,25 +97,7 @@ pub fn trimmed(path: &[u32], goal: u32) -> Vec<u32> {
     path[..end].to_vec()
 }
 
-/// A hasher for keys that are already well spread (a cell and a step): one multiplication.
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (x ^ (x >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-}
-
-type Fast = BuildHasherDefault<KeyHasher>;
+type Fast = CellHashing;
 
 fn key(v: u32, t: u32) -> u64 {
     (u64::from(t) << 32) | u64::from(v)
@@ -616,13 +597,17 @@ mod tests {
             .map
     }
 
+    /// A corridor of 5 cells: one agent from its left end to the middle, one resting on its
+    /// right end.
+    fn corridor() -> (Graph, Vec<u32>, Vec<u32>) {
+        (Graph::new(&open(5, 1)), vec![0, 4], vec![2, 4])
+    }
+
     /// Two agents in a corridor, one made to wait needlessly: refinement takes the wait out
     /// and every path stays valid.
     #[test]
     fn a_needless_wait_is_taken_out() {
-        let map = open(5, 1);
-        let g = Graph::new(&map);
-        let (start, goal) = (vec![0, 4], vec![2, 4]);
+        let (g, start, goal) = corridor();
         let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
         let paths = vec![vec![0, 0, 0, 1, 2], vec![4]];
         let opts = RefineOptions { seed: 1, iterations: Some(10), group: 2, rule: None };
@@ -635,9 +620,7 @@ mod tests {
     /// A deadline already passed stops it before the first group, with the paths as given.
     #[test]
     fn a_passed_deadline_keeps_the_paths() {
-        let map = open(5, 1);
-        let g = Graph::new(&map);
-        let (start, goal) = (vec![0, 4], vec![2, 4]);
+        let (g, start, goal) = corridor();
         let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
         let paths = vec![vec![0, 0, 0, 1, 2], vec![4]];
         let opts = RefineOptions { seed: 1, iterations: None, group: 2, rule: None };
