@@ -199,7 +199,7 @@ pub struct PlanOptions {
     pub lacam_iterations: Option<usize>,
     /// LaCAM: groups of agents the refinement after the search plans again, each by
     /// space-time A* around the others, keeping new paths that cost no more [default: until
-    /// 20,000,000 A* expansions (about 2 s on a core), 20,000 groups at most, or until every
+    /// 4,000,000 A* expansions (about a second on a core), 20,000 groups at most, or until every
     /// agent's cost is its distance; 0: no refinement]. A plan cut short by the time limit
     /// records the groups done, which make it again.
     #[cfg_attr(feature = "cli", arg(long))]
