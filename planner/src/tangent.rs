@@ -20,6 +20,7 @@ use coati_model::geom::{Aabb, Shape, Vec2, portable_atan2};
 use coati_model::scenario::Scenario;
 use pathfinding::num_traits::Zero;
 use pathfinding::prelude::dijkstra;
+use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::ops::Add;
 
@@ -479,12 +480,18 @@ pub fn bounds(scenario: &Scenario, control: &Control) -> Result<Bounds, Stop> {
         ));
         return Ok(Bounds { straight, shortest: None, robots, skipped });
     }
-    let mut robots = Vec::with_capacity(scenario.robots.len());
-    for (i, r) in scenario.robots.iter().enumerate() {
-        control.check()?;
-        let map = Map::new(scenario, r.params.radius, scenario.inflation(i), &[r.start, r.goal]);
-        robots.push((r.start.dist(r.goal), map.shortest(r.start, r.goal).map(|p| p.length)));
-    }
+    // Each robot's bound is its own search, so they run on every core; the sums below are
+    // taken in the robots' order, so the figures do not depend on the threads.
+    let robots = scenario
+        .robots
+        .par_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            control.check()?;
+            let map = Map::new(scenario, r.params.radius, scenario.inflation(i), &[r.start, r.goal]);
+            Ok((r.start.dist(r.goal), map.shortest(r.start, r.goal).map(|p| p.length)))
+        })
+        .collect::<Result<Vec<_>, Stop>>()?;
     let straight = robots.iter().map(|r| r.0).sum();
     let shortest = robots.iter().map(|r| r.1).sum::<Option<f64>>();
     Ok(Bounds { straight, shortest, robots, skipped: None })
