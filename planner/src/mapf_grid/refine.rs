@@ -17,20 +17,26 @@
 //!   the cells around it, nearest first;
 //! - **random**: agents drawn uniformly.
 //!
+//! Under a physical rule that forbids handovers (following round a corner), no rotation is
+//! planned, which the rule's timing could not keep apart; and the groups after the first
+//! plan no handover the rule forbids either. A group's old paths then cost their steps plus
+//! one for each such handover they take part in (the wait the timing would add), so a group
+//! that plans the waits itself is kept when it costs no more than that.
+//!
 //! What it guarantees: every path stays valid (no vertex or swap conflict with any other,
-//! and, under a physical rule that forbids handovers, no cycle of agents handing cells on
-//! in one step), the sum of
-//! costs never rises, and the same paths, seed and iterations give the same result. The
-//! deadline stops it between groups or within one, whose old paths then stay; the groups
-//! done, given as the budget, make the same paths again. An agent's cost is the step at
-//! which it reaches its goal for good, as in [`coati_model::mapf`]. When every agent's cost
-//! is its distance, the solution is optimal and refinement stops.
+//! and under the rule no rotation); the sum of costs never rises (under the rule, the sum of
+//! costs with a step for each forbidden handover, the wait the timing adds for it at least);
+//! the same paths, seed and iterations give the same result. The deadline stops it between
+//! groups or within one, whose old paths then stay; the groups done, given as the budget,
+//! make the same paths again. An agent's cost is the step at which it reaches its goal for
+//! good, as in [`coati_model::mapf`]. When every agent's cost is its distance (and, under the
+//! rule, no forbidden handover is left), the solution is optimal and refinement stops.
 
 use crate::mapf_grid::distance::Distances;
 use crate::mapf_grid::graph::{CellHashing, Graph, NONE};
 use crate::mapf_grid::physical::PhysicalRule;
 use coati_model::control::{Control, Stop};
-use coati_model::mapf::MapfError;
+use coati_model::mapf::{Cell, MapfError};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Reverse;
@@ -46,8 +52,8 @@ pub struct RefineOptions<'a> {
     /// Agents per group.
     pub group: usize,
     /// The physical rule: when it forbids handovers, no rotation (a cycle of agents handing
-    /// cells on in one step) is planned, which its timing could not keep apart. The
-    /// handovers it forbids are left to that timing, as the planners leave them.
+    /// cells on in one step) is planned, which its timing could not keep apart, and the
+    /// groups after the first plan none of the handovers it forbids.
     pub rule: Option<&'a PhysicalRule>,
 }
 
@@ -81,7 +87,8 @@ pub struct Refined {
     pub expansions: u64,
     /// The deadline stopped it.
     pub cut_short: bool,
-    /// Every agent's cost is its distance.
+    /// Every agent's cost is its distance (and, under a rule whose handovers are kept out,
+    /// no handover it forbids is left).
     pub optimal: bool,
 }
 
@@ -180,6 +187,10 @@ struct Query<'a> {
     goal_of: &'a [u32],
     /// Forbid rotations.
     no_rotations: bool,
+    /// The free cells' coordinates.
+    cells: &'a [Cell],
+    /// Forbid the handovers this rule forbids.
+    handovers: Option<&'a PhysicalRule>,
 }
 
 impl Query<'_> {
@@ -191,6 +202,15 @@ impl Query<'_> {
         if v == w {
             return true;
         }
+        let c = |x: u32| self.cells[x as usize];
+        if let Some(rule) = self.handovers {
+            // The rule forbids only handovers (its tests): an agent entering `v` behind this
+            // one, or this one entering `w` behind the agent leaving it.
+            let k = self.table.occupant(v, t + 1);
+            if k != NONE && rule.forbids((c(v), c(w)), (c(at(&self.paths[k as usize], t)), c(v))) {
+                return false;
+            }
+        }
         let j = self.table.occupant(w, t);
         if j == NONE {
             return true;
@@ -198,6 +218,11 @@ impl Query<'_> {
         let mut next = at(&self.paths[j as usize], t + 1);
         if next == v {
             return false; // a swap
+        }
+        if let Some(rule) = self.handovers
+            && rule.forbids((c(v), c(w)), (c(w), c(next)))
+        {
+            return false;
         }
         if !self.no_rotations {
             return true;
@@ -410,17 +435,26 @@ impl Refiner<'_> {
         dist: &mut Distances,
         group: &mut [u32],
         no_rotations: bool,
+        handovers: Option<&PhysicalRule>,
         control: &Control,
     ) -> Result<Option<(u64, u64)>, MapfError> {
         for k in (1..group.len()).rev() {
             let j = (self.rng.next_u32() as usize) % (k + 1);
             group.swap(k, j);
         }
-        let old: Vec<Vec<u32>> = group.iter().map(|&a| std::mem::take(&mut self.paths[a as usize])).collect();
-        let old_cost: u64 = old.iter().map(|p| cost(p) as u64).sum();
-        for (&a, p) in group.iter().zip(&old) {
-            self.table.remove(a, p);
+        // Under a rule whose handovers are kept out, the old paths cost what their steps
+        // cost plus a step for each handover the rule's timing will make wait (each pair
+        // counted once: an agent is counted against those still in the table).
+        let mut old_cost = 0u64;
+        for &a in group.iter() {
+            let path = &self.paths[a as usize];
+            old_cost += cost(path) as u64;
+            if let Some(rule) = handovers {
+                old_cost += self.handovers(a, path, rule);
+            }
+            self.table.remove(a, path);
         }
+        let old: Vec<Vec<u32>> = group.iter().map(|&a| std::mem::take(&mut self.paths[a as usize])).collect();
         let mut left: u64 = group.iter().map(|&a| u64::from(self.lb[a as usize])).sum();
         let mut spent = 0u64;
         let mut expansions = 0u64;
@@ -449,6 +483,8 @@ impl Refiner<'_> {
                 paths: &self.paths,
                 goal_of: &self.goal_of,
                 no_rotations,
+                cells: &self.g.cell,
+                handovers,
             };
             let (found, e) = self.astar.search(self.g, dist, &q)?;
             expansions += e;
@@ -471,6 +507,29 @@ impl Refiner<'_> {
             self.paths[a as usize] = p;
         }
         Ok((!stopped).then_some((0, expansions)))
+    }
+
+    /// The handovers `rule` forbids between `agent`'s `path` and the agents in the table.
+    fn handovers(&self, agent: u32, path: &[u32], rule: &PhysicalRule) -> u64 {
+        let c = |x: u32| self.g.cell[x as usize];
+        let mut count = 0;
+        for t in 0..path.len().saturating_sub(1) as u32 {
+            let (v, w) = (at(path, t), at(path, t + 1));
+            if v == w {
+                continue;
+            }
+            let j = self.table.occupant(w, t);
+            if j != NONE && j != agent {
+                let next = at(&self.paths[j as usize], t + 1);
+                count += u64::from(next != w && rule.forbids((c(v), c(w)), (c(w), c(next))));
+            }
+            let k = self.table.occupant(v, t + 1);
+            if k != NONE && k != agent {
+                let from = at(&self.paths[k as usize], t);
+                count += u64::from(from != v && rule.forbids((c(v), c(w)), (c(from), c(v))));
+            }
+        }
+        count
     }
 
     fn choose_way(&mut self) -> Way {
@@ -534,7 +593,13 @@ pub fn refine(
     let mut out =
         Refined { paths: Vec::new(), iterations: 0, improved: 0, expansions: 0, cut_short: false, optimal: false };
     loop {
-        out.optimal = (0..n).all(|a| r.delay(a) == 0);
+        // Every agent at its distance is optimal; under a rule whose handovers are kept out,
+        // only once none is left for the timing to wait on.
+        out.optimal = (0..n).all(|a| r.delay(a) == 0)
+            && opts
+                .rule
+                .filter(|r| r.forbids_rotations())
+                .is_none_or(|rule| (0..n as u32).all(|a| r.handovers(a, &r.paths[a as usize], rule) == 0));
         if out.optimal || n == 0 {
             break;
         }
@@ -562,7 +627,10 @@ pub fn refine(
             // No delayed agent left outside the tabu: a random group instead.
             group = r.random_group(size);
         }
-        let Some((saved, expansions)) = r.replan(dist, &mut group, no_rotations, control)? else {
+        // Every agent at once keeps out only rotations (with the rule's handovers too it
+        // fails where agents wait long for their goals); the groups keep out its handovers.
+        let handovers = opts.rule.filter(|r| r.forbids_rotations() && way != Way::Everyone);
+        let Some((saved, expansions)) = r.replan(dist, &mut group, no_rotations, handovers, control)? else {
             out.cut_short = true;
             break;
         };
@@ -588,7 +656,7 @@ pub fn refine(
 mod tests {
     use super::*;
     use crate::mapf_grid::distance::Storage;
-    use coati_model::mapf::{Cell, GridMap};
+    use coati_model::mapf::GridMap;
 
     fn open(w: u32, h: u32) -> GridMap {
         let rows = format!("{}\n", ".".repeat(w as usize)).repeat(h as usize);
@@ -657,6 +725,36 @@ mod tests {
         let soc: usize = r.paths.iter().map(|p| cost(p)).sum();
         assert!(soc > 4 && soc <= 6, "{:?}", r.paths);
         assert!(crate::mapf_grid::physical::retime(&cells(&r.paths), &rule).is_ok(), "{:?}", r.paths);
+    }
+
+    /// A follower entering at a right angle the cell its leader leaves: the rule's timing
+    /// would make it wait a step. Under the rule the refinement plans that wait itself, so
+    /// the plan keeps no handover the rule forbids and its timing adds nothing; without the
+    /// rule the plan stays as it is.
+    #[test]
+    fn under_the_rule_no_forbidden_handover_is_left_to_the_timing() {
+        let g = Graph::new(&open(3, 2));
+        // Cells 0 1 2 / 3 4 5: the leader from 1 down to 4, the follower from 0 along to 2.
+        let (start, goal) = (vec![1, 0], vec![4, 2]);
+        let given = vec![vec![1, 4], vec![0, 1, 2]];
+        let rule = crate::mapf_grid::physical::PhysicalRule::new(0.9).unwrap();
+        let cells = |paths: &[Vec<u32>]| -> Vec<Vec<Cell>> {
+            let len = paths.iter().map(Vec::len).max().unwrap_or(1);
+            paths.iter().map(|p| (0..len).map(|t| g.cell[at(p, t as u32) as usize]).collect()).collect()
+        };
+        let timed_cost = |paths: &[Vec<u32>]| {
+            coati_model::mapf::sum_of_costs(&crate::mapf_grid::physical::retime(&cells(paths), &rule).unwrap())
+        };
+        assert_eq!(timed_cost(&given), 4, "the timing makes the follower wait");
+        let mut dist = Distances::new(&g, &start, &goal, Storage::Narrow, u64::MAX);
+        let opts = RefineOptions { seed: 1, iterations: Some(50), group: 2, rule: None };
+        let r = refine(&g, &mut dist, &start, &goal, given.clone(), &opts, &Control::NONE).unwrap();
+        assert_eq!(r.paths, given);
+        let opts = RefineOptions { rule: Some(&rule), ..opts };
+        let r = refine(&g, &mut dist, &start, &goal, given.clone(), &opts, &Control::NONE).unwrap();
+        assert_eq!(r.paths, vec![vec![1, 4], vec![0, 0, 1, 2]]);
+        assert_eq!(timed_cost(&r.paths), 4);
+        assert_eq!(crate::mapf_grid::physical::retime(&cells(&r.paths), &rule).unwrap(), cells(&r.paths));
     }
 
     #[test]
