@@ -53,6 +53,14 @@ def test_report_of_a_committed_plan_is_its_committed_baseline(name):
         ("seed12.toml", "coa", 3, {"iterations": 60, "population": 12}, ["--iterations", "60", "--population", "12"]),
         ("seed12.toml", "astar", 1, {}, []),
         ("random-32-32-10-a20.toml", "pibt", 1, {}, []),
+        ("random-32-32-10-a20.toml", "lacam", 1, {"lacam_refine": 50}, ["--lacam-refine", "50"]),
+        (
+            "random-32-32-10-a20-r45.toml",
+            "lacam",
+            2,
+            {"lacam_refine": 50, "step_time": 2.0, "physical": True},
+            ["--lacam-refine", "50", "--step-time", "2", "--physical"],
+        ),
     ],
 )
 def test_plan_is_the_cli_plan(cli, tmp_path, scenario, planner, seed, opts, flags):
