@@ -295,19 +295,14 @@ impl Trajectory {
 
     /// Reference position and velocity at time `t`.
     pub fn state(&self, t: f64) -> (Vec2, Vec2) {
-        if t >= self.end_time {
-            return (self.end, Vec2::ZERO);
-        }
-        let i = self.pieces.partition_point(|p| p.t0 <= t);
-        if i == 0 {
-            return (self.start, Vec2::ZERO);
-        }
-        self.pieces[i - 1].at(t)
+        // No cursor: the piece is found by a binary search.
+        let mut cursor = usize::MAX;
+        self.state_from(t, &mut cursor)
     }
 
-    /// [`Self::state`], bit for bit, found from `cursor` (the count of pieces that had
-    /// started at the time of the last call): a later time steps forward from there instead
-    /// of searching every piece, an earlier one searches. The simulator keeps one cursor
+    /// [`Self::state`], found from `cursor` (the count of pieces that had started at the
+    /// time of the last call): a later time steps forward from there instead of searching
+    /// every piece, an earlier one (or a cursor past the pieces) searches. The simulator keeps one cursor
     /// per robot, so a step of 10,000 references costs no binary searches.
     #[inline]
     pub fn state_from(&self, t: f64, cursor: &mut usize) -> (Vec2, Vec2) {

@@ -35,15 +35,26 @@ pub(crate) struct KitDelays {
     remaining: Vec<u32>,
     rng: ChaCha8Rng,
     free: Vec<usize>,
+    /// The delays the last tick drawn started, as (robot, ticks).
+    events: Vec<(usize, u32)>,
 }
 
 impl KitDelays {
     pub(crate) fn new(config: DelayConfig, robots: usize, tick: f64, rng: ChaCha8Rng) -> KitDelays {
-        KitDelays { config, tick, next: 0, remaining: vec![0; robots], rng, free: Vec::with_capacity(robots) }
+        KitDelays {
+            config,
+            tick,
+            next: 0,
+            remaining: vec![0; robots],
+            rng,
+            free: Vec::with_capacity(robots),
+            events: Vec::new(),
+        }
     }
 
-    /// Draws tick `self.next`: each delay that starts, as (robot, ticks), into `events`.
-    pub(crate) fn draw_tick(&mut self, events: &mut Vec<(usize, u32)>) {
+    /// Draws tick `self.next`: each delay that starts, as (robot, ticks).
+    pub(crate) fn draw_tick(&mut self) -> &[(usize, u32)] {
+        let mut events = std::mem::take(&mut self.events);
         events.clear();
         self.next += 1;
         for r in &mut self.remaining {
@@ -77,16 +88,18 @@ impl KitDelays {
                 }
             }
         }
+        self.events = events;
+        &self.events
     }
 
     /// Draws every tick that starts before run time `t` and hands each delay to `hold` as
     /// the robot and its run-time window `[from, until)`.
-    pub(crate) fn before(&mut self, t: f64, events: &mut Vec<(usize, u32)>, mut hold: impl FnMut(usize, f64, f64)) {
-        while (self.next as f64) * self.tick < t - 1e-9 {
+    pub(crate) fn before(&mut self, t: f64, mut hold: impl FnMut(usize, f64, f64)) {
+        let tick = self.tick;
+        while (self.next as f64) * tick < t - 1e-9 {
             let k = self.next;
-            self.draw_tick(events);
-            for &(i, d) in events.iter() {
-                hold(i, k as f64 * self.tick, (k + d as u64) as f64 * self.tick);
+            for &(i, d) in self.draw_tick() {
+                hold(i, k as f64 * tick, (k + d as u64) as f64 * tick);
             }
         }
     }
@@ -169,12 +182,10 @@ mod tests {
     fn run(c: DelayConfig, robots: usize, ticks: u64) -> (Vec<Vec<(usize, u32)>>, Vec<usize>) {
         let mut k = KitDelays::new(c, robots, 1.0, rng(0));
         let (mut all, mut free) = (Vec::new(), Vec::new());
-        let mut events = Vec::new();
         for _ in 0..ticks {
             // Free at this tick: no delay left after the tick's decrement.
             free.push(k.remaining.iter().filter(|&&r| r <= 1).count());
-            k.draw_tick(&mut events);
-            all.push(events.clone());
+            all.push(k.draw_tick().to_vec());
         }
         (all, free)
     }
@@ -279,10 +290,9 @@ mod tests {
         // Two steps per tick: the delay of tick k of d ticks holds [2k, 2k + 2d).
         let c = config(EventModel::Bernoulli, DurationModel::Uniform, 1.0, 3, 3);
         let mut k = KitDelays::new(c, 2, 2.0, rng(1));
-        let mut events = Vec::new();
         let mut held = Vec::new();
         for step in 1..=8u64 {
-            k.before(step as f64, &mut events, |i, from, until| held.push((step, i, from, until)));
+            k.before(step as f64, |i, from, until| held.push((step, i, from, until)));
         }
         // Ticks 0 and 3 start delays (each of 3 ticks, the robot free again at tick 3).
         assert_eq!(held, vec![(1, 0, 0.0, 6.0), (1, 1, 0.0, 6.0), (7, 0, 6.0, 12.0), (7, 1, 6.0, 12.0)]);

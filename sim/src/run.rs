@@ -41,9 +41,8 @@ pub(crate) struct Run<'a> {
     scenario: &'a Scenario,
     opts: SimOptions,
     noise: TrialNoise,
-    /// `delay_from`'s delays, drawn tick by tick, and the events of the last tick drawn.
+    /// `delay_from`'s delays, drawn tick by tick.
     kit: Option<KitDelays>,
-    kit_events: Vec<(usize, u32)>,
     clocks: Clocks,
     /// The references of the current physics step, and the stops and actuation errors
     /// drawn for the current step.
@@ -105,7 +104,6 @@ impl<'a> Run<'a> {
             opts: *opts,
             noise,
             kit,
-            kit_events: Vec::new(),
             clocks: Clocks::new(n, warped),
             references: vec![(Vec2::ZERO, Vec2::ZERO); n],
             stops: vec![None; n],
@@ -181,7 +179,7 @@ impl<'a> Run<'a> {
         }
         if let Some(kit) = self.kit.as_mut() {
             let clocks = &mut self.clocks;
-            kit.before(step as f64, &mut self.kit_events, |i, from, until| clocks.hold(i, from, until));
+            kit.before(step as f64, |i, from, until| clocks.hold(i, from, until));
         }
         let actuated = self.noise.actuated();
         if actuated {
