@@ -573,7 +573,7 @@ fn generate(p: &mut Pibt, node: &Node, low: &Low) -> Result<Option<Vec<u32>>, Ma
         if k != NONE && k as usize != i && p.next[k as usize] == p.now[i] {
             return Ok(None);
         }
-        if p.rule.is_some() && p.too_close(i, u) {
+        if p.closes_rotation(i, u) {
             return Ok(None);
         }
     }

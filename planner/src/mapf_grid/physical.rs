@@ -120,6 +120,27 @@ impl PhysicalRule {
     }
 }
 
+/// Whether an agent moving from `home` into `into` closes a rotation with the moves of one
+/// step that `next_of` gives (the cell the occupant of a cell moves to, itself when it stays,
+/// `None` when the cell is empty or its occupant's move is not known): following them from
+/// `into` leads back to `home`. The chain is followed for at most `links` cells (the number
+/// of agents).
+pub fn closes_rotation(home: u32, into: u32, links: usize, next_of: impl Fn(u32) -> Option<u32>) -> bool {
+    let mut w = into;
+    for _ in 0..links {
+        if w == home {
+            return false;
+        }
+        match next_of(w) {
+            None => return false,
+            Some(n) if n == w => return false,
+            Some(n) if n == home => return true,
+            Some(n) => w = n,
+        }
+    }
+    false
+}
+
 /// Each move of an agent's cell sequence: `(agent, index of the cell it leaves)`.
 type MoveId = (usize, usize);
 

@@ -34,7 +34,7 @@
 
 use crate::mapf_grid::distance::Distances;
 use crate::mapf_grid::graph::{CellHashing, Graph, NONE};
-use crate::mapf_grid::physical::PhysicalRule;
+use crate::mapf_grid::physical::{PhysicalRule, closes_rotation};
 use coati_model::control::{Control, Stop};
 use coati_model::mapf::{Cell, MapfError};
 use rand::{Rng, RngExt, SeedableRng};
@@ -215,7 +215,7 @@ impl Query<'_> {
         if j == NONE {
             return true;
         }
-        let mut next = at(&self.paths[j as usize], t + 1);
+        let next = at(&self.paths[j as usize], t + 1);
         if next == v {
             return false; // a swap
         }
@@ -224,25 +224,12 @@ impl Query<'_> {
         {
             return false;
         }
-        if !self.no_rotations {
-            return true;
-        }
-        // Follow the handovers: the occupant of `w` moves on to `next`, whose occupant moves on...
-        for _ in 0..self.paths.len() {
-            let k = self.table.occupant(next, t);
-            if k == NONE {
-                return true;
-            }
-            let after = at(&self.paths[k as usize], t + 1);
-            if after == next {
-                return true;
-            }
-            if after == v {
-                return false; // the chain comes back: a rotation
-            }
-            next = after;
-        }
-        true
+        // Follow the handovers from `w`: a chain that comes back to `v` is a rotation.
+        !(self.no_rotations
+            && closes_rotation(v, w, self.paths.len(), |x| {
+                let k = self.table.occupant(x, t);
+                (k != NONE).then(|| at(&self.paths[k as usize], t + 1))
+            }))
     }
 }
 

@@ -31,7 +31,7 @@
 
 use crate::mapf_grid::distance::{Distances, Layout};
 use crate::mapf_grid::graph::{self, Graph, NONE};
-use crate::mapf_grid::physical::PhysicalRule;
+use crate::mapf_grid::physical::{self, PhysicalRule};
 use coati_model::control::Control;
 use coati_model::mapf::{Cell, GridMap, MapfError};
 use rand::{Rng, RngExt, SeedableRng};
@@ -118,29 +118,14 @@ impl<'a> Pibt<'a> {
     /// ([`crate::mapf_grid::physical::retime`]) cannot fix; every other handover it forbids
     /// waits a step there instead, so the planners keep their moves.
     #[inline]
-    pub fn too_close(&self, i: usize, u: u32) -> bool {
-        let Some(rule) = self.rule else { return false };
-        if !rule.forbids_rotations() {
+    pub fn closes_rotation(&self, i: usize, u: u32) -> bool {
+        if !self.rule.is_some_and(PhysicalRule::forbids_rotations) {
             return false;
         }
-        let home = self.now[i];
-        let mut w = u;
-        // Each cell of the chain is another agent's; it ends within n links.
-        for _ in 0..self.now.len() {
+        physical::closes_rotation(self.now[i], u, self.now.len(), |w| {
             let k = self.occ_now[w as usize];
-            if k == NONE || k as usize == i {
-                return false;
-            }
-            let nk = self.next[k as usize];
-            if nk == NONE || nk == w {
-                return false;
-            }
-            if nk == home {
-                return true;
-            }
-            w = nk;
-        }
-        false
+            (k != NONE && self.next[k as usize] != NONE).then(|| self.next[k as usize])
+        })
     }
 
     /// Agent `i`'s candidates: its neighbours and its own cell, shuffled, then sorted by
@@ -198,7 +183,7 @@ impl<'a> Pibt<'a> {
                 if k != NONE && self.next[k as usize] == self.now[i] {
                     continue; // a swap conflict
                 }
-                if self.rule.is_some() && self.too_close(i, u) {
+                if self.closes_rotation(i, u) {
                     continue; // disks would meet although MAPF allows it
                 }
                 self.occ_next[u as usize] = i as u32;
