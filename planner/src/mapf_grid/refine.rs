@@ -163,6 +163,36 @@ fn at(path: &[u32], t: u32) -> u32 {
     path[(t as usize).min(path.len() - 1)]
 }
 
+/// The handovers `rule` forbids that `agent`'s move from `v` to `w` at step `t` makes with
+/// the agents in `table` (0, 1 or 2). The rule forbids only handovers (its tests): this one
+/// entering `w` behind the agent leaving it, or another entering `v` behind this one.
+fn handovers_at(
+    table: &Table,
+    paths: &[Vec<u32>],
+    cells: &[Cell],
+    rule: &PhysicalRule,
+    agent: u32,
+    (v, w): (u32, u32),
+    t: u32,
+) -> u64 {
+    if v == w {
+        return 0;
+    }
+    let c = |x: u32| cells[x as usize];
+    let mut count = 0;
+    let j = table.occupant(w, t);
+    if j != NONE && j != agent {
+        let next = at(&paths[j as usize], t + 1);
+        count += u64::from(next != w && rule.forbids((c(v), c(w)), (c(w), c(next))));
+    }
+    let k = table.occupant(v, t + 1);
+    if k != NONE && k != agent {
+        let from = at(&paths[k as usize], t);
+        count += u64::from(from != v && rule.forbids((c(v), c(w)), (c(from), c(v))));
+    }
+    count
+}
+
 /// Space-time A*'s buffers, kept from one search to the next.
 #[derive(Default)]
 struct Astar {
@@ -202,14 +232,10 @@ impl Query<'_> {
         if v == w {
             return true;
         }
-        let c = |x: u32| self.cells[x as usize];
-        if let Some(rule) = self.handovers {
-            // The rule forbids only handovers (its tests): an agent entering `v` behind this
-            // one, or this one entering `w` behind the agent leaving it.
-            let k = self.table.occupant(v, t + 1);
-            if k != NONE && rule.forbids((c(v), c(w)), (c(at(&self.paths[k as usize], t)), c(v))) {
-                return false;
-            }
+        if let Some(rule) = self.handovers
+            && handovers_at(self.table, self.paths, self.cells, rule, self.agent, (v, w), t) > 0
+        {
+            return false;
         }
         let j = self.table.occupant(w, t);
         if j == NONE {
@@ -218,11 +244,6 @@ impl Query<'_> {
         let next = at(&self.paths[j as usize], t + 1);
         if next == v {
             return false; // a swap
-        }
-        if let Some(rule) = self.handovers
-            && rule.forbids((c(v), c(w)), (c(w), c(next)))
-        {
-            return false;
         }
         // Follow the handovers from `w`: a chain that comes back to `v` is a rotation.
         !(self.no_rotations
@@ -498,23 +519,10 @@ impl Refiner<'_> {
 
     /// The handovers `rule` forbids between `agent`'s `path` and the agents in the table.
     fn handovers(&self, agent: u32, path: &[u32], rule: &PhysicalRule) -> u64 {
-        let c = |x: u32| self.g.cell[x as usize];
         let mut count = 0;
         for t in 0..path.len().saturating_sub(1) as u32 {
-            let (v, w) = (at(path, t), at(path, t + 1));
-            if v == w {
-                continue;
-            }
-            let j = self.table.occupant(w, t);
-            if j != NONE && j != agent {
-                let next = at(&self.paths[j as usize], t + 1);
-                count += u64::from(next != w && rule.forbids((c(v), c(w)), (c(w), c(next))));
-            }
-            let k = self.table.occupant(v, t + 1);
-            if k != NONE && k != agent {
-                let from = at(&self.paths[k as usize], t);
-                count += u64::from(from != v && rule.forbids((c(v), c(w)), (c(from), c(v))));
-            }
+            count +=
+                handovers_at(&self.table, &self.paths, &self.g.cell, rule, agent, (at(path, t), at(path, t + 1)), t);
         }
         count
     }
