@@ -262,9 +262,7 @@ fn physical_timing(
     if !o.physical {
         return Ok(paths);
     }
-    let spacing = physical_spacing(scenario);
-    let rule = mapf_grid::physical::PhysicalRule::new(spacing)
-        .ok_or_else(|| mapf::MapfError::Spacing { spacing: format!("{spacing:.4}") })?;
+    let rule = mapf_grid::physical::PhysicalRule::checked(physical_spacing(scenario))?;
     Ok(mapf_grid::physical::retime(&paths, &rule)?)
 }
 

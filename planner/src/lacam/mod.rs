@@ -307,12 +307,7 @@ pub fn plan(
         });
     }
     let storage = estimate.tables.storage;
-    let rule = match opts.physical {
-        Some(spacing) => {
-            Some(PhysicalRule::new(spacing).ok_or_else(|| MapfError::Spacing { spacing: format!("{spacing:.4}") })?)
-        }
-        None => None,
-    };
+    let rule = opts.physical.map(PhysicalRule::checked).transpose()?;
     let dist = Distances::new(&g, &start, &goal, storage, limit_bytes.saturating_sub(fixed) / 2);
     let mut p = Pibt::new(&g, dist, start.clone(), ChaCha8Rng::seed_from_u64(opts.seed), rule.as_ref());
     let mut lower_bound = 0u64;

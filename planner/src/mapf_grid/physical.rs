@@ -74,6 +74,11 @@ impl PhysicalRule {
         Some(PhysicalRule { spacing, forbidden, any })
     }
 
+    /// [`Self::new`], or the error that names a spacing above a cell.
+    pub fn checked(spacing: f64) -> Result<PhysicalRule, MapfError> {
+        PhysicalRule::new(spacing).ok_or_else(|| MapfError::Spacing { spacing: format!("{spacing:.4}") })
+    }
+
     fn slot(ox: i64, oy: i64) -> usize {
         ((ox + REACH) as usize) * SIDE + (oy + REACH) as usize
     }

@@ -251,12 +251,7 @@ pub fn plan(
     let lower_bound = init_d.iter().copied().max().unwrap_or(0) as usize;
     let limit = opts.max_steps.unwrap_or_else(|| default_step_limit(lower_bound, map));
     let tie: Vec<u64> = (0..n).map(|_| rng.random::<u64>()).collect();
-    let rule = match opts.physical {
-        Some(spacing) => {
-            Some(PhysicalRule::new(spacing).ok_or_else(|| MapfError::Spacing { spacing: format!("{spacing:.4}") })?)
-        }
-        None => None,
-    };
+    let rule = opts.physical.map(PhysicalRule::checked).transpose()?;
     let mut p = Pibt::new(&g, dist, start, rng, rule.as_ref());
     let mut elapsed = vec![0u32; n];
     let mut order: Vec<u32> = (0..n as u32).collect();
