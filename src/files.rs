@@ -32,6 +32,16 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
     Ok(scenario)
 }
 
+/// `noise` with the delay model its `--delay-from FILE` names read in
+/// ([`load_delay_from`]), as the simulator takes it.
+pub fn with_delay_from(noise: &coati_model::NoiseOptions) -> Result<coati_model::NoiseOptions> {
+    let mut noise = noise.clone();
+    if let Some(file) = &noise.delay_from {
+        noise.lorr_delay = Some(load_delay_from(Path::new(file))?);
+    }
+    Ok(noise)
+}
+
 /// The delay model of `--delay-from FILE` (or a suite's `delay_from`): a League of Robot
 /// Runners problem's `delayConfig` (a JSON file), or the `[lorr.delay]` a scenario imported
 /// from one keeps (any other file, read as a scenario with its map).

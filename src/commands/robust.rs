@@ -24,11 +24,7 @@ pub fn run(args: &RobustArgs) -> Result<Outcome> {
     let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(|e| anyhow!(e))?;
     let scenario = files::load_scenario(&args.scenario)?;
     let (plan, bytes) = files::load_plan_file(&args.input, &scenario)?;
-    let mut noise = args.noise.clone();
-    if let Some(file) = &noise.delay_from {
-        noise.lorr_delay = Some(files::load_delay_from(std::path::Path::new(file))?);
-    }
-    let args = &RobustArgs { noise, ..args.clone() };
+    let args = &RobustArgs { noise: files::with_delay_from(&args.noise)?, ..args.clone() };
     let written = Written::default();
     let doing = format!("executing {}", args.input.plan.display());
     let exec = Execution::new(&scenario, &plan, &args.sim, &args.noise).map_err(|e| written.sim_error(e, &doing))?;

@@ -68,11 +68,7 @@ fn default_recording(report: Option<&Path>, scenario: &Scenario, plan: &Plan) ->
 pub fn run(args: &SimArgs) -> Result<Outcome> {
     let scenario = files::load_scenario(&args.scenario)?;
     let (plan, bytes) = files::load_plan_file(&args.input, &scenario)?;
-    let mut noise = args.noise.clone();
-    if let Some(file) = &noise.delay_from {
-        noise.lorr_delay = Some(files::load_delay_from(Path::new(file))?);
-    }
-    let args = &SimArgs { noise, ..args.clone() };
+    let args = &SimArgs { noise: files::with_delay_from(&args.noise)?, ..args.clone() };
     let opts = args.sim;
     let default_rrd = default_recording(args.report.as_deref(), &scenario, &plan);
     let mut recorder = match destination(&args.record, default_rrd)? {
